@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.22)
+project(shbake VERSION 0.1.0 LANGUAGES CXX)
+
+# ---- Options -------------------------------------------------------------------------------
+option(BUILD_TESTING "Build the tests" ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+# Without this the TBB targets found by Embree's and our own lookups clash.
+set(CMAKE_FIND_PACKAGE_PREFER_CONFIG ON)
+
+# ---- Dependencies (all from Debian's packages; scripts/install-deps.sh installs them) --------
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(glm REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# ---- Warnings, as one interface target ----------------------------------------------------
+add_library(shbake_warnings INTERFACE)
+target_compile_options(shbake_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)
+
+add_subdirectory(common)
+add_subdirectory(baker)
+
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,202 @@
+// Batches, threads and statistics of a bake. See bake.h.
+#include "bake.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+
+#include "sh.h"
+
+namespace shbake {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Running sums of the batch estimates, reduced in batch order so that the result does not depend
+/// on which thread computed which batch.
+struct BatchStatistics {
+  std::vector<double> sum, sum_sq;
+  uint64_t n = 0;
+  explicit BatchStatistics(size_t slots) : sum(slots, 0.0), sum_sq(slots, 0.0) {}
+  void add(const std::vector<double>& b) {
+    for (size_t j = 0; j < b.size(); ++j) {
+      sum[j] += b[j];
+      sum_sq[j] += b[j] * b[j];
+    }
+    ++n;
+  }
+  double mean(size_t j) const { return n ? sum[j] / double(n) : 0.0; }
+  /// Standard error of the mean of batch estimates: sqrt(sample variance / n).
+  double std_error(size_t j) const {
+    if (n < 2) return 0.0;
+    const double m = mean(j);
+    const double var = std::max(0.0, (sum_sq[j] / double(n) - m * m) * double(n) / double(n - 1));
+    return std::sqrt(var / double(n));
+  }
+};
+
+double relative_error(const BatchStatistics& s, const std::vector<double>& emission) {
+  if (s.n < 2) return 0.0;
+  double err2 = 0, val2 = 0;
+  for (size_t j = 0; j < s.sum.size(); ++j) {
+    const double e = s.std_error(j), m = s.mean(j) + emission[j];
+    err2 += e * e;
+    val2 += m * m;
+  }
+  return val2 > 0 ? std::sqrt(err2 / val2) : 0.0;
+}
+
+}  // namespace
+
+BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, const BakeParams& params,
+                        const ProgressCallback& progress) {
+  const int threads = params.threads > 0 ? params.threads : tbb::info::default_concurrency();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  LocalEstimator estimator(ctx, points, params.kernel);
+  const size_t slots = points.slot_count;
+  std::vector<double> emission(slots, 0.0);
+  estimator.add_emission(emission);
+
+  const auto t0 = Clock::now();
+  // Batch size. With a path budget it depends on the budget alone (never on the thread count), so
+  // the result is reproducible: about 64 batches, at most 1024 paths each. With a time budget, a
+  // short pilot measures the cost of a path, and a batch is made to take about 1/64 of the run
+  // (at most half a second), so the spread of batch means is measured on enough batches.
+  uint32_t batch_paths = params.batch_paths;
+  if (batch_paths == 0) {
+    if (params.paths > 0) {
+      batch_paths = static_cast<uint32_t>(std::clamp<uint64_t>((params.paths + 63) / 64, 1, 1024));
+    } else {
+      std::vector<double> pilot(slots, 0.0);
+      const auto tp = Clock::now();
+      constexpr uint32_t kPilotPaths = 8;
+      estimator.run_batch(params.seed ^ 0xA5A5A5A5ULL, ~0ULL, kPilotPaths, pilot);
+      const double per_path = std::max(1e-7, seconds_since(tp) / kPilotPaths);
+      const double budget = params.seconds > 0 ? params.seconds : 10.0;
+      const double target = std::min(0.5, budget * threads / 64.0);
+      batch_paths = static_cast<uint32_t>(std::clamp(target / per_path, 1.0, 65536.0));
+    }
+  }
+  uint64_t total_batches = params.paths > 0 ? (params.paths + batch_paths - 1) / batch_paths : ~0ULL;
+
+  BatchStatistics stats(slots);
+  BakeResult result;
+  result.stats.batch_paths = batch_paths;
+  result.stats.threads = threads;
+  const size_t window = static_cast<size_t>(threads) * 2;
+  std::vector<std::vector<double>> buffers(window, std::vector<double>(slots));
+  std::vector<BatchCounts> counts(window);
+  double next_checkpoint = 0.25;
+  uint64_t batch = 0;
+  while (batch < total_batches) {
+    const double elapsed = seconds_since(t0);
+    if (params.seconds > 0 && elapsed >= params.seconds && stats.n >= 2) break;
+    const size_t w = static_cast<size_t>(std::min<uint64_t>(window, total_batches - batch));
+    tbb::parallel_for(size_t(0), w, [&](size_t j) {
+      std::fill(buffers[j].begin(), buffers[j].end(), 0.0);
+      counts[j] = estimator.run_batch(params.seed, batch + j, batch_paths, buffers[j]);
+    });
+    for (size_t j = 0; j < w; ++j) {
+      stats.add(buffers[j]);
+      result.stats.counts += counts[j];
+    }
+    batch += w;
+    const double now = seconds_since(t0);
+    const double rel = relative_error(stats, emission);
+    if (now >= next_checkpoint || batch >= total_batches) {
+      result.stats.history.push_back({now, result.stats.counts.paths, rel});
+      while (next_checkpoint <= now) next_checkpoint *= 2.0;
+    }
+    if (progress) {
+      BakeProgress p;
+      p.paths = result.stats.counts.paths;
+      p.target_paths = params.paths;
+      p.elapsed = now;
+      p.time_limit = params.seconds;
+      p.relative_error = rel;
+      p.batches = stats.n;
+      if (!progress(p)) {
+        result.stats.interrupted = true;
+        break;
+      }
+    }
+  }
+  result.stats.seconds = seconds_since(t0);
+  result.stats.batches = stats.n;
+  result.stats.relative_error = relative_error(stats, emission);
+  result.mean.resize(slots);
+  result.std_error.resize(slots);
+  for (size_t j = 0; j < slots; ++j) {
+    result.mean[j] = stats.mean(j) + emission[j];
+    result.std_error[j] = stats.std_error(j);
+  }
+  // Per-point relative error of band 0 (front side), over points that received light.
+  std::vector<double> per_point;
+  for (size_t i = 0; i < points.size(); ++i) {
+    double m = 0, e = 0;
+    for (int c = 0; c < 3; ++c) {
+      m += result.mean[points.slot(i, 0, 0, c)];
+      e += result.std_error[points.slot(i, 0, 0, c)];
+    }
+    if (m > 0) per_point.push_back(e / m);
+  }
+  if (!per_point.empty()) {
+    std::sort(per_point.begin(), per_point.end());
+    result.stats.point_error_median = per_point[per_point.size() / 2];
+    result.stats.point_error_p95 = per_point[std::min(per_point.size() - 1, per_point.size() * 95 / 100)];
+  }
+  return result;
+}
+
+ShMesh make_sh_mesh(const SurfacePoints& points, const BakeResult& result) {
+  ShMesh mesh;
+  mesh.order = points.order;
+  const int nk = sh_count(points.order);
+  const size_t n = points.size();
+  // A point's back side is kept when it received anything.
+  std::vector<bool> back_lit(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    if (points.sides[i] < 2) continue;
+    for (uint32_t k = 0; k < points.coeff_count[i] && !back_lit[i]; ++k)
+      for (int c = 0; c < 3; ++c) back_lit[i] = back_lit[i] || result.mean[points.slot(i, 1, k, c)] != 0.0;
+  }
+  auto add_vertex = [&](size_t i, bool back) {
+    // A mirror point has one (incident) field for both sides; a reflector has one per side.
+    const int side = (back && points.sides[i] == 2) ? 1 : 0;
+    const Vec3 p = points.position[i], nn = back ? -points.normal[i] : points.normal[i];
+    mesh.positions.push_back({float(p.x), float(p.y), float(p.z)});
+    mesh.normals.push_back({float(nn.x), float(nn.y), float(nn.z)});
+    mesh.kinds.push_back(static_cast<uint8_t>(points.kind[i]));
+    const size_t base = mesh.coeffs.size();
+    mesh.coeffs.resize(base + size_t(nk) * 3, 0.0f);
+    for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
+      for (int c = 0; c < 3; ++c) mesh.coeffs[base + 3 * k + c] = static_cast<float>(result.mean[points.slot(i, side, k, c)]);
+  };
+  for (size_t i = 0; i < n; ++i) add_vertex(i, false);
+  for (const auto& f : points.faces) mesh.faces.push_back({int32_t(f[0]), int32_t(f[1]), int32_t(f[2])});
+  std::vector<int32_t> back_index(n, -1);
+  for (const auto& f : points.faces) {
+    if (!(back_lit[f[0]] || back_lit[f[1]] || back_lit[f[2]])) continue;
+    std::array<int32_t, 3> g{};
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t i = f[j];
+      if (back_index[i] < 0) {
+        back_index[i] = static_cast<int32_t>(mesh.positions.size());
+        add_vertex(i, true);
+      }
+      g[j] = back_index[i];
+    }
+    mesh.faces.push_back({g[0], g[2], g[1]});  // reversed winding: the back copy faces the other way
+  }
+  return mesh;
+}
+
+}  // namespace shbake
+

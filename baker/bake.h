@@ -1,0 +1,70 @@
+// The bake: independent batches of light paths run in parallel, reduced in order, with their statistics.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "local_estimator.h"
+#include "sh_ply.h"
+
+namespace shbake {
+
+struct BakeParams {
+  int order = 2;
+  uint64_t paths = 0;     // stop after this many light paths (0: no limit)
+  double seconds = 0;     // stop after this much time (0: no limit)
+  uint64_t seed = 1;
+  int threads = 0;        // 0: all cores
+  uint32_t batch_paths = 0;  // 0: chosen from the budget (see bake.cpp)
+  KernelParams kernel;
+  int max_depth = 1000;
+};
+
+/// What the library tells its caller while it runs; the caller draws the progress bar.
+struct BakeProgress {
+  uint64_t paths = 0, target_paths = 0;
+  double elapsed = 0, time_limit = 0;
+  double relative_error = 0;  // estimated, from the spread of the batch means (0 while unknown)
+  uint64_t batches = 0;
+};
+/// Return false to stop the bake early (the result is then flagged as interrupted).
+using ProgressCallback = std::function<bool(const BakeProgress&)>;
+
+struct Checkpoint {
+  double seconds;
+  uint64_t paths;
+  double relative_error;
+};
+
+struct BakeStats {
+  uint64_t batches = 0;
+  uint32_t batch_paths = 0;
+  BatchCounts counts;
+  double seconds = 0;
+  int threads = 1;
+  bool interrupted = false;
+  /// Relative RMS standard error: sqrt(sum of the variances of all coefficient means) over
+  /// sqrt(sum of their squares). By Parseval this is the RMS over points, sides, channels and
+  /// directions of the radiance's standard error, relative to the RMS radiance.
+  double relative_error = 0;
+  /// Per-point relative standard error of the band-0 coefficient (mean over channels), median and 95th percentile.
+  double point_error_median = 0, point_error_p95 = 0;
+  std::vector<Checkpoint> history;
+};
+
+struct BakeResult {
+  std::vector<double> mean;     // per slot of SurfacePoints, emission included
+  std::vector<double> std_error;  // standard error of each mean (0 when fewer than 2 batches)
+  BakeStats stats;
+};
+
+BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, const BakeParams& params,
+                        const ProgressCallback& progress = {});
+
+/// Fills the file contract: vertices (with a flipped copy of every face whose back received
+/// light), coefficients up to the order with zeros past what each material shows, and metadata.
+ShMesh make_sh_mesh(const SurfacePoints& points, const BakeResult& result);
+
+}  // namespace shbake

@@ -1,0 +1,34 @@
+// The emitters of a scene as a distribution: pick a triangle by power, a point uniformly on it.
+#pragma once
+
+#include <vector>
+
+#include "scene.h"
+
+namespace shbake {
+
+struct EmitterSample {
+  uint32_t triangle = 0;
+  Vec3 position{0.0}, normal{0.0};  // normal: the emitting (front) side, unit
+  Vec3 radiance{0.0};               // Ke
+  double pdf_area = 0;              // probability density per unit area: p(triangle) / area
+};
+
+class EmitterSet {
+ public:
+  explicit EmitterSet(const Scene& scene);
+  /// Total emitted flux, Phi = sum over emitters of pi * area * Ke (RGB).
+  Vec3 total_power() const { return total_power_; }
+  size_t size() const { return triangles_.size(); }
+  EmitterSample sample(double u_pick, double u1, double u2) const;
+  /// Density per unit area with which sample() returns a point on triangle t (0 if t does not emit).
+  double pdf_area(uint32_t t) const;
+
+ private:
+  const Scene& scene_;
+  std::vector<uint32_t> triangles_;
+  std::vector<double> cdf_, prob_of_triangle_;
+  Vec3 total_power_{0.0};
+};
+
+}  // namespace shbake

@@ -1,0 +1,63 @@
+// Light paths: Markov chains that start on the emitters and carry flux through the scene.
+#pragma once
+
+#include "bsdf.h"
+#include "trace_context.h"
+
+namespace shbake {
+
+/// A node of a light path that can be connected to sample points.
+/// depth 0: a point on an emitter (normal = its front side; the connection factor is 1/pi).
+/// depth >= 1: a surface hit; normal faces the side the light came from, wi points back along it.
+struct PathNode {
+  Vec3 position, normal, wi;
+  Vec3 beta;  // flux carried (RGB), already divided by every sampling pdf
+  uint32_t triangle = 0;
+  int depth = 0;
+};
+
+/// Traces one light path: emitter triangle by power, point uniform on it, cosine direction; then
+/// BSDF sampling with Russian roulette. Calls visit(node) for every node a shadow ray can reach
+/// (the emitter point and every non-delta surface hit). Returns the number of rays traced.
+template <class Visit>
+int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
+  const EmitterSample e = ctx.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+  PathNode node;
+  node.position = e.position;
+  node.normal = e.normal;
+  node.wi = e.normal;
+  // Flux: Le cos / (pdf_area * cos / pi) = pi Le / pdf_area.
+  node.beta = e.radiance * (std::numbers::pi / e.pdf_area);
+  node.triangle = e.triangle;
+  node.depth = 0;
+  visit(node);
+  const Vec3 beta0 = node.beta;
+  Vec3 throughput(1.0);  // product of the f cos / pdf factors and roulette weights
+  Vec3 dir = Frame(e.normal).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+  Vec3 origin = e.position + e.normal * ctx.tracer.epsilon();
+  int rays = 0;
+  for (int depth = 1; depth <= ctx.max_depth; ++depth) {
+    Hit hit;
+    ++rays;
+    if (!ctx.tracer.intersect(origin, dir, 0.0, 1e300, hit)) break;
+    const SurfaceHit s = make_surface_hit(ctx.scene, hit, dir);
+    const Material& m = ctx.scene.material_of(s.triangle);
+    node.position = s.position;
+    node.normal = s.facing_normal;
+    node.wi = -dir;
+    node.triangle = s.triangle;
+    node.depth = depth;
+    if (!m.reflects()) break;
+    if (!m.mirror) visit(node);
+    const BsdfSample b = bsdf_sample(m, node.normal, node.wi, rng.uniform(), rng.uniform(), rng.uniform());
+    if (!b.valid) break;
+    throughput *= b.weight;
+    if (!russian_roulette(throughput, rng)) break;
+    node.beta = beta0 * throughput;
+    dir = b.wo;
+    origin = s.position + s.facing_normal * ctx.tracer.epsilon();
+  }
+  return rays;
+}
+
+}  // namespace shbake

@@ -1,0 +1,203 @@
+// Connections, deposits and the Kollig-Keller compensation of the local estimator. See local_estimator.h.
+//
+// Notation (DESIGN.md, "The estimator"): a node x with flux beta and BSDF f_x; a sample point p
+// with unit normal n_p; d = |x - p|, w = (x - p) / d. A connection adds
+//     beta f_x(w_in, -w) cos_x cos_p / d^2 V * B_k(p, w)
+// where B_k(p, w) are the SH coefficients of the outgoing lobe w_o -> f_p(w, w_o):
+//   Lambertian:  B_0 = Kd / pi * 4 pi Y_00 = 2 Kd / sqrt(pi), and nothing else;
+//   Phong:       the zonal lobe Ks (n + 2) / (2 pi) max(0, w_o . r)^n about the mirror direction
+//                r of w, whose coefficients are Ks (n + 2) / (n + 1) a_l(n) Y_lm(r) (sh.h);
+//   mirror:      the incident radiance itself, so cos_p is dropped and B_k = Y_k(w).
+// For a node on an emitter, f_x = 1/pi (Le over its exitance pi Le).
+#include "local_estimator.h"
+
+#include <cmath>
+#include <limits>
+
+#include "radiance_estimate.h"
+#include "sh.h"
+
+namespace shbake {
+
+namespace {
+constexpr size_t kRayChunk = 512;
+constexpr double kTwoOverSqrtPi = 1.1283791670955126;  // 2 / sqrt(pi) = 4 pi Y_00 / pi
+}  // namespace
+
+LocalEstimator::LocalEstimator(const TraceContext& ctx, const SurfacePoints& points, const KernelParams& kernel)
+    : ctx_(ctx), pts_(points), kernel_(kernel) {
+  clamp_b_ = kernel.clamp_radius > 0 ? 1.0 / (kernel.clamp_radius * kernel.clamp_radius) : std::numeric_limits<double>::infinity();
+  for (const Material& m : ctx.scene.materials) {
+    std::vector<double> f;
+    if (m.has_phong()) {
+      f = cosine_power_lobe_factors(m.ns, points.order);
+      for (double& a : f) a *= (m.ns + 2.0) / (m.ns + 1.0);
+    }
+    phong_factor_.push_back(std::move(f));
+  }
+}
+
+void LocalEstimator::deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum,
+                             std::vector<double>& sh) const {
+  const Material& m = ctx_.scene.materials[pts_.material[i]];
+  double* a = accum.data() + pts_.slot(i, side, 0, 0);
+  if (pts_.kind[i] == SampleKind::Mirror) {
+    sh_eval(pts_.order, w.x, w.y, w.z, sh);
+    for (uint32_t k = 0; k < pts_.coeff_count[i]; ++k)
+      for (int c = 0; c < 3; ++c) a[3 * k + c] += value[c] * sh[k];
+    return;
+  }
+  for (int c = 0; c < 3; ++c) a[c] += value[c] * m.kd[c] * kTwoOverSqrtPi;
+  if (m.has_phong()) {
+    const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];
+    const Vec3 r = reflect_about(w, n);
+    sh_eval(pts_.order, r.x, r.y, r.z, sh);
+    const auto& factor = phong_factor_[pts_.material[i]];
+    for (int l = 0, k = 0; l <= pts_.order; ++l) {
+      const double fl = factor[l];
+      for (int mm = -l; mm <= l; ++mm, ++k) {
+        const double y = fl * sh[k];
+        for (int c = 0; c < 3; ++c) a[3 * k + c] += value[c] * m.ks[c] * y;
+      }
+    }
+  }
+}
+
+void LocalEstimator::connect(const PathNode& node, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
+                             std::vector<double>& accum, std::vector<double>& sh, BatchCounts& counts) const {
+  const double eps = ctx_.tracer.epsilon();
+  const Material& mx = ctx_.scene.material_of(node.triangle);
+  const Vec3 node_org = node.position + node.normal * eps;
+  for (uint32_t i = 0; i < pts_.size(); ++i) {
+    const Material& mp = ctx_.scene.materials[pts_.material[i]];
+    if (!mp.reflects()) continue;  // nothing it receives can leave it
+    const Vec3 p = pts_.sample_position[i];
+    Vec3 w = node.position - p;
+    const double d2 = glm::dot(w, w);
+    if (!(d2 > 0)) continue;
+    w /= std::sqrt(d2);
+    const double cos_x = -glm::dot(node.normal, w);
+    if (cos_x <= 0) continue;
+    Vec3 f;
+    if (node.depth == 0) {
+      f = Vec3(1.0 / std::numbers::pi);
+    } else {
+      f = bsdf_eval(mx, node.normal, node.wi, -w);
+      if (!(f.x > 0 || f.y > 0 || f.z > 0)) continue;
+    }
+    const double cos_p = glm::dot(pts_.normal[i], w);
+    int side = 0;
+    double g;
+    if (pts_.kind[i] == SampleKind::Mirror) {
+      g = cos_x / d2;
+    } else {
+      if (cos_p == 0) continue;
+      side = cos_p > 0 ? 0 : 1;
+      g = cos_x * std::abs(cos_p) / d2;
+    }
+    g = std::min(g, clamp_b_);
+    const Vec3 side_normal = (cos_p >= 0 ? 1.0 : -1.0) * pts_.normal[i];
+    ShadowRay ray;
+    ray.org = p + side_normal * eps;
+    ray.dir = node_org - ray.org;
+    ray.tnear = 0;
+    ray.tfar = 1.0 - 1e-4;
+    rays.push_back(ray);
+    pending.push_back({i, static_cast<uint8_t>(side), node.beta * f * g, w});
+    if (rays.size() == kRayChunk) flush(rays, pending, accum, sh, counts);
+  }
+}
+
+void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
+                           std::vector<double>& sh, BatchCounts& counts) const {
+  ctx_.tracer.occluded(rays);
+  counts.shadow_rays += rays.size();
+  for (size_t j = 0; j < rays.size(); ++j)
+    if (!rays[j].blocked) deposit(pending[j].point, pending[j].side, pending[j].value, pending[j].w, accum, sh);
+  rays.clear();
+  pending.clear();
+}
+
+// Kollig-Keller compensation for one point and side. The light paths used min(G, b); the part
+// they left out is  integral over surfaces y of  L(y -> p) (G - b)^+ B_k dA_y.  With
+// dA_y = d^2 / cos_y dw and G = cos_y cos_p / d^2 this is  integral of L cos_p (1 - b/G)^+ B_k dw,
+// so a cosine-distributed direction (pdf cos_p / pi) gives the estimate  pi L (1 - b/G)^+ B_k, and
+// for a mirror point (G = cos_y / d^2, uniform directions, pdf 1 / (4 pi)) 4 pi L (1 - b/G)^+ Y_k.
+// G > b needs d < b^(-1/2) = clamp_radius, so the gather ray stops there.
+void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh,
+                            BatchCounts& counts) const {
+  const double eps = ctx_.tracer.epsilon();
+  const bool mirror = pts_.kind[i] == SampleKind::Mirror;
+  Vec3 dir;
+  double pdf_factor;
+  if (mirror) {
+    const double z = 1.0 - 2.0 * rng.uniform(), phi = 2.0 * std::numbers::pi * rng.uniform();
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    dir = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+    pdf_factor = 4.0 * std::numbers::pi;
+  } else {
+    const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];
+    dir = Frame(n).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+    pdf_factor = std::numbers::pi;
+  }
+  const double cos_p = glm::dot(pts_.normal[i], dir);
+  const Vec3 org = pts_.sample_position[i] + (cos_p >= 0 ? eps : -eps) * pts_.normal[i];
+  Hit hit;
+  ++counts.gather_rays;
+  if (!ctx_.tracer.intersect(org, dir, 0.0, kernel_.clamp_radius, hit)) return;
+  const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
+  const Vec3 to_y = y.position - pts_.sample_position[i];
+  const double d2 = glm::dot(to_y, to_y);
+  const double cos_y = std::abs(glm::dot(y.face_normal, dir));
+  const double g = mirror ? cos_y / d2 : cos_y * std::abs(cos_p) / d2;
+  if (!(g > clamp_b_)) return;
+  const Vec3 wo = -dir;
+  RadianceEstimate est = estimate_reflected_radiance(ctx_, y, wo, rng);
+  counts.gather_rays += est.rays;
+  const Vec3 radiance = est.radiance + emitted_radiance(ctx_.scene, y, wo);
+  if (!(radiance.x > 0 || radiance.y > 0 || radiance.z > 0)) return;
+  deposit(i, side, radiance * (scale * pdf_factor * (1.0 - clamp_b_ / g)), dir, accum, sh);
+}
+
+BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {
+  BatchCounts counts;
+  Pcg32 rng(splitmix64(seed * 0x9E3779B97F4A7C15ULL + batch), batch);
+  thread_local std::vector<ShadowRay> rays;
+  thread_local std::vector<Pending> pending;
+  thread_local std::vector<double> sh;
+  rays.clear();
+  pending.clear();
+  sh.resize(sh_count(pts_.order));
+  for (uint32_t path = 0; path < paths; ++path) {
+    counts.path_rays += trace_light_path(ctx_, rng, [&](const PathNode& node) {
+      ++counts.nodes;
+      connect(node, rays, pending, accum, sh, counts);
+    });
+    ++counts.paths;
+  }
+  flush(rays, pending, accum, sh, counts);
+  // Gathers are averaged over their count; the caller divides the whole batch by `paths`.
+  if (kernel_.clamp_radius > 0 && kernel_.gathers_per_path > 0) {
+    const int gathers = std::max(1, static_cast<int>(std::lround(kernel_.gathers_per_path * paths)));
+    const double scale = double(paths) / gathers;
+    for (uint32_t i = 0; i < pts_.size(); ++i) {
+      if (!ctx_.scene.materials[pts_.material[i]].reflects()) continue;
+      for (int side = 0; side < pts_.sides[i]; ++side)
+        for (int g = 0; g < gathers; ++g) gather(i, side, rng, scale, accum, sh, counts);
+    }
+  }
+  const double inv = 1.0 / paths;
+  for (double& v : accum) v *= inv;
+  return counts;
+}
+
+void LocalEstimator::add_emission(std::vector<double>& coeffs) const {
+  constexpr double kTwoSqrtPi = 3.5449077018110318;  // C_0 of a constant 1
+  for (uint32_t i = 0; i < pts_.size(); ++i) {
+    const Material& m = ctx_.scene.materials[pts_.material[i]];
+    if (!m.is_emitter() || pts_.kind[i] == SampleKind::Mirror) continue;
+    for (int c = 0; c < 3; ++c) coeffs[pts_.slot(i, 0, 0, c)] += kTwoSqrtPi * m.ke[c];
+  }
+}
+
+}  // namespace shbake

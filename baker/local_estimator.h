@@ -1,0 +1,74 @@
+// The local estimate (paper eq. 13-14): every light-path node connected to every sample point, projected onto SH.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "light_path.h"
+#include "surface_points.h"
+
+namespace shbake {
+
+/// Settings of the connection kernel.
+struct KernelParams {
+  /// The geometric kernel G = cos_x cos_p / d^2 (mirror points: cos_x / d^2) is clamped at
+  /// b = 1 / clamp_radius^2 and the clamped part is added back by short gather rays
+  /// (Kollig and Keller 2004), which keeps the variance finite at creases without bias.
+  /// 0 turns both off (the plain, unclamped estimator).
+  double clamp_radius = 0.0;
+  /// Gather rays per point and side, per light path of the batch (at least one per batch). A
+  /// gather costs a few rays for one point, a light path about one shadow ray per point and node,
+  /// so a ratio well below 1 keeps the compensation's share of the cost small.
+  double gathers_per_path = 0.25;
+};
+
+struct BatchCounts {
+  uint64_t paths = 0, nodes = 0, path_rays = 0, shadow_rays = 0, gather_rays = 0;
+  BatchCounts& operator+=(const BatchCounts& o) {
+    paths += o.paths;
+    nodes += o.nodes;
+    path_rays += o.path_rays;
+    shadow_rays += o.shadow_rays;
+    gather_rays += o.gather_rays;
+    return *this;
+  }
+};
+
+class LocalEstimator {
+ public:
+  LocalEstimator(const TraceContext& ctx, const SurfacePoints& points, const KernelParams& kernel);
+
+  /// One independent batch: `paths` light paths and the gather rays, with its own random stream.
+  /// Adds into `accum` (size points.slot_count, zeroed by the caller) the batch's estimate of every
+  /// coefficient, the mean over its paths, without the points' own emission.
+  BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const;
+
+  /// Adds Le (as C_0 = 2 sqrt(pi) Le on the front side) for emitter points.
+  void add_emission(std::vector<double>& coeffs) const;
+
+ private:
+  struct Pending {
+    uint32_t point;
+    uint8_t side;
+    Vec3 value;  // beta f G (clamped), RGB
+    Vec3 w;      // unit, from the point toward the node
+  };
+  void connect(const PathNode& node, std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
+               std::vector<double>& sh_scratch, BatchCounts& counts) const;
+  void flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
+             std::vector<double>& sh_scratch, BatchCounts& counts) const;
+  void gather(uint32_t point, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh_scratch,
+              BatchCounts& counts) const;
+  /// accum += value * B_k(point, w): the SH of the point's stored function for light from w.
+  void deposit(uint32_t point, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum,
+               std::vector<double>& sh_scratch) const;
+
+  const TraceContext& ctx_;
+  const SurfacePoints& pts_;
+  KernelParams kernel_;
+  double clamp_b_;  // b = 1 / clamp_radius^2, or +inf
+  /// Per material: the Phong zonal factors Ks-free, (n + 2) / (n + 1) a_l(n), l = 0..order.
+  std::vector<std::vector<double>> phong_factor_;
+};
+
+}  // namespace shbake

@@ -1,0 +1,169 @@
+// shbake: the command line. Parses, loads, bakes, writes; every error ends here with a message and a non-zero exit.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "bake.h"
+#include "error.h"
+#include "progress_bar.h"
+#include "sh.h"
+
+using namespace shbake;
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void on_signal(int) { g_interrupted = true; }
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void write_report(const std::string& path, const nlohmann::json& report) {
+  AtomicFile file(path);
+  file.stream() << report.dump(2) << "\n";
+  file.commit();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"shbake: bakes the global illumination of an OBJ scene into spherical-harmonic coefficients of radiance,\n"
+               "by Monte Carlo local estimates from light paths (see README.md)."};
+  std::string scene_path, out_path, report_path;
+  BakeParams params;
+  params.kernel.clamp_radius = -1;  // resolved below: relative to the scene's size
+  double max_edge = 0, clamp_radius_rel = 0.05;
+  bool quiet = false;
+  app.add_option("scene", scene_path, "Scene to bake (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
+  app.add_option("--out", out_path, "Output file; .ply bakes the mesh vertices (outgoing radiance)")->required();
+  app.add_option("--order", params.order, "SH order L: (L+1)^2 coefficients per channel")->check(CLI::Range(0, kMaxShOrder))->capture_default_str();
+  app.add_option("--max-edge", max_edge, "Subdivide the mesh until no edge is longer than this (scene units; 0: as loaded)")
+      ->check(CLI::NonNegativeNumber);
+  auto* paths_opt = app.add_option("--paths", params.paths, "Stop after this many light paths");
+  auto* time_opt = app.add_option("--time", params.seconds, "Stop after this many seconds")->check(CLI::PositiveNumber);
+  app.add_option("--seed", params.seed, "Random seed; with --paths the result is the same for any --threads")->capture_default_str();
+  app.add_option("--threads", params.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--report", report_path, "Write a JSON report: paths, time, rays per second, estimated error");
+  app.add_option("--clamp-radius", clamp_radius_rel,
+                 "Kernel clamp radius as a fraction of the scene's diagonal (Kollig-Keller compensation inside it; 0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--gathers", params.kernel.gathers_per_path, "Compensation gather rays per point and side, per light path")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--quiet,-q", quiet, "No progress bar or summary");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (params.paths == 0 && params.seconds == 0) params.seconds = 10.0;
+  if (paths_opt->count() && params.paths == 0) {
+    std::fprintf(stderr, "shbake: --paths must be at least 1\n");
+    return 2;
+  }
+  (void)time_opt;
+  if (!ends_with(out_path, ".ply")) {
+    std::fprintf(stderr, "shbake: --out %s: expected a .ply file (vertex mode; .vdb probes are not built yet)\n", out_path.c_str());
+    return 2;
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    const auto t_load = std::chrono::steady_clock::now();
+    Scene scene = load_obj_scene(scene_path);
+    if (max_edge > 0) subdivide_scene(scene, max_edge);
+    if (!quiet)
+      for (const auto& w : scene.warnings) std::fprintf(stderr, "shbake: %s: warning: %s\n", scene_path.c_str(), w.c_str());
+    RayTracer tracer(scene);
+    EmitterSet emitters(scene);
+    TraceContext ctx{scene, tracer, emitters, params.max_depth};
+    SurfacePoints points = build_surface_points(scene, params.order);
+    params.kernel.clamp_radius = clamp_radius_rel * scene.bounds.diagonal();
+    const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count();
+    if (!quiet)
+      std::fprintf(stderr, "shbake: %s: %zu triangles, %zu sample vertices, %zu emitter triangles, order %d\n", scene_path.c_str(),
+                   scene.triangles.size(), points.size(), emitters.size(), params.order);
+
+    ProgressBar bar(!quiet);
+    BakeResult result = bake_surface(ctx, points, params, [&](const BakeProgress& p) {
+      bar.update(p);
+      return !g_interrupted.load();
+    });
+    bar.finish();
+    if (result.stats.interrupted) {
+      std::fprintf(stderr, "shbake: interrupted after %llu paths; nothing written\n",
+                   static_cast<unsigned long long>(result.stats.counts.paths));
+      return 130;
+    }
+    const BakeStats& st = result.stats;
+    ShMesh mesh = make_sh_mesh(points, result);
+    mesh.metadata = {{"sh_basis", kShBasisSentence},
+                     {"sh_function", "outgoing radiance"},
+                     {"units", "radiance in the scene's Ke units (linear RGB); positions in the OBJ's units"},
+                     {"scene", scene_path},
+                     {"estimator", "local"},
+                     {"paths", std::to_string(st.counts.paths)},
+                     {"estimated_relative_error", std::to_string(st.relative_error)},
+                     {"max_edge", std::to_string(max_edge)}};
+    write_sh_ply(out_path, mesh);
+
+    const double rays = double(st.counts.shadow_rays + st.counts.path_rays + st.counts.gather_rays);
+    if (!report_path.empty()) {
+      nlohmann::json r;
+      r["scene"] = scene_path;
+      r["out"] = out_path;
+      r["estimator"] = "local";
+      r["order"] = params.order;
+      r["max_edge"] = max_edge;
+      r["triangles"] = scene.triangles.size();
+      r["sample_points"] = points.size();
+      r["output_vertices"] = mesh.vertex_count();
+      r["threads"] = st.threads;
+      r["seed"] = params.seed;
+      r["paths"] = st.counts.paths;
+      r["batches"] = st.batches;
+      r["batch_paths"] = st.batch_paths;
+      r["path_nodes"] = st.counts.nodes;
+      r["load_seconds"] = load_seconds;
+      r["seconds"] = st.seconds;
+      r["paths_per_second"] = st.counts.paths / st.seconds;
+      r["shadow_rays"] = st.counts.shadow_rays;
+      r["shadow_rays_per_second"] = st.counts.shadow_rays / st.seconds;
+      r["path_rays"] = st.counts.path_rays;
+      r["gather_rays"] = st.counts.gather_rays;
+      r["rays_per_second"] = rays / st.seconds;
+      r["clamp_radius"] = params.kernel.clamp_radius;
+      r["estimated_relative_error"] = st.relative_error;
+      r["estimated_relative_error_definition"] =
+          "sqrt(sum of squared standard errors of all coefficient means) / sqrt(sum of squared means), over every "
+          "vertex, side, channel and coefficient: the relative RMS standard error of the radiance over points and directions";
+      r["point_relative_error_median"] = st.point_error_median;
+      r["point_relative_error_p95"] = st.point_error_p95;
+      nlohmann::json hist = nlohmann::json::array();
+      for (const auto& c : st.history) hist.push_back({{"seconds", c.seconds}, {"paths", c.paths}, {"estimated_relative_error", c.relative_error}});
+      r["checkpoints"] = hist;
+      write_report(report_path, r);
+    }
+    if (!quiet)
+      std::fprintf(stderr, "shbake: %llu paths in %.1f s (%.0f paths/s, %.2f M shadow rays/s), estimated error %.2f%%\nshbake: wrote %s\n",
+                   static_cast<unsigned long long>(st.counts.paths), st.seconds, st.counts.paths / st.seconds,
+                   st.counts.shadow_rays / st.seconds * 1e-6, 100 * st.relative_error, out_path.c_str());
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "shbake: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shbake: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,35 @@
+// Progress bar drawing. See progress_bar.h.
+#include "progress_bar.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace shbake {
+
+void ProgressBar::update(const BakeProgress& p) {
+  if (!enabled_) return;
+  if (p.elapsed - last_draw_ < 0.2 && last_draw_ >= 0) return;  // at most 5 redraws a second
+  last_draw_ = p.elapsed;
+  double fraction = 0;
+  if (p.target_paths > 0) fraction = double(p.paths) / double(p.target_paths);
+  if (p.time_limit > 0) fraction = std::max(fraction, p.elapsed / p.time_limit);
+  fraction = std::clamp(fraction, 0.0, 1.0);
+  const double rate = p.elapsed > 0 ? p.paths / p.elapsed : 0;
+  const double left = fraction > 0 ? p.elapsed * (1.0 - fraction) / fraction : 0;
+  constexpr int kWidth = 28;
+  const int filled = static_cast<int>(std::lround(fraction * kWidth));
+  std::string bar(filled, '#');
+  bar += std::string(kWidth - filled, '.');
+  char err[32] = "  --";
+  if (p.relative_error > 0) std::snprintf(err, sizeof err, "%5.2f%%", 100.0 * p.relative_error);
+  std::fprintf(stderr, "\r[%s] %3.0f%%  %llu paths  %.0f paths/s  error %s  %.0fs left   ", bar.c_str(), 100 * fraction,
+               static_cast<unsigned long long>(p.paths), rate, err, left);
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+void ProgressBar::finish() {
+  if (enabled_ && drawn_) std::fprintf(stderr, "\n");
+}
+
+}  // namespace shbake

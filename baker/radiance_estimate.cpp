@@ -1,0 +1,80 @@
+// Path tracing with next-event estimation and multiple importance sampling. See radiance_estimate.h.
+//
+// At every non-delta node the direct light is estimated twice, by an emitter point (area pdf
+// converted to solid angle, p_light = pdf_area d^2 / cos_e) and by the BSDF-sampled ray when it
+// hits an emitter, each weighted by the power heuristic (Veach 1997, ch. 9). Near a crease the
+// emitter sample's 1/d^2 would give infinite variance; the BSDF sample takes those directions over.
+#include "radiance_estimate.h"
+
+namespace shbake {
+
+namespace {
+double power_heuristic(double a, double b) {
+  const double a2 = a * a, b2 = b * b;
+  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
+}
+}  // namespace
+
+RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const SurfaceHit& start, const Vec3& wo_start, Pcg32& rng) {
+  RadianceEstimate out;
+  const double eps = ctx.tracer.epsilon();
+  SurfaceHit s = start;
+  Vec3 wo = wo_start;
+  Vec3 throughput(1.0);
+  for (int depth = 0; depth < ctx.max_depth; ++depth) {
+    const Material& m = ctx.scene.material_of(s.triangle);
+    if (!m.reflects()) break;
+    const Vec3 n = s.facing_normal;  // faces wo
+    if (!m.mirror) {
+      // Emitter sample: f Le cos_s / p_light, weighted against the BSDF's pdf for the same direction.
+      const EmitterSample e = ctx.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+      const Vec3 to = e.position - s.position;
+      const double d2 = glm::dot(to, to);
+      if (d2 > 0) {
+        const Vec3 w = to / std::sqrt(d2);
+        const double cos_s = glm::dot(n, w), cos_e = -glm::dot(e.normal, w);
+        if (cos_s > 0 && cos_e > 0) {
+          const Vec3 f = bsdf_eval(m, n, wo, w);
+          if (f.x > 0 || f.y > 0 || f.z > 0) {
+            ShadowRay ray;
+            ray.org = s.position + n * eps;
+            ray.dir = (e.position + e.normal * eps) - ray.org;
+            ray.tnear = 0;
+            ray.tfar = 1.0 - 1e-4;
+            ctx.tracer.occluded({&ray, 1});
+            ++out.rays;
+            if (!ray.blocked) {
+              const double p_light = e.pdf_area * d2 / cos_e;
+              const double mis = power_heuristic(p_light, bsdf_pdf(m, n, wo, w));
+              out.radiance += throughput * f * e.radiance * (cos_s / p_light * mis);
+            }
+          }
+        }
+      }
+    }
+    const BsdfSample b = bsdf_sample(m, n, wo, rng.uniform(), rng.uniform(), rng.uniform());
+    if (!b.valid) break;
+    const double p_bsdf = b.delta ? 0.0 : bsdf_pdf(m, n, wo, b.wo);
+    throughput *= b.weight;
+    if (!russian_roulette(throughput, rng)) break;
+    Hit hit;
+    ++out.rays;
+    if (!ctx.tracer.intersect(s.position + n * eps, b.wo, 0.0, 1e300, hit)) break;
+    const SurfaceHit next = make_surface_hit(ctx.scene, hit, b.wo);
+    const Vec3 le = emitted_radiance(ctx.scene, next, -b.wo);
+    if (le.x > 0 || le.y > 0 || le.z > 0) {
+      double mis = 1.0;  // after a mirror bounce only this strategy can find the emitter
+      if (!b.delta) {
+        const double cos_e = std::abs(glm::dot(next.face_normal, b.wo));
+        const double p_light = ctx.emitters.pdf_area(next.triangle) * hit.t * hit.t / std::max(cos_e, 1e-300);
+        mis = power_heuristic(p_bsdf, p_light);
+      }
+      out.radiance += throughput * le * mis;
+    }
+    s = next;
+    wo = -b.wo;
+  }
+  return out;
+}
+
+}  // namespace shbake

@@ -1,0 +1,101 @@
+// Embree 3 implementation of RayTracer. Nothing else in shbake includes an Embree header.
+#include "ray_tracer.h"
+
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include <embree3/rtcore.h>
+
+namespace shbake {
+
+struct RayTracer::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  Vec3 centre{0.0};  // Embree works in coordinates relative to the scene's centre
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+RayTracer::RayTracer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) throw std::runtime_error("Embree: cannot create a device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // Vertices are stored relative to the scene's centre so that float precision is spent on the
+  // scene and not on its distance from the origin.
+  const Vec3 centre = 0.5 * (scene.bounds.lo + scene.bounds.hi);
+  impl_->centre = centre;
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                         scene.positions.size()));
+  for (size_t i = 0; i < scene.positions.size(); ++i)
+    for (int c = 0; c < 3; ++c) vb[3 * i + c] = static_cast<float>(scene.positions[i][c] - centre[c]);
+  auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t),
+                                                            scene.triangles.size()));
+  for (size_t t = 0; t < scene.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c) ib[3 * t + c] = scene.triangles[t][c];
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(impl_->scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(impl_->scene);
+  // Float positions (relative to the centre) carry ~1e-7 relative error of the scene's extent.
+  epsilon_ = 1e-5 * scene.bounds.diagonal();
+}
+
+RayTracer::~RayTracer() = default;
+
+bool RayTracer::intersect(const Vec3& org, const Vec3& dir, double tnear, double tfar, Hit& hit) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh{};
+  const Vec3 o = org - impl_->centre;
+  rh.ray.org_x = static_cast<float>(o.x);
+  rh.ray.org_y = static_cast<float>(o.y);
+  rh.ray.org_z = static_cast<float>(o.z);
+  rh.ray.dir_x = static_cast<float>(dir.x);
+  rh.ray.dir_y = static_cast<float>(dir.y);
+  rh.ray.dir_z = static_cast<float>(dir.z);
+  rh.ray.tnear = static_cast<float>(tnear);
+  rh.ray.tfar = tfar < std::numeric_limits<float>::max() ? static_cast<float>(tfar) : std::numeric_limits<float>::infinity();
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit.t = rh.ray.tfar;
+  hit.triangle = rh.hit.primID;
+  hit.u = rh.hit.u;
+  hit.v = rh.hit.v;
+  return true;
+}
+
+void RayTracer::occluded(std::span<ShadowRay> rays) const {
+  if (rays.empty()) return;
+  thread_local std::vector<RTCRay> buffer;
+  buffer.resize(rays.size());
+  for (size_t i = 0; i < rays.size(); ++i) {
+    RTCRay& r = buffer[i];
+    r = RTCRay{};
+    const Vec3 o = rays[i].org - impl_->centre;
+    r.org_x = static_cast<float>(o.x);
+    r.org_y = static_cast<float>(o.y);
+    r.org_z = static_cast<float>(o.z);
+    r.dir_x = static_cast<float>(rays[i].dir.x);
+    r.dir_y = static_cast<float>(rays[i].dir.y);
+    r.dir_z = static_cast<float>(rays[i].dir.z);
+    r.tnear = static_cast<float>(rays[i].tnear);
+    r.tfar = static_cast<float>(rays[i].tfar);
+    r.mask = 0xFFFFFFFFu;
+    r.flags = 0;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  rtcOccluded1M(impl_->scene, &context, buffer.data(), static_cast<unsigned>(buffer.size()), sizeof(RTCRay));
+  // Embree sets tfar to -inf for an occluded ray.
+  for (size_t i = 0; i < rays.size(); ++i) rays[i].blocked = buffer[i].tfar < 0;
+}
+
+}  // namespace shbake

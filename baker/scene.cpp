@@ -1,0 +1,256 @@
+// OBJ/MTL loading (through tinyobjloader), validation and subdivision of the scene. See scene.h.
+#include "scene.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+#include <tiny_obj_loader.h>
+
+#include "error.h"
+
+namespace shbake {
+
+namespace {
+
+std::string directory_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1);
+}
+
+/// tinyobjloader reads "nan" or "1e999" as some number without complaint, so every vertex line is
+/// checked here first, with its line number.
+void check_vertex_lines(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open scene file");
+  std::string line;
+  long line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const size_t i = line.find_first_not_of(" \t");
+    if (i == std::string::npos || line[i] != 'v' || i + 1 >= line.size() || (line[i + 1] != ' ' && line[i + 1] != '\t'))
+      continue;
+    std::istringstream ls(line.substr(i + 1));
+    for (int c = 0; c < 3; ++c) {
+      std::string token;
+      if (!(ls >> token)) throw InputError(path, line_no, "vertex needs 3 coordinates");
+      char* end = nullptr;
+      const double v = std::strtod(token.c_str(), &end);
+      if (end == token.c_str() || *end != '\0') throw InputError(path, line_no, "vertex coordinate '" + token + "' is not a number");
+      if (!std::isfinite(v)) throw InputError(path, line_no, "vertex coordinate '" + token + "' is not finite");
+    }
+  }
+}
+
+/// Line of "newmtl name" in the MTL files of the OBJ, for messages about that material.
+std::string material_location(const std::string& obj_path, const std::string& name) {
+  std::ifstream in(obj_path);
+  std::string line;
+  std::vector<std::string> libs;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string w;
+    ls >> w;
+    if (w == "mtllib") {
+      std::string lib;
+      while (ls >> lib) libs.push_back(directory_of(obj_path) + lib);
+    }
+  }
+  for (const std::string& lib : libs) {
+    std::ifstream m(lib);
+    long n = 0;
+    while (std::getline(m, line)) {
+      ++n;
+      std::istringstream ls(line);
+      std::string w, v;
+      ls >> w >> v;
+      if (w == "newmtl" && v == name) return lib + ":" + std::to_string(n);
+    }
+  }
+  return obj_path;
+}
+
+Vec3 to_vec(const tinyobj::real_t* v) { return Vec3(v[0], v[1], v[2]); }
+
+}  // namespace
+
+Scene load_obj_scene(const std::string& path) {
+  check_vertex_lines(path);
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  config.vertex_color = false;
+  config.mtl_search_path = directory_of(path);
+  tinyobj::ObjReader reader;
+  const bool ok = reader.ParseFromFile(path, config);
+  const std::string& warn = reader.Warning();
+  if (!ok) {
+    std::string err = reader.Error();
+    while (!err.empty() && (err.back() == '\n')) err.pop_back();
+    throw InputError(path, "cannot parse OBJ: " + (err.empty() ? std::string("unknown error") : err));
+  }
+  if (warn.find("Material file") != std::string::npos || warn.find("Failed to load material") != std::string::npos) {
+    std::string w = warn.substr(0, warn.find('\n'));
+    throw InputError(path, "missing material library: " + w);
+  }
+  if (warn.find("not found in .mtl") != std::string::npos) {
+    std::string w = warn.substr(warn.find("material"));
+    throw InputError(path, "usemtl names an undefined material: " + w.substr(0, w.find('\n')));
+  }
+
+  Scene scene;
+  scene.path = path;
+  const auto& attrib = reader.GetAttrib();
+  const size_t nverts = attrib.vertices.size() / 3;
+  for (size_t i = 0; i < nverts; ++i) scene.positions.push_back(to_vec(&attrib.vertices[3 * i]));
+
+  for (const auto& m : reader.GetMaterials()) {
+    Material mat;
+    mat.name = m.name;
+    mat.kd = to_vec(m.diffuse);
+    mat.ks = to_vec(m.specular);
+    mat.ke = to_vec(m.emission);
+    mat.ns = m.shininess;
+    mat.mirror = (m.illum == 3 || m.illum == 5);
+    const std::string where = material_location(path, m.name);
+    for (int c = 0; c < 3; ++c) {
+      if (mat.kd[c] < 0 || mat.ks[c] < 0 || mat.ke[c] < 0 || !std::isfinite(mat.kd[c]) || !std::isfinite(mat.ks[c]) ||
+          !std::isfinite(mat.ke[c]))
+        throw InputError(where, "material '" + m.name + "': Kd, Ks and Ke must be finite and non-negative");
+      const double sum = mat.mirror ? mat.ks[c] : mat.kd[c] + mat.ks[c];
+      if (sum > 1.0 + 1e-6) {
+        std::ostringstream s;
+        s << "material '" << m.name << "': " << (mat.mirror ? "Ks" : "Kd + Ks") << " = " << sum << " > 1 in channel "
+          << "RGB"[c] << " (it would create energy; lower Kd or Ks)";
+        throw InputError(where, s.str());
+      }
+    }
+    if (mat.has_phong() && !(mat.ns >= 0 && mat.ns <= 1e6))
+      throw InputError(where, "material '" + m.name + "': Ns must be in [0, 1e6]");
+    if (mat.mirror) mat.kd = Vec3(0.0);  // a perfect mirror has no diffuse part (DESIGN.md)
+    scene.materials.push_back(mat);
+  }
+  int default_material = -1;
+
+  size_t degenerate = 0;
+  for (const auto& shape : reader.GetShapes()) {
+    const auto& mesh = shape.mesh;
+    for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
+      if (mesh.num_face_vertices[f] != 3) throw InputError(path, "face in '" + shape.name + "' is not a triangle after triangulation");
+      std::array<uint32_t, 3> tri{};
+      for (int j = 0; j < 3; ++j) {
+        const int idx = mesh.indices[3 * f + j].vertex_index;
+        if (idx < 0 || static_cast<size_t>(idx) >= nverts)
+          throw InputError(path, "face in '" + shape.name + "' refers to vertex " + std::to_string(idx + 1) + ", which does not exist");
+        tri[j] = static_cast<uint32_t>(idx);
+      }
+      int mat = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];
+      if (mat < 0) {
+        if (default_material < 0) {
+          Material d;
+          d.name = "(default)";
+          d.kd = Vec3(0.5);
+          default_material = static_cast<int>(scene.materials.size());
+          scene.materials.push_back(d);
+          scene.warnings.push_back("faces without a material get the default: diffuse, Kd = 0.5");
+        }
+        mat = default_material;
+      }
+      const Vec3 a = scene.positions[tri[0]], b = scene.positions[tri[1]], c = scene.positions[tri[2]];
+      const double area2 = glm::length(glm::cross(b - a, c - a));
+      const double scale = std::max({glm::length(b - a), glm::length(c - a), glm::length(c - b)});
+      if (!(area2 > 1e-12 * scale * scale)) {
+        ++degenerate;
+        continue;
+      }
+      scene.triangles.push_back(tri);
+      scene.triangle_material.push_back(static_cast<uint32_t>(mat));
+      for (uint32_t v : tri) scene.bounds.extend(scene.positions[v]);
+    }
+  }
+  if (degenerate > 0) scene.warnings.push_back("skipped " + std::to_string(degenerate) + " degenerate (zero-area) triangles");
+  if (scene.triangles.empty()) throw InputError(path, "the scene has no (non-degenerate) triangles");
+  bool has_emitter = false;
+  for (size_t t = 0; t < scene.triangles.size(); ++t) has_emitter |= scene.material_of(t).is_emitter();
+  if (!has_emitter) throw InputError(path, "the scene has no emitter: give at least one material a Ke > 0");
+  return scene;
+}
+
+void subdivide_scene(Scene& scene, double max_edge) {
+  if (!(max_edge > 0)) return;
+  const double limit2 = max_edge * max_edge;
+  for (int round = 0; round < 64; ++round) {
+    // Split every edge longer than max_edge once, at its midpoint, shared through an edge map.
+    std::unordered_map<uint64_t, uint32_t> midpoint;
+    auto key = [](uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a); };
+    auto long_edge = [&](uint32_t a, uint32_t b) {
+      const Vec3 d = scene.positions[a] - scene.positions[b];
+      return glm::dot(d, d) > limit2;
+    };
+    bool any = false;
+    for (const auto& tri : scene.triangles)
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t a = tri[j], b = tri[(j + 1) % 3];
+        if (long_edge(a, b) && !midpoint.count(key(a, b))) {
+          midpoint[key(a, b)] = static_cast<uint32_t>(scene.positions.size());
+          scene.positions.push_back(0.5 * (scene.positions[a] + scene.positions[b]));
+          any = true;
+        }
+      }
+    if (!any) return;
+    std::vector<std::array<uint32_t, 3>> tris;
+    std::vector<uint32_t> mats;
+    tris.reserve(scene.triangles.size() * 3);
+    for (size_t t = 0; t < scene.triangles.size(); ++t) {
+      const auto tri = scene.triangles[t];
+      const uint32_t mat = scene.triangle_material[t];
+      int mid[3];  // midpoint of edge j (tri[j], tri[j+1]) or -1
+      int n_split = 0;
+      for (int j = 0; j < 3; ++j) {
+        auto it = midpoint.find(key(tri[j], tri[(j + 1) % 3]));
+        mid[j] = it == midpoint.end() ? -1 : static_cast<int>(it->second);
+        n_split += mid[j] >= 0;
+      }
+      auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+        tris.push_back({a, b, c});
+        mats.push_back(mat);
+      };
+      if (n_split == 0) {
+        emit(tri[0], tri[1], tri[2]);
+      } else if (n_split == 3) {
+        const uint32_t m0 = mid[0], m1 = mid[1], m2 = mid[2];
+        emit(tri[0], m0, m2);
+        emit(m0, tri[1], m1);
+        emit(m2, m1, tri[2]);
+        emit(m0, m1, m2);
+      } else if (n_split == 1) {
+        int j = mid[0] >= 0 ? 0 : mid[1] >= 0 ? 1 : 2;
+        const uint32_t a = tri[j], b = tri[(j + 1) % 3], c = tri[(j + 2) % 3], m = mid[j];
+        emit(a, m, c);
+        emit(m, b, c);
+      } else {
+        // Two split edges: the unsplit one is edge j (a, b); c is opposite. Midpoints mb on (b, c)
+        // and mc on (c, a). Cut off the corner triangle at c, split the remaining quad
+        // (a, b, mb, mc) along its shorter diagonal.
+        int j = mid[0] < 0 ? 0 : mid[1] < 0 ? 1 : 2;
+        const uint32_t a = tri[j], b = tri[(j + 1) % 3], c = tri[(j + 2) % 3];
+        const uint32_t mb = mid[(j + 1) % 3], mc = mid[(j + 2) % 3];
+        emit(mc, mb, c);
+        const double d1 = glm::length(scene.positions[a] - scene.positions[mb]);
+        const double d2 = glm::length(scene.positions[b] - scene.positions[mc]);
+        if (d1 <= d2) {
+          emit(a, b, mb);
+          emit(a, mb, mc);
+        } else {
+          emit(a, b, mc);
+          emit(b, mb, mc);
+        }
+      }
+    }
+    scene.triangles = std::move(tris);
+    scene.triangle_material = std::move(mats);
+  }
+}
+
+}  // namespace shbake

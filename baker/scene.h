@@ -1,0 +1,62 @@
+// The scene the baker works on: triangles, their materials and emitters, loaded from OBJ + MTL.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sampling.h"
+
+namespace shbake {
+
+/// Material semantics of DESIGN.md: Kd diffuse, Ks/Ns normalised modified Phong, illum 3/5 a
+/// perfect mirror of reflectance Ks, Ke a one-sided Lambertian emitter on the normal's side.
+struct Material {
+  std::string name;
+  Vec3 kd{0.0}, ks{0.0}, ke{0.0};
+  double ns = 0.0;  // Phong exponent
+  bool mirror = false;
+
+  bool is_emitter() const { return ke.x > 0 || ke.y > 0 || ke.z > 0; }
+  bool has_phong() const { return !mirror && (ks.x > 0 || ks.y > 0 || ks.z > 0); }
+  bool reflects() const { return mirror ? (ks.x > 0 || ks.y > 0 || ks.z > 0) : (kd.x > 0 || kd.y > 0 || kd.z > 0 || has_phong()); }
+};
+
+struct Bounds {
+  Vec3 lo{1e300}, hi{-1e300};
+  void extend(const Vec3& p) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  double diagonal() const { return glm::length(hi - lo); }
+};
+
+struct Scene {
+  std::string path;
+  std::vector<Vec3> positions;
+  std::vector<std::array<uint32_t, 3>> triangles;
+  std::vector<uint32_t> triangle_material;
+  std::vector<Material> materials;
+  Bounds bounds;
+  /// Things the loader noticed but could go on with (skipped degenerate faces, default materials).
+  std::vector<std::string> warnings;
+
+  /// Unnormalised geometric normal (b - a) x (c - a), counter-clockwise winding: the emitting side.
+  Vec3 triangle_cross(size_t t) const {
+    const auto& tri = triangles[t];
+    return glm::cross(positions[tri[1]] - positions[tri[0]], positions[tri[2]] - positions[tri[0]]);
+  }
+  const Material& material_of(size_t t) const { return materials[triangle_material[t]]; }
+};
+
+/// Loads an OBJ (and the MTL files it names) with tinyobjloader and checks it: every coordinate
+/// finite, the MTL present, Kd + Ks <= 1 per channel, at least one emitter. Throws InputError with
+/// the file and, where known, the line.
+Scene load_obj_scene(const std::string& path);
+
+/// Splits triangles until no edge is longer than max_edge, by conforming edge-midpoint refinement
+/// (an edge split in one triangle is split in its neighbour too, so the mesh stays crack-free).
+void subdivide_scene(Scene& scene, double max_edge);
+
+}  // namespace shbake

@@ -1,0 +1,79 @@
+// Real spherical harmonics: the recurrence evaluation and the zonal lobe factors. See sh.h.
+#include "sh.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace shbake {
+
+void sh_eval(int order, double x, double y, double z, std::span<double> out) {
+  if (order < 0 || order > kMaxShOrder) throw std::invalid_argument("sh_eval: order out of range");
+  if (out.size() < static_cast<size_t>(sh_count(order))) throw std::invalid_argument("sh_eval: output too small");
+  constexpr double kSqrt2 = std::numbers::sqrt2;
+  // Real and imaginary parts of (x + i y)^m, built up as m grows.
+  double cm = 1.0, sm = 0.0;
+  double pmm = 0.5 / std::sqrt(std::numbers::pi);  // pbar_00
+  for (int m = 0; m <= order; ++m) {
+    if (m > 0) {
+      pmm *= std::sqrt((2.0 * m + 1.0) / (2.0 * m));
+      const double c = cm * x - sm * y;
+      const double s = cm * y + sm * x;
+      cm = c;
+      sm = s;
+    }
+    // Column m of the Legendre table, l = m .. order.
+    double p_lm2 = 0.0;  // pbar_{l-2,m}
+    double p_lm1 = pmm;  // pbar_{l-1,m}
+    for (int l = m; l <= order; ++l) {
+      double p;
+      if (l == m) {
+        p = pmm;
+      } else if (l == m + 1) {
+        p = std::sqrt(2.0 * m + 3.0) * z * pmm;
+      } else {
+        const double l2 = double(l) * l, m2 = double(m) * m, lm1 = double(l - 1);
+        const double a = std::sqrt((4.0 * l2 - 1.0) / (l2 - m2));
+        const double b = std::sqrt((lm1 * lm1 - m2) / (4.0 * lm1 * lm1 - 1.0));
+        p = a * (z * p_lm1 - b * p_lm2);
+      }
+      if (l > m) {
+        p_lm2 = p_lm1;
+        p_lm1 = p;
+      }
+      if (m == 0) {
+        out[sh_index(l, 0)] = p;
+      } else {
+        out[sh_index(l, m)] = kSqrt2 * p * cm;
+        out[sh_index(l, -m)] = kSqrt2 * p * sm;
+      }
+    }
+  }
+}
+
+std::vector<double> sh_eval(int order, double x, double y, double z) {
+  std::vector<double> out(sh_count(order));
+  sh_eval(order, x, y, z, out);
+  return out;
+}
+
+std::vector<double> cosine_power_lobe_factors(double n, int order) {
+  std::vector<double> a(order + 1, 0.0);
+  if (order >= 0) a[0] = 1.0;
+  if (order >= 1) a[1] = (n + 1.0) / (n + 2.0);
+  for (int l = 2; l <= order; ++l) a[l] = a[l - 2] * (n - l + 2.0) / (n + l + 1.0);
+  return a;
+}
+
+std::vector<double> clamped_cosine_factors(int order) {
+  // max(0, t) = (2 pi / 2) * h(t) with n = 1: 2 pi integral max(0,t) P_l = pi * a_l(1).
+  std::vector<double> a = cosine_power_lobe_factors(1.0, order);
+  for (double& v : a) v *= std::numbers::pi;
+  return a;
+}
+
+int phong_bands_needed(double n, int max_order) {
+  const int bands = static_cast<int>(std::ceil(3.0 * std::sqrt(std::max(n, 0.0))));
+  return std::clamp(bands, 1, max_order);
+}
+
+}  // namespace shbake

@@ -1,0 +1,66 @@
+// Real spherical harmonics in shbake's convention: basis evaluation, indexing and zonal lobes.
+//
+// The convention (DESIGN.md, "Spherical harmonics convention") is the contract between the baker,
+// the viewer and every tool that reads our files:
+//   - real, orthonormal on the unit sphere: integral of Y_i Y_j over the sphere = delta_ij;
+//   - index k = l (l + 1) + m, 0 <= l <= L, -l <= m <= l, so (L + 1)^2 coefficients per channel;
+//   - no Condon-Shortley phase;
+//   - world-space directions, theta measured from +z, phi from +x toward +y, hence
+//       Y_00 = 1 / (2 sqrt(pi)),  Y_1,-1 = c y,  Y_1,0 = c z,  Y_1,1 = c x,  c = sqrt(3 / (4 pi));
+//   - for m > 0:  Y_lm = sqrt(2) N_lm P_l^m(cos theta) cos(m phi),
+//     for m < 0:  Y_lm = sqrt(2) N_l|m| P_l^|m|(cos theta) sin(|m| phi),
+//     with N_lm = sqrt((2l + 1) / (4 pi) (l - m)! / (l + m)!).
+// A constant radiance L over the sphere therefore has C_0 = 2 sqrt(pi) L and nothing else.
+#pragma once
+
+#include <cmath>
+#include <numbers>
+#include <span>
+#include <vector>
+
+namespace shbake {
+
+/// Highest SH order the library supports (tested up to this band).
+inline constexpr int kMaxShOrder = 64;
+
+/// Number of coefficients per colour channel for order L: (L + 1)^2.
+constexpr int sh_count(int order) { return (order + 1) * (order + 1); }
+/// Flat index of (l, m): l (l + 1) + m.
+constexpr int sh_index(int l, int m) { return l * (l + 1) + m; }
+/// Band l of flat index k.
+inline int sh_band(int k) { return static_cast<int>(std::floor(std::sqrt(static_cast<double>(k)) + 1e-9)); }
+
+/// Y_00 = 1 / (2 sqrt(pi)).
+inline constexpr double kY00 = 0.28209479177387814347;
+
+/// Evaluates every Y_k(w), k < (order + 1)^2, at the unit direction (x, y, z) into out.
+///
+/// Method: the fully normalised associated Legendre functions divided by sin^m(theta),
+/// pbar_lm(z) = N_lm P_l^m(z) / s^m with s = sin(theta), follow the stable three-term recurrences
+///   pbar_mm     = sqrt((2m + 1) / (2m)) pbar_{m-1,m-1},              pbar_00 = 1 / sqrt(4 pi)
+///   pbar_{m+1,m} = sqrt(2m + 3) z pbar_mm
+///   pbar_lm     = a_lm (z pbar_{l-1,m} - b_lm pbar_{l-2,m}),
+///     a_lm = sqrt((4 l^2 - 1) / (l^2 - m^2)),  b_lm = sqrt(((l - 1)^2 - m^2) / (4 (l - 1)^2 - 1)),
+/// and s^m cos(m phi), s^m sin(m phi) are the real and imaginary parts of (x + i y)^m. No factorial
+/// and no trigonometric call is needed, and nothing divides by s, so the poles are exact.
+/// (The recurrence is the standard one, e.g. Press et al., Numerical Recipes 3rd ed., section 6.7.)
+void sh_eval(int order, double x, double y, double z, std::span<double> out);
+
+/// Convenience overload returning a new vector.
+std::vector<double> sh_eval(int order, double x, double y, double z);
+
+/// Zonal factors a_l, l = 0..order, of the normalised clamped cosine-power lobe
+/// h(t) = (n + 1) / (2 pi) max(0, t)^n, such that its SH coefficients about the axis a are
+/// C_lm = a_l Y_lm(a) (Funk-Hecke: a_l = 2 pi integral_{-1}^{1} h(t) P_l(t) dt).
+/// Closed form: a_0 = 1, a_1 = (n + 1) / (n + 2), a_l = a_{l-2} (n - l + 2) / (n + l + 1).
+std::vector<double> cosine_power_lobe_factors(double n, int order);
+
+/// Zonal factors of the clamped cosine max(0, t) (the irradiance kernel, not normalised):
+/// A_0 = pi, A_1 = 2 pi / 3, A_2 = pi / 4, A_l = 0 for odd l > 1 (Ramamoorthi and Hanrahan 2001).
+std::vector<double> clamped_cosine_factors(int order);
+
+/// Recommended SH order to represent a Phong lobe of exponent n to about 1% L2 error
+/// (DESIGN.md: about 3 sqrt(n) bands), capped at max_order.
+int phong_bands_needed(double n, int max_order);
+
+}  // namespace shbake

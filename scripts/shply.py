@@ -1,0 +1,68 @@
+"""Reads shbake's per-vertex SH PLY files with the standard library only (numpy optional elsewhere).
+
+Usage as a module: mesh = read_sh_ply(path) -> dict with 'order', 'meta', 'vertices' (list of dicts
+with x y z nx ny nz, 'sh' = list of (r, g, b) per coefficient, 'kind'), 'faces'.
+Usage as a script: python3 scripts/shply.py FILE.ply  prints a summary of band 0 radiance.
+"""
+import math
+import struct
+import sys
+
+_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h", "int16": "h",
+          "ushort": "H", "uint16": "H", "int": "i", "int32": "i", "uint": "I", "uint32": "I",
+          "float": "f", "float32": "f", "double": "d", "float64": "d"}
+
+
+def read_sh_ply(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode("ascii").splitlines()
+    meta, elements = {}, []
+    for line in header:
+        w = line.split()
+        if not w:
+            continue
+        if w[0] == "comment" and len(w) >= 2:
+            meta[w[1]] = line.split(None, 2)[2] if len(w) > 2 else ""
+        elif w[0] == "element":
+            elements.append((w[1], int(w[2]), []))
+        elif w[0] == "property":
+            elements[-1][2].append(tuple(w[1:]))
+    order = int(meta["sh_order"])
+    nk = (order + 1) ** 2
+    off = end
+    verts, faces = [], []
+    for name, count, props in elements:
+        if name == "vertex":
+            fmt = "<" + "".join(_TYPES[p[0]] for p in props)
+            size = struct.calcsize(fmt)
+            names = [p[1] for p in props]
+            for i in range(count):
+                vals = dict(zip(names, struct.unpack_from(fmt, data, off)))
+                off += size
+                vals["sh"] = [(vals[f"sh_r_{k}"], vals[f"sh_g_{k}"], vals[f"sh_b_{k}"]) for k in range(nk)]
+                verts.append(vals)
+        elif name == "face":
+            for i in range(count):
+                n = data[off]
+                off += 1
+                faces.append(struct.unpack_from("<%di" % n, data, off))
+                off += 4 * n
+    return {"order": order, "meta": meta, "vertices": verts, "faces": faces}
+
+
+def band0_radiance(v):
+    """Radiance of the constant part: C_0 * Y_00, per channel."""
+    y00 = 0.5 / math.sqrt(math.pi)
+    return tuple(c * y00 for c in v["sh"][0])
+
+
+if __name__ == "__main__":
+    m = read_sh_ply(sys.argv[1])
+    vals = [band0_radiance(v) for v in m["vertices"]]
+    lum = sorted(sum(c) / 3 for c in vals)
+    print(f"{len(vals)} vertices, order {m['order']}, band-0 radiance min {lum[0]:.4g} "
+          f"median {lum[len(lum)//2]:.4g} max {lum[-1]:.4g}")
+    for k, v in m["meta"].items():
+        print(f"  {k}: {v}")
