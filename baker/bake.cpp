@@ -42,15 +42,29 @@ struct BatchStatistics {
   }
 };
 
-double relative_error(const BatchStatistics& s, const std::vector<double>& emission) {
+/// The bake's error figure: the RMS over sample points (and sides) that received light of their
+/// relative standard error, sum_k,c se^2 / sum_k,c mean^2 (by Parseval, the relative RMS standard
+/// error of the radiance function over directions). Emission is exact and counts in the means.
+double relative_error(const BatchStatistics& s, const std::vector<double>& emission, const SurfacePoints& points) {
   if (s.n < 2) return 0.0;
-  double err2 = 0, val2 = 0;
-  for (size_t j = 0; j < s.sum.size(); ++j) {
-    const double e = s.std_error(j), m = s.mean(j) + emission[j];
-    err2 += e * e;
-    val2 += m * m;
-  }
-  return val2 > 0 ? std::sqrt(err2 / val2) : 0.0;
+  double sum = 0;
+  size_t count = 0;
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int side = 0; side < points.sides[i]; ++side) {
+      double err2 = 0, val2 = 0;
+      for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
+        for (int c = 0; c < 3; ++c) {
+          const size_t j = points.slot(i, side, k, c);
+          const double e = s.std_error(j), m = s.mean(j) + emission[j];
+          err2 += e * e;
+          val2 += m * m;
+        }
+      if (val2 > 0) {
+        sum += err2 / val2;
+        ++count;
+      }
+    }
+  return count ? std::sqrt(sum / double(count)) : 0.0;
 }
 
 }  // namespace
@@ -109,7 +123,7 @@ BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, co
     }
     batch += w;
     const double now = seconds_since(t0);
-    const double rel = relative_error(stats, emission);
+    const double rel = relative_error(stats, emission, points);
     if (now >= next_checkpoint || batch >= total_batches) {
       result.stats.history.push_back({now, result.stats.counts.paths, rel});
       while (next_checkpoint <= now) next_checkpoint *= 2.0;
@@ -130,7 +144,7 @@ BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, co
   }
   result.stats.seconds = seconds_since(t0);
   result.stats.batches = stats.n;
-  result.stats.relative_error = relative_error(stats, emission);
+  result.stats.relative_error = relative_error(stats, emission, points);
   result.mean.resize(slots);
   result.std_error.resize(slots);
   for (size_t j = 0; j < slots; ++j) {

@@ -45,9 +45,9 @@ struct BakeStats {
   double seconds = 0;
   int threads = 1;
   bool interrupted = false;
-  /// Relative RMS standard error: sqrt(sum of the variances of all coefficient means) over
-  /// sqrt(sum of their squares). By Parseval this is the RMS over points, sides, channels and
-  /// directions of the radiance's standard error, relative to the RMS radiance.
+  /// Estimated relative error: the RMS over lit sample points (and sides) of each point's relative
+  /// standard error sqrt(sum_k,c se_kc^2 / sum_k,c C_kc^2), which by Parseval is the relative RMS
+  /// standard error of its radiance over directions. se comes from the spread of batch means.
   double relative_error = 0;
   /// Per-point relative standard error of the band-0 coefficient (mean over channels), median and 95th percentile.
   double point_error_median = 0, point_error_p95 = 0;

@@ -145,8 +145,9 @@ int main(int argc, char** argv) {
       r["clamp_radius"] = params.kernel.clamp_radius;
       r["estimated_relative_error"] = st.relative_error;
       r["estimated_relative_error_definition"] =
-          "sqrt(sum of squared standard errors of all coefficient means) / sqrt(sum of squared means), over every "
-          "vertex, side, channel and coefficient: the relative RMS standard error of the radiance over points and directions";
+          "RMS over lit vertices (and sides) of sqrt(sum of squared standard errors of the coefficient means / sum of "
+          "squared means), channels and coefficients summed: by Parseval, the relative RMS standard error of each "
+          "vertex's radiance over directions, averaged in the RMS sense over vertices";
       r["point_relative_error_median"] = st.point_error_median;
       r["point_relative_error_p95"] = st.point_error_p95;
       nlohmann::json hist = nlohmann::json::array();
