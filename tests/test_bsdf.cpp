@@ -272,6 +272,7 @@ constexpr double kMinExpected = 5.0;
 
 TEST(BsdfMixed, SampledDirectionsFollowThePdf) {
   constexpr int kBinsCos = 10, kBinsPhi = 16;
+  constexpr int kN = kSamples;
   const Vec3 t = any_perpendicular(kNormal), b = glm::cross(kNormal, t);
   const Rule unit = gauss_legendre(16, 0.0, 1.0);
   int mi = 0;
