@@ -328,10 +328,12 @@ TEST(ShClosedForm, BandsUpToThreeMatchTheConvention) {
 
 // ---------------------------------------------------------------------------------------------
 
-// Independent evaluation: libstdc++'s recurrence and ours differ in order of operations; at l = 64
-// both accumulate ~l roundings of values up to sqrt((2l + 1) / (4 pi)) ~ 2.3. The error bound
-// below is relative to that band scale: 1e-12 is ~1e3 ulp, far below any convention error.
-constexpr double kIndependentTol = 1e-12;
+// Independent evaluation, error relative to the band scale sqrt((2l + 1) / (4 pi)) (~2.3 at l = 64).
+// Measured worst: 8.6e-13 at l = 64, m = 1, theta = 1e-3, and there it is libstdc++ that is off
+// (its value is 1.9e-11 low relative to the exact one; ours agrees to 1e-16, see the exact-reference
+// test below); elsewhere ~1e-14. 1e-11 leaves margin for that while any convention or coefficient
+// error is O(1e-3) or more.
+constexpr double kIndependentTol = 1e-11;
 
 TEST(ShIndependent, MatchesStdSphLegendreForEveryBand) {
   Pcg32 rng(64, 7);
@@ -380,6 +382,68 @@ TEST(ShIndependent, LowerOrdersArePrefixesOfMaxOrder) {
       const std::vector<double> part = sh_eval(order, d[0], d[1], d[2]);
       for (int k = 0; k < sh_count(order); ++k) ASSERT_EQ(part[k], full[k]) << "order " << order << " k " << k;
     }
+  }
+}
+
+// Reference values computed exactly (Python fractions: d^|m| P_l / dz^|m| from Rodrigues' formula,
+// evaluated at the very doubles below, times Re or Im of (x + i y)^|m|, then sqrt(2) N_l|m| at 50
+// digits): Y_lm = sqrt(2) N_l|m| P_l^(|m|)(z) Re/Im (x + i y)^|m|, the convention's polynomial form.
+struct ExactValue {
+  int l, m;
+  double x, y, z, value;
+};
+constexpr ExactValue kExactValues[] = {
+    {64, 0, 0.36, 0.48, 0.8, -0.40782152373948880717},
+    {64, 1, 0.36, 0.48, 0.8, 0.039160766821980764123},
+    {64, -1, 0.36, 0.48, 0.8, 0.05221435576264101883},
+    {64, 7, 0.36, 0.48, 0.8, 0.21575253791087148435},
+    {64, -32, 0.36, 0.48, 0.8, 0.55718134815677190725},
+    {64, 64, 0.36, 0.48, 0.8, -7.1698012180111481694e-15},
+    {64, -63, 0.36, 0.48, 0.8, 1.0972620710331877348e-13},
+    {33, 20, 0.36, 0.48, 0.8, 0.55324181376834060192},
+    {50, -49, 0.36, 0.48, 0.8, 1.2108475725465039007e-10},
+    {10, 3, 0.36, 0.48, 0.8, 0.14493799942413632292},
+    {64, 0, 0.0009999998333333417, 0.0, 0.9999995000000417, 3.2006496605685261023},
+    {64, 1, 0.0009999998333333417, 0.0, 0.9999995000000417, 0.14604805381916282233},
+    {64, -1, 0.0009999998333333417, 0.0, 0.9999995000000417, 0.0},
+    {64, 7, 0.0009999998333333417, 0.0, 0.9999995000000417, 3.2171262539257201679e-14},
+    {64, -32, 0.0009999998333333417, 0.0, 0.9999995000000417, 0.0},
+    {64, 64, 0.0009999998333333417, 0.0, 0.9999995000000417, 1.2021086312438412508e-192},
+    {64, -63, 0.0009999998333333417, 0.0, 0.9999995000000417, 0.0},
+    {33, 20, 0.0009999998333333417, 0.0, 0.9999995000000417, 1.0605712073575845401e-54},
+    {50, -49, 0.0009999998333333417, 0.0, 0.9999995000000417, 0.0},
+    {10, 3, 0.0009999998333333417, 0.0, 0.9999995000000417, 4.2335090117739538867e-8},
+    {64, 0, 0.6, 0.0, -0.8, -0.40782152373948880717},
+    {64, 1, 0.6, 0.0, -0.8, -0.065267944703301273538},
+    {64, -1, 0.6, 0.0, -0.8, 0.0},
+    {64, 7, 0.6, 0.0, -0.8, -0.22049981063389498993},
+    {64, -32, 0.6, 0.0, -0.8, 0.0},
+    {64, 64, 0.6, 0.0, -0.8, 7.6142717487701034795e-15},
+    {64, -63, 0.6, 0.0, -0.8, 0.0},
+    {33, 20, 0.6, 0.0, -0.8, -0.57976549852279222192},
+    {50, -49, 0.6, 0.0, -0.8, 0.0},
+    {10, 3, 0.6, 0.0, -0.8, 0.15484828998305162705},
+    {64, 0, -0.48, 0.6, -0.64, 0.24919789135697153153},
+    {64, 1, -0.48, 0.6, -0.64, -0.23193251719034804145},
+    {64, -1, -0.48, 0.6, -0.64, 0.28991564648793505181},
+    {64, 7, -0.48, 0.6, -0.64, 0.24606624627461608879},
+    {64, -32, -0.48, 0.6, -0.64, 0.22711368687137525022},
+    {64, 64, -0.48, 0.6, -0.64, 3.9827511779133338396e-8},
+    {64, -63, -0.48, 0.6, -0.64, 5.2207137120806858373e-8},
+    {33, 20, -0.48, 0.6, -0.64, 0.36857194666046243878},
+    {50, -49, -0.48, 0.6, -0.64, 1.3513745699970530392e-6},
+    {10, 3, -0.48, 0.6, -0.64, 0.29182011535286310675},
+};
+
+// Against exact values: only the recurrence's own rounding, ~l ulp of the band scale; 1e-13.
+constexpr double kExactRefTol = 1e-13;
+
+TEST(ShIndependent, MatchesExactRationalReference) {
+  for (const ExactValue& e : kExactValues) {
+    const std::vector<double> y = sh_eval(e.l, e.x, e.y, e.z);
+    const double scale = std::sqrt((2.0 * e.l + 1.0) / (4.0 * kPi));
+    EXPECT_NEAR(y[sh_index(e.l, e.m)], e.value, kExactRefTol * scale)
+        << "(" << e.l << "," << e.m << ") at (" << e.x << ", " << e.y << ", " << e.z << ")";
   }
 }
 
