@@ -66,13 +66,14 @@ void run_furnace(const FurnaceCase& fc) {
 // about 6 standard errors away.
 TEST(Furnace, Albedo050GivesRadiance2) { run_furnace({"furnace-050.obj", 0.5, 200000, 0.01}); }
 
-// Paths are ten bounces long on average; 100k paths give about 0.4% per vertex, 2% is 5 sigma.
-TEST(Furnace, Albedo090GivesRadiance10) { run_furnace({"furnace-090.obj", 0.9, 100000, 0.02}); }
+// Paths are ten bounces long on average. At 100k paths the noisiest corner had a standard error
+// of about 0.5% (measured); 200k paths bring that to about 0.37%, so 2% is over 5 sigma.
+TEST(Furnace, Albedo090GivesRadiance10) { run_furnace({"furnace-090.obj", 0.9, 200000, 0.02}); }
 
 TEST(Determinism, SameResultForAnyThreadCount) {
   BakeParams params;
   params.order = 2;
-  params.paths = 3000;
+  params.paths = 3200;  // 64 batches of 50: whole batches, so exactly this many paths
   params.seed = 5;
   const std::string scene = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
   params.threads = 1;
@@ -82,7 +83,7 @@ TEST(Determinism, SameResultForAnyThreadCount) {
   params.threads = 7;  // more threads than cores, and windows of a different size
   test::BakedScene seven = test::bake_file(scene, 100.0, params);
   ASSERT_EQ(one.result.mean.size(), two.result.mean.size());
-  EXPECT_EQ(one.result.stats.counts.paths, 3000u);
+  EXPECT_EQ(one.result.stats.counts.paths, 3200u);
   EXPECT_TRUE(one.result.mean == two.result.mean) << "1 and 2 threads differ";
   EXPECT_TRUE(one.result.mean == seven.result.mean) << "1 and 7 threads differ";
   EXPECT_TRUE(one.result.std_error == seven.result.std_error);
