@@ -42,27 +42,54 @@ struct BatchStatistics {
   }
 };
 
-/// The bake's error figure: the RMS over sample points (and sides) that received light of their
-/// relative standard error, sum_k,c se^2 / sum_k,c mean^2 (by Parseval, the relative RMS standard
-/// error of the radiance function over directions). Emission is exact and counts in the means.
-double relative_error(const BatchStatistics& s, const std::vector<double>& emission, const SurfacePoints& points) {
-  if (s.n < 2) return 0.0;
-  double sum = 0;
-  size_t count = 0;
+/// A point side counts as lit when its squared coefficient norm exceeds this fraction of the
+/// largest one in the scene. Float round-off at the seams of a mesh lets ~1e-38 through to the
+/// outer sides of a closed box; such sides are dark, not "lit with 100% error".
+constexpr double kLitFraction = 1e-14;  // in squared norm: 1e-7 in radiance
+constexpr double kErrorFloor = 1e-2;
+
+/// Relative standard error of every point side, sqrt(sum_k,c se^2 / (sum_k,c mean^2 + eps)) (by
+/// Parseval, the relative RMS standard error of its radiance over directions); index 2 i + side;
+/// -1 where the side is dark. Emission is exact and counts in the means. eps (DESIGN.md's
+/// regulariser of the relative MSE) is kErrorFloor^2 times the median lit sum of squares: a side
+/// darker than 1% of the median is judged against that 1%, so a faint leak of light into a closed
+/// solid does not read as a 100% error.
+std::vector<double> point_side_errors(const BatchStatistics& s, const std::vector<double>& emission, const SurfacePoints& points) {
+  std::vector<double> out(points.size() * 2, -1.0), val2(points.size() * 2, 0.0), err2(points.size() * 2, 0.0);
+  double max_val2 = 0;
   for (size_t i = 0; i < points.size(); ++i)
     for (int side = 0; side < points.sides[i]; ++side) {
-      double err2 = 0, val2 = 0;
+      double e2 = 0, v2 = 0;
       for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
         for (int c = 0; c < 3; ++c) {
           const size_t j = points.slot(i, side, k, c);
-          const double e = s.std_error(j), m = s.mean(j) + emission[j];
-          err2 += e * e;
-          val2 += m * m;
+          const double e = s.n >= 2 ? s.std_error(j) : 0.0, m = s.mean(j) + emission[j];
+          e2 += e * e;
+          v2 += m * m;
         }
-      if (val2 > 0) {
-        sum += err2 / val2;
-        ++count;
-      }
+      val2[2 * i + side] = v2;
+      err2[2 * i + side] = e2;
+      max_val2 = std::max(max_val2, v2);
+    }
+  std::vector<double> lit;
+  for (double v2 : val2)
+    if (v2 > kLitFraction * max_val2) lit.push_back(v2);
+  if (lit.empty()) return out;
+  std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
+  const double eps = kErrorFloor * kErrorFloor * lit[lit.size() / 2];
+  for (size_t j = 0; j < out.size(); ++j)
+    if (val2[j] > kLitFraction * max_val2) out[j] = std::sqrt(err2[j] / (val2[j] + eps));
+  return out;
+}
+
+/// The bake's error figure: the RMS over lit point sides of their relative standard errors.
+double relative_error(const std::vector<double>& side_errors) {
+  double sum = 0;
+  size_t count = 0;
+  for (double e : side_errors)
+    if (e >= 0) {
+      sum += e * e;
+      ++count;
     }
   return count ? std::sqrt(sum / double(count)) : 0.0;
 }
@@ -123,7 +150,7 @@ BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, co
     }
     batch += w;
     const double now = seconds_since(t0);
-    const double rel = relative_error(stats, emission, points);
+    const double rel = relative_error(point_side_errors(stats, emission, points));
     if (now >= next_checkpoint || batch >= total_batches) {
       result.stats.history.push_back({now, result.stats.counts.paths, rel});
       while (next_checkpoint <= now) next_checkpoint *= 2.0;
@@ -144,27 +171,21 @@ BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, co
   }
   result.stats.seconds = seconds_since(t0);
   result.stats.batches = stats.n;
-  result.stats.relative_error = relative_error(stats, emission, points);
+  result.stats.relative_error = relative_error(point_side_errors(stats, emission, points));
   result.mean.resize(slots);
   result.std_error.resize(slots);
   for (size_t j = 0; j < slots; ++j) {
     result.mean[j] = stats.mean(j) + emission[j];
     result.std_error[j] = stats.std_error(j);
   }
-  // Per-point relative error of band 0 (front side), over points that received light.
-  std::vector<double> per_point;
-  for (size_t i = 0; i < points.size(); ++i) {
-    double m = 0, e = 0;
-    for (int c = 0; c < 3; ++c) {
-      m += result.mean[points.slot(i, 0, 0, c)];
-      e += result.std_error[points.slot(i, 0, 0, c)];
-    }
-    if (m > 0) per_point.push_back(e / m);
-  }
-  if (!per_point.empty()) {
-    std::sort(per_point.begin(), per_point.end());
-    result.stats.point_error_median = per_point[per_point.size() / 2];
-    result.stats.point_error_p95 = per_point[std::min(per_point.size() - 1, per_point.size() * 95 / 100)];
+  result.point_side_error = point_side_errors(stats, emission, points);
+  std::vector<double> lit;
+  for (double e : result.point_side_error)
+    if (e >= 0) lit.push_back(e);
+  if (!lit.empty()) {
+    std::sort(lit.begin(), lit.end());
+    result.stats.point_error_median = lit[lit.size() / 2];
+    result.stats.point_error_p95 = lit[std::min(lit.size() - 1, lit.size() * 95 / 100)];
   }
   return result;
 }
@@ -174,13 +195,9 @@ ShMesh make_sh_mesh(const SurfacePoints& points, const BakeResult& result) {
   mesh.order = points.order;
   const int nk = sh_count(points.order);
   const size_t n = points.size();
-  // A point's back side is kept when it received anything.
+  // A point's back side is kept when it is lit (see point_side_errors).
   std::vector<bool> back_lit(n, false);
-  for (size_t i = 0; i < n; ++i) {
-    if (points.sides[i] < 2) continue;
-    for (uint32_t k = 0; k < points.coeff_count[i] && !back_lit[i]; ++k)
-      for (int c = 0; c < 3; ++c) back_lit[i] = back_lit[i] || result.mean[points.slot(i, 1, k, c)] != 0.0;
-  }
+  for (size_t i = 0; i < n; ++i) back_lit[i] = points.sides[i] == 2 && result.point_side_error[2 * i + 1] >= 0;
   auto add_vertex = [&](size_t i, bool back) {
     // A mirror point has one (incident) field for both sides; a reflector has one per side.
     const int side = (back && points.sides[i] == 2) ? 1 : 0;
@@ -188,6 +205,7 @@ ShMesh make_sh_mesh(const SurfacePoints& points, const BakeResult& result) {
     mesh.positions.push_back({float(p.x), float(p.y), float(p.z)});
     mesh.normals.push_back({float(nn.x), float(nn.y), float(nn.z)});
     mesh.kinds.push_back(static_cast<uint8_t>(points.kind[i]));
+    mesh.rel_errors.push_back(static_cast<float>(std::max(0.0, result.point_side_error[2 * i + side])));
     const size_t base = mesh.coeffs.size();
     mesh.coeffs.resize(base + size_t(nk) * 3, 0.0f);
     for (uint32_t k = 0; k < points.coeff_count[i]; ++k)

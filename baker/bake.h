@@ -49,7 +49,7 @@ struct BakeStats {
   /// standard error sqrt(sum_k,c se_kc^2 / sum_k,c C_kc^2), which by Parseval is the relative RMS
   /// standard error of its radiance over directions. se comes from the spread of batch means.
   double relative_error = 0;
-  /// Per-point relative standard error of the band-0 coefficient (mean over channels), median and 95th percentile.
+  /// Median and 95th percentile over lit point sides of their relative standard errors.
   double point_error_median = 0, point_error_p95 = 0;
   std::vector<Checkpoint> history;
 };
@@ -57,6 +57,7 @@ struct BakeStats {
 struct BakeResult {
   std::vector<double> mean;     // per slot of SurfacePoints, emission included
   std::vector<double> std_error;  // standard error of each mean (0 when fewer than 2 batches)
+  std::vector<double> point_side_error;  // relative standard error of point i's side s at 2 i + s; -1 if unlit
   BakeStats stats;
 };
 

@@ -35,7 +35,7 @@ void check_finite(const std::string& path, const char* what, size_t index, float
 
 void write_sh_ply(const std::string& path, const ShMesh& mesh) {
   const size_t nv = mesh.vertex_count(), nk = mesh.coeff_count();
-  if (mesh.normals.size() != nv || mesh.coeffs.size() != nv * nk * 3 || mesh.kinds.size() != nv)
+  if (mesh.normals.size() != nv || mesh.coeffs.size() != nv * nk * 3 || mesh.kinds.size() != nv || mesh.rel_errors.size() != nv)
     throw std::logic_error("write_sh_ply: inconsistent array sizes");
   for (size_t v = 0; v < nv; ++v) {
     for (int i = 0; i < 3; ++i) {
@@ -43,6 +43,7 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
       check_finite(path, "normal", v, mesh.normals[v][i]);
     }
     for (size_t j = 0; j < nk * 3; ++j) check_finite(path, "SH coefficient", v, mesh.coeffs[v * nk * 3 + j]);
+    check_finite(path, "error estimate", v, mesh.rel_errors[v]);
   }
   for (const auto& f : mesh.faces)
     for (int32_t i : f)
@@ -63,7 +64,7 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) out << "property float " << p << "\n";
   for (size_t k = 0; k < nk; ++k)
     for (const char* c : {"r", "g", "b"}) out << "property float sh_" << c << "_" << k << "\n";
-  out << "property uchar sample_kind\n";
+  out << "property uchar sample_kind\nproperty float rel_error\n";
   out << "element face " << mesh.faces.size() << "\n";
   out << "property list uchar int vertex_indices\nend_header\n";
   for (size_t v = 0; v < nv; ++v) {
@@ -71,6 +72,7 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
     for (int i = 0; i < 3; ++i) put(out, mesh.normals[v][i]);
     out.write(reinterpret_cast<const char*>(&mesh.coeffs[v * nk * 3]), static_cast<std::streamsize>(nk * 3 * sizeof(float)));
     put(out, static_cast<uint8_t>(mesh.kinds[v]));
+    put(out, mesh.rel_errors[v]);
   }
   for (const auto& f : mesh.faces) {
     put(out, uint8_t(3));
@@ -222,6 +224,7 @@ ShMesh read_sh_ply(const std::string& path) {
         for (int j = 0; j < 6; ++j)
           if (p.name == base[j]) slot[i] = j;
         if (p.name == "sample_kind") slot[i] = 1000;
+        if (p.name == "rel_error") slot[i] = 1001;
         for (int c = 0; c < 3; ++c) {
           const std::string prefix = std::string("sh_") + "rgb"[c] + "_";
           if (p.name.rfind(prefix, 0) == 0) {
@@ -248,6 +251,7 @@ ShMesh read_sh_ply(const std::string& path) {
       mesh.normals.resize(e.count);
       mesh.coeffs.assign(e.count * nk * 3, 0.0f);
       mesh.kinds.assign(e.count, 0);
+      mesh.rel_errors.assign(e.count, 0.0f);
       std::vector<char> buf(row);
       for (size_t v = 0; v < e.count; ++v) {
         if (!in.read(buf.data(), static_cast<std::streamsize>(row)))
@@ -261,6 +265,7 @@ ShMesh read_sh_ply(const std::string& path) {
           if (s < 3) mesh.positions[v][s] = static_cast<float>(val);
           else if (s < 6) mesh.normals[v][s - 3] = static_cast<float>(val);
           else if (s == 1000) mesh.kinds[v] = static_cast<uint8_t>(val);
+          else if (s == 1001) mesh.rel_errors[v] = static_cast<float>(val);
           else mesh.coeffs[v * nk * 3 + (s - 6)] = static_cast<float>(val);
         }
       }

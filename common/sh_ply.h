@@ -6,6 +6,7 @@
 //   comment <key> <value> ...              (units, scene, paths, estimated_relative_error, ...)
 //   element vertex N: float x y z nx ny nz, then float sh_r_k sh_g_k sh_b_k for k < (L+1)^2,
 //                     then uchar sample_kind (0: outgoing radiance, 1: mirror, stores incident)
+//                     and float rel_error (the vertex's estimated relative standard error)
 //   element face F:   list uchar int vertex_indices
 // Readers must not depend on the comment order; unknown comments are kept as metadata.
 #pragma once
@@ -32,6 +33,8 @@ struct ShMesh {
   /// coeffs[v * 3 * count + 3 * k + c]: coefficient k, channel c (RGB) of vertex v.
   std::vector<float> coeffs;
   std::vector<uint8_t> kinds;
+  /// Estimated relative standard error per vertex (docs/ERROR.md); optional when reading.
+  std::vector<float> rel_errors;
   std::vector<std::array<int32_t, 3>> faces;
   /// Comment metadata other than shbake_format and sh_order, in file order.
   std::vector<std::pair<std::string, std::string>> metadata;

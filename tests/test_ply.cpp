@@ -22,6 +22,7 @@ ShMesh sample_mesh(int order) {
     m.positions.push_back({float(v), float(v * v), -1.5f * v});
     m.normals.push_back({0.f, 0.f, 1.f});
     m.kinds.push_back(v == 3 ? 1 : 0);
+    m.rel_errors.push_back(0.01f * v);
     for (int k = 0; k < nk; ++k)
       for (int c = 0; c < 3; ++c) m.coeffs.push_back(0.25f * v - 0.01f * k + 0.5f * c);
   }
@@ -57,6 +58,7 @@ TEST(Ply, RoundTripIsExact) {
     EXPECT_EQ(r.normals, m.normals);
     EXPECT_EQ(r.coeffs, m.coeffs);
     EXPECT_EQ(r.kinds, m.kinds);
+    EXPECT_EQ(r.rel_errors, m.rel_errors);
     EXPECT_EQ(r.faces, m.faces);
     EXPECT_EQ(r.meta("paths"), "1234");
     EXPECT_EQ(r.meta("scene"), "a b c.obj");
