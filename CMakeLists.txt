@@ -19,6 +19,10 @@ find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Debian ships FindOpenVDB.cmake in OpenVDB's own cmake folder; it needs Boost iostreams, and it
+# sets BUILD_SHARED_LIBS ON in our scope, so our libraries say STATIC explicitly.
+list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
+find_package(OpenVDB REQUIRED)
 
 # ---- Warnings, as one interface target ----------------------------------------------------
 add_library(shbake_warnings INTERFACE)

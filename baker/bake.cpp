@@ -54,9 +54,8 @@ constexpr double kErrorFloor = 1e-2;
 /// regulariser of the relative MSE) is kErrorFloor^2 times the median lit sum of squares: a side
 /// darker than 1% of the median is judged against that 1%, so a faint leak of light into a closed
 /// solid does not read as a 100% error.
-std::vector<double> point_side_errors(const BatchStatistics& s, const std::vector<double>& emission, const SurfacePoints& points) {
+std::vector<double> point_side_errors(const BatchStatistics& s, const std::vector<double>& emission, const SamplePoints& points) {
   std::vector<double> out(points.size() * 2, -1.0), val2(points.size() * 2, 0.0), err2(points.size() * 2, 0.0);
-  double max_val2 = 0;
   for (size_t i = 0; i < points.size(); ++i)
     for (int side = 0; side < points.sides[i]; ++side) {
       double e2 = 0, v2 = 0;
@@ -69,25 +68,30 @@ std::vector<double> point_side_errors(const BatchStatistics& s, const std::vecto
         }
       val2[2 * i + side] = v2;
       err2[2 * i + side] = e2;
-      max_val2 = std::max(max_val2, v2);
     }
-  std::vector<double> lit;
-  for (double v2 : val2)
-    if (v2 > kLitFraction * max_val2) lit.push_back(v2);
-  if (lit.empty()) return out;
-  std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
-  const double eps = kErrorFloor * kErrorFloor * lit[lit.size() / 2];
-  for (size_t j = 0; j < out.size(); ++j)
-    if (val2[j] > kLitFraction * max_val2) out[j] = std::sqrt(err2[j] / (val2[j] + eps));
+  // Vertices (outgoing radiance) and probes (incident radiance) are judged each on their own scale.
+  for (const auto& [begin, end] : {std::pair<size_t, size_t>{0, points.surface_count}, {points.surface_count, points.size()}}) {
+    double max_val2 = 0;
+    for (size_t j = 2 * begin; j < 2 * end; ++j) max_val2 = std::max(max_val2, val2[j]);
+    std::vector<double> lit;
+    for (size_t j = 2 * begin; j < 2 * end; ++j)
+      if (val2[j] > kLitFraction * max_val2) lit.push_back(val2[j]);
+    if (lit.empty()) continue;
+    std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
+    const double eps = kErrorFloor * kErrorFloor * lit[lit.size() / 2];
+    for (size_t j = 2 * begin; j < 2 * end; ++j)
+      if (val2[j] > kLitFraction * max_val2) out[j] = std::sqrt(err2[j] / (val2[j] + eps));
+  }
   return out;
 }
 
 /// The bake's error figure: the RMS over lit point sides of their relative standard errors.
-double relative_error(const std::vector<double>& side_errors) {
+double relative_error(const std::vector<double>& side_errors, size_t begin = 0, size_t end = ~size_t(0)) {
   double sum = 0;
   size_t count = 0;
-  for (double e : side_errors)
-    if (e >= 0) {
+  end = std::min(end, side_errors.size() / 2);
+  for (size_t j = 2 * begin; j < 2 * end; ++j)
+    if (const double e = side_errors[j]; e >= 0) {
       sum += e * e;
       ++count;
     }
@@ -96,7 +100,7 @@ double relative_error(const std::vector<double>& side_errors) {
 
 }  // namespace
 
-BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, const BakeParams& params,
+BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params,
                         const ProgressCallback& progress) {
   const int threads = params.threads > 0 ? params.threads : tbb::info::default_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -179,6 +183,8 @@ BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, co
     result.std_error[j] = stats.std_error(j);
   }
   result.point_side_error = point_side_errors(stats, emission, points);
+  result.stats.vertex_error = relative_error(result.point_side_error, 0, points.surface_count);
+  result.stats.probe_error = relative_error(result.point_side_error, points.surface_count, points.size());
   std::vector<double> lit;
   for (double e : result.point_side_error)
     if (e >= 0) lit.push_back(e);
@@ -190,11 +196,11 @@ BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, co
   return result;
 }
 
-ShMesh make_sh_mesh(const SurfacePoints& points, const BakeResult& result) {
+ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {
   ShMesh mesh;
   mesh.order = points.order;
   const int nk = sh_count(points.order);
-  const size_t n = points.size();
+  const size_t n = points.surface_count;
   // A point's back side is kept when it is lit (see point_side_errors).
   std::vector<bool> back_lit(n, false);
   for (size_t i = 0; i < n; ++i) back_lit[i] = points.sides[i] == 2 && result.point_side_error[2 * i + 1] >= 0;
@@ -230,5 +236,22 @@ ShMesh make_sh_mesh(const SurfacePoints& points, const BakeResult& result) {
   return mesh;
 }
 
-}  // namespace shbake
+ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, const BakeResult& result) {
+  ShVolume v;
+  v.order = points.order;
+  v.voxel = probes.voxel;
+  const int nk = sh_count(points.order);
+  for (size_t p = 0; p < probes.position.size(); ++p) {
+    const size_t i = points.surface_count + p;
+    v.coords.push_back(probes.coord[p]);
+    for (int k = 0; k < nk; ++k)
+      for (int c = 0; c < 3; ++c) v.coeffs.push_back(static_cast<float>(result.mean[points.slot(i, 0, k, c)]));
+    v.rel_errors.push_back(static_cast<float>(std::max(0.0, result.point_side_error[2 * i])));
+    const Vec3 offset = probes.position[p] - probes.voxel * Vec3(probes.coord[p][0], probes.coord[p][1], probes.coord[p][2]);
+    v.offsets.push_back({float(offset.x), float(offset.y), float(offset.z)});
+    v.moved.push_back(probes.moved[p]);
+  }
+  return v;
+}
 
+}  // namespace shbake

@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "local_estimator.h"
+#include "probe_grid.h"
 #include "sh_ply.h"
+#include "sh_vdb.h"
 
 namespace shbake {
 
@@ -26,7 +28,9 @@ struct BakeParams {
 struct BakeProgress {
   uint64_t paths = 0, target_paths = 0;
   double elapsed = 0, time_limit = 0;
-  double relative_error = 0;  // estimated, from the spread of the batch means (0 while unknown)
+  double relative_error = 0;
+  /// The same over the vertices alone and over the probes alone (0 where there are none).
+  double vertex_error = 0, probe_error = 0;  // estimated, from the spread of the batch means (0 while unknown)
   uint64_t batches = 0;
 };
 /// Return false to stop the bake early (the result is then flagged as interrupted).
@@ -49,23 +53,28 @@ struct BakeStats {
   /// standard error sqrt(sum_k,c se_kc^2 / sum_k,c C_kc^2), which by Parseval is the relative RMS
   /// standard error of its radiance over directions. se comes from the spread of batch means.
   double relative_error = 0;
+  /// The same over the vertices alone and over the probes alone (0 where there are none).
+  double vertex_error = 0, probe_error = 0;
   /// Median and 95th percentile over lit point sides of their relative standard errors.
   double point_error_median = 0, point_error_p95 = 0;
   std::vector<Checkpoint> history;
 };
 
 struct BakeResult {
-  std::vector<double> mean;     // per slot of SurfacePoints, emission included
+  std::vector<double> mean;     // per slot of SamplePoints, emission included
   std::vector<double> std_error;  // standard error of each mean (0 when fewer than 2 batches)
   std::vector<double> point_side_error;  // relative standard error of point i's side s at 2 i + s; -1 if unlit
   BakeStats stats;
 };
 
-BakeResult bake_surface(const TraceContext& ctx, const SurfacePoints& points, const BakeParams& params,
-                        const ProgressCallback& progress = {});
+/// Bakes every sample point (vertices and probes) from the same light paths.
+BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress = {});
 
 /// Fills the file contract: vertices (with a flipped copy of every face whose back received
 /// light), coefficients up to the order with zeros past what each material shows, and metadata.
-ShMesh make_sh_mesh(const SurfacePoints& points, const BakeResult& result);
+ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result);
+
+/// The probe part of a bake as a volume: one active voxel per valid probe, moved ones flagged.
+ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, const BakeResult& result);
 
 }  // namespace shbake

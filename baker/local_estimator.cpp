@@ -24,7 +24,7 @@ constexpr size_t kRayChunk = 512;
 constexpr double kTwoOverSqrtPi = 1.1283791670955126;  // 2 / sqrt(pi) = 4 pi Y_00 / pi
 }  // namespace
 
-LocalEstimator::LocalEstimator(const TraceContext& ctx, const SurfacePoints& points, const KernelParams& kernel)
+LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
     : ctx_(ctx), pts_(points), kernel_(kernel) {
   clamp_b_ = kernel.clamp_radius > 0 ? 1.0 / (kernel.clamp_radius * kernel.clamp_radius) : std::numeric_limits<double>::infinity();
   for (const Material& m : ctx.scene.materials) {
@@ -39,14 +39,14 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SurfacePoints& poi
 
 void LocalEstimator::deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum,
                              std::vector<double>& sh) const {
-  const Material& m = ctx_.scene.materials[pts_.material[i]];
   double* a = accum.data() + pts_.slot(i, side, 0, 0);
-  if (pts_.kind[i] == SampleKind::Mirror) {
+  if (pts_.kind[i] != SampleKind::Outgoing) {  // mirror vertex or probe: the incident field
     sh_eval(pts_.order, w.x, w.y, w.z, sh);
     for (uint32_t k = 0; k < pts_.coeff_count[i]; ++k)
       for (int c = 0; c < 3; ++c) a[3 * k + c] += value[c] * sh[k];
     return;
   }
+  const Material& m = ctx_.scene.materials[pts_.material[i]];
   for (int c = 0; c < 3; ++c) a[c] += value[c] * m.kd[c] * kTwoOverSqrtPi;
   if (m.has_phong()) {
     const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];
@@ -69,8 +69,8 @@ void LocalEstimator::connect(const PathNode& node, std::vector<ShadowRay>& rays,
   const Material& mx = ctx_.scene.material_of(node.triangle);
   const Vec3 node_org = node.position + node.normal * eps;
   for (uint32_t i = 0; i < pts_.size(); ++i) {
-    const Material& mp = ctx_.scene.materials[pts_.material[i]];
-    if (!mp.reflects()) continue;  // nothing it receives can leave it
+    const bool probe = pts_.is_probe(i);
+    if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
     const Vec3 p = pts_.sample_position[i];
     Vec3 w = node.position - p;
     const double d2 = glm::dot(w, w);
@@ -88,14 +88,16 @@ void LocalEstimator::connect(const PathNode& node, std::vector<ShadowRay>& rays,
     const double cos_p = glm::dot(pts_.normal[i], w);
     int side = 0;
     double g;
-    if (pts_.kind[i] == SampleKind::Mirror) {
-      g = cos_x / d2;
+    if (probe || pts_.kind[i] == SampleKind::Mirror) {
+      // The incident field: no cosine at the point. Probes keep a clearance from surfaces, but
+      // one just outside it still sees 1/clearance^2 bursts, so they are clamped and compensated
+      // like mirror vertices.
+      g = std::min(cos_x / d2, clamp_b_);
     } else {
       if (cos_p == 0) continue;
       side = cos_p > 0 ? 0 : 1;
-      g = cos_x * std::abs(cos_p) / d2;
+      g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b_);
     }
-    g = std::min(g, clamp_b_);
     const Vec3 side_normal = (cos_p >= 0 ? 1.0 : -1.0) * pts_.normal[i];
     ShadowRay ray;
     ray.org = p + side_normal * eps;
@@ -122,12 +124,13 @@ void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& p
 // they left out is  integral over surfaces y of  L(y -> p) (G - b)^+ B_k dA_y.  With
 // dA_y = d^2 / cos_y dw and G = cos_y cos_p / d^2 this is  integral of L cos_p (1 - b/G)^+ B_k dw,
 // so a cosine-distributed direction (pdf cos_p / pi) gives the estimate  pi L (1 - b/G)^+ B_k, and
-// for a mirror point (G = cos_y / d^2, uniform directions, pdf 1 / (4 pi)) 4 pi L (1 - b/G)^+ Y_k.
+// for a mirror vertex or a probe (G = cos_y / d^2, uniform directions, pdf 1 / (4 pi))
+// 4 pi L (1 - b/G)^+ Y_k.
 // G > b needs d < b^(-1/2) = clamp_radius, so the gather ray stops there.
 void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh,
                             BatchCounts& counts) const {
   const double eps = ctx_.tracer.epsilon();
-  const bool mirror = pts_.kind[i] == SampleKind::Mirror;
+  const bool mirror = pts_.kind[i] != SampleKind::Outgoing;  // mirror vertex or probe: incident field
   Vec3 dir;
   double pdf_factor;
   if (mirror) {
@@ -181,7 +184,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
     const int gathers = std::max(1, static_cast<int>(std::lround(kernel_.gathers_per_path * paths)));
     const double scale = double(paths) / gathers;
     for (uint32_t i = 0; i < pts_.size(); ++i) {
-      if (!ctx_.scene.materials[pts_.material[i]].reflects()) continue;
+      if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
       for (int side = 0; side < pts_.sides[i]; ++side)
         for (int g = 0; g < gathers; ++g) gather(i, side, rng, scale, accum, sh, counts);
     }
@@ -193,7 +196,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
 
 void LocalEstimator::add_emission(std::vector<double>& coeffs) const {
   constexpr double kTwoSqrtPi = 3.5449077018110318;  // C_0 of a constant 1
-  for (uint32_t i = 0; i < pts_.size(); ++i) {
+  for (uint32_t i = 0; i < pts_.surface_count; ++i) {
     const Material& m = ctx_.scene.materials[pts_.material[i]];
     if (!m.is_emitter() || pts_.kind[i] == SampleKind::Mirror) continue;
     for (int c = 0; c < 3; ++c) coeffs[pts_.slot(i, 0, 0, c)] += kTwoSqrtPi * m.ke[c];

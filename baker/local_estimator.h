@@ -5,13 +5,13 @@
 #include <vector>
 
 #include "light_path.h"
-#include "surface_points.h"
+#include "sample_points.h"
 
 namespace shbake {
 
 /// Settings of the connection kernel.
 struct KernelParams {
-  /// The geometric kernel G = cos_x cos_p / d^2 (mirror points: cos_x / d^2) is clamped at
+  /// The geometric kernel G = cos_x cos_p / d^2 (mirror vertices and probes: cos_x / d^2) is clamped at
   /// b = 1 / clamp_radius^2 and the clamped part is added back by short gather rays
   /// (Kollig and Keller 2004), which keeps the variance finite at creases without bias.
   /// 0 turns both off (the plain, unclamped estimator).
@@ -36,7 +36,7 @@ struct BatchCounts {
 
 class LocalEstimator {
  public:
-  LocalEstimator(const TraceContext& ctx, const SurfacePoints& points, const KernelParams& kernel);
+  LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel);
 
   /// One independent batch: `paths` light paths and the gather rays, with its own random stream.
   /// Adds into `accum` (size points.slot_count, zeroed by the caller) the batch's estimate of every
@@ -64,7 +64,7 @@ class LocalEstimator {
                std::vector<double>& sh_scratch) const;
 
   const TraceContext& ctx_;
-  const SurfacePoints& pts_;
+  const SamplePoints& pts_;
   KernelParams kernel_;
   double clamp_b_;  // b = 1 / clamp_radius^2, or +inf
   /// Per material: the Phong zonal factors Ks-free, (n + 2) / (n + 1) a_l(n), l = 0..order.

@@ -13,7 +13,9 @@
 #include "bake.h"
 #include "error.h"
 #include "progress_bar.h"
+#include "probe_grid.h"
 #include "sh.h"
+#include "sh_vdb.h"
 
 using namespace shbake;
 
@@ -37,18 +39,28 @@ void write_report(const std::string& path, const nlohmann::json& report) {
 int main(int argc, char** argv) {
   CLI::App app{"shbake: bakes the global illumination of an OBJ scene into spherical-harmonic coefficients of radiance,\n"
                "by Monte Carlo local estimates from light paths (see README.md)."};
-  std::string scene_path, out_path, report_path;
+  std::string scene_path, report_path;
+  std::vector<std::string> outs;
   BakeParams params;
-  params.kernel.clamp_radius = -1;  // resolved below: relative to the scene's size
+  ProbeParams probe_params;
   double max_edge = 0, clamp_radius_rel = 0.05;
-  bool quiet = false;
+  bool quiet = false, no_compress = false;
   app.add_option("scene", scene_path, "Scene to bake (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
-  app.add_option("--out", out_path, "Output file; .ply bakes the mesh vertices (outgoing radiance)")->required();
+  app.add_option("--out", outs,
+                 "Output file: .ply bakes the mesh vertices (outgoing radiance), .vdb probes in free space (incident "
+                 "radiance); give one of each to bake both from the same light paths")
+      ->required();
   app.add_option("--order", params.order, "SH order L: (L+1)^2 coefficients per channel")->check(CLI::Range(0, kMaxShOrder))->capture_default_str();
+  app.add_option("--voxel", probe_params.voxel, "Probe spacing for .vdb output, in scene units (default: 1/32 of the longest side)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--clearance", probe_params.clearance_fraction,
+                 "Probes nearer a surface than this fraction of --voxel are moved off it or left out")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
   app.add_option("--max-edge", max_edge, "Subdivide the mesh until no edge is longer than this (scene units; 0: as loaded)")
       ->check(CLI::NonNegativeNumber);
   auto* paths_opt = app.add_option("--paths", params.paths, "Stop after this many light paths");
-  auto* time_opt = app.add_option("--time", params.seconds, "Stop after this many seconds")->check(CLI::PositiveNumber);
+  app.add_option("--time", params.seconds, "Stop after this many seconds (default 10 when --paths is not given)")->check(CLI::PositiveNumber);
   app.add_option("--seed", params.seed, "Random seed; with --paths the result is the same for any --threads")->capture_default_str();
   app.add_option("--threads", params.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--report", report_path, "Write a JSON report: paths, time, rays per second, estimated error");
@@ -59,6 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--gathers", params.kernel.gathers_per_path, "Compensation gather rays per point and side, per light path")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--no-compress", no_compress, "Write the .vdb without Blosc compression");
   app.add_flag("--quiet,-q", quiet, "No progress bar or summary");
   try {
     app.parse(argc, argv);
@@ -70,10 +83,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "shbake: --paths must be at least 1\n");
     return 2;
   }
-  (void)time_opt;
-  if (!ends_with(out_path, ".ply")) {
-    std::fprintf(stderr, "shbake: --out %s: expected a .ply file (vertex mode; .vdb probes are not built yet)\n", out_path.c_str());
-    return 2;
+  std::string ply_path, vdb_path;
+  for (const std::string& o : outs) {
+    std::string& slot = ends_with(o, ".ply") ? ply_path : ends_with(o, ".vdb") ? vdb_path : ply_path;
+    if (!ends_with(o, ".ply") && !ends_with(o, ".vdb")) {
+      std::fprintf(stderr, "shbake: --out %s: expected a .ply (vertices) or .vdb (probes) file\n", o.c_str());
+      return 2;
+    }
+    if (!slot.empty()) {
+      std::fprintf(stderr, "shbake: --out %s: at most one .ply and one .vdb output\n", o.c_str());
+      return 2;
+    }
+    slot = o;
   }
 
   std::signal(SIGINT, on_signal);
@@ -87,15 +108,38 @@ int main(int argc, char** argv) {
     RayTracer tracer(scene);
     EmitterSet emitters(scene);
     TraceContext ctx{scene, tracer, emitters, params.max_depth};
-    SurfacePoints points = build_surface_points(scene, params.order);
+    SamplePoints points;
+    points.order = params.order;
+    if (!ply_path.empty()) points = build_surface_points(scene, params.order);
+    ProbeSet probes;
+    if (!vdb_path.empty()) {
+      if (probe_params.voxel == 0) {
+        const Vec3 extent = scene.bounds.hi - scene.bounds.lo;
+        probe_params.voxel = std::max({extent.x, extent.y, extent.z}) / 32.0;
+      }
+      probes = place_probes(scene, tracer, probe_params);
+      append_probes(points, probes.position);
+      if (probes.position.empty())
+        throw InputError(scene_path, "no valid probe at voxel size " + std::to_string(probe_params.voxel) +
+                                         " (every voxel centre is inside a solid, outside the scene or too close to a surface)");
+    }
     params.kernel.clamp_radius = clamp_radius_rel * scene.bounds.diagonal();
     const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count();
-    if (!quiet)
-      std::fprintf(stderr, "shbake: %s: %zu triangles, %zu sample vertices, %zu emitter triangles, order %d\n", scene_path.c_str(),
-                   scene.triangles.size(), points.size(), emitters.size(), params.order);
+    if (!quiet) {
+      std::fprintf(stderr, "shbake: %s: %zu triangles, %zu emitter triangles, order %d\n", scene_path.c_str(), scene.triangles.size(),
+                   emitters.size(), params.order);
+      if (!ply_path.empty()) std::fprintf(stderr, "shbake: %zu sample vertices\n", points.surface_count);
+      if (!vdb_path.empty())
+        std::fprintf(stderr,
+                     "shbake: %zu probes at voxel %g (%llu candidates: %llu inside solids or outside the scene, %llu with no "
+                     "geometry around, %llu too close to a surface; %llu moved off a surface)\n",
+                     probes.position.size(), probe_params.voxel, (unsigned long long)probes.candidates,
+                     (unsigned long long)probes.inside_solid, (unsigned long long)probes.no_geometry,
+                     (unsigned long long)probes.too_close, (unsigned long long)probes.moved_count);
+    }
 
     ProgressBar bar(!quiet);
-    BakeResult result = bake_surface(ctx, points, params, [&](const BakeProgress& p) {
+    BakeResult result = bake(ctx, points, params, [&](const BakeProgress& p) {
       bar.update(p);
       return !g_interrupted.load();
     });
@@ -106,28 +150,59 @@ int main(int argc, char** argv) {
       return 130;
     }
     const BakeStats& st = result.stats;
-    ShMesh mesh = make_sh_mesh(points, result);
-    mesh.metadata = {{"sh_basis", kShBasisSentence},
-                     {"sh_function", "outgoing radiance"},
-                     {"units", "radiance in the scene's Ke units (linear RGB); positions in the OBJ's units"},
-                     {"scene", scene_path},
-                     {"estimator", "local"},
-                     {"paths", std::to_string(st.counts.paths)},
-                     {"estimated_relative_error", std::to_string(st.relative_error)},
-                     {"max_edge", std::to_string(max_edge)}};
-    write_sh_ply(out_path, mesh);
+    const std::vector<std::pair<std::string, std::string>> common_meta = {
+        {"sh_basis", kShBasisSentence},
+        {"units", "radiance in the scene's Ke units (linear RGB); positions in the OBJ's units"},
+        {"scene", scene_path},
+        {"estimator", "local"},
+        {"paths", std::to_string(st.counts.paths)}};
+    size_t output_vertices = 0;
+    if (!ply_path.empty()) {
+      ShMesh mesh = make_sh_mesh(points, result);
+      mesh.metadata = common_meta;
+      mesh.metadata.insert(mesh.metadata.begin() + 1, {"sh_function", "outgoing radiance"});
+      mesh.metadata.push_back({"estimated_relative_error", std::to_string(st.vertex_error)});
+      mesh.metadata.push_back({"max_edge", std::to_string(max_edge)});
+      write_sh_ply(ply_path, mesh);
+      output_vertices = mesh.vertex_count();
+    }
+    VdbWriteStats vdb_stats;
+    if (!vdb_path.empty()) {
+      ShVolume volume = make_sh_volume(points, probes, result);
+      volume.metadata = common_meta;
+      volume.metadata.insert(volume.metadata.begin() + 1, {"sh_function", "incident radiance"});
+      volume.metadata.push_back({"estimated_relative_error", std::to_string(st.probe_error)});
+      volume.metadata.push_back({"voxel_size", std::to_string(probe_params.voxel)});
+      volume.metadata.push_back({"probe_clearance", std::to_string(probes.clearance)});
+      vdb_stats = write_sh_vdb(vdb_path, volume, !no_compress);
+    }
 
     const double rays = double(st.counts.shadow_rays + st.counts.path_rays + st.counts.gather_rays);
     if (!report_path.empty()) {
       nlohmann::json r;
       r["scene"] = scene_path;
-      r["out"] = out_path;
+      r["out"] = outs;
       r["estimator"] = "local";
       r["order"] = params.order;
       r["max_edge"] = max_edge;
       r["triangles"] = scene.triangles.size();
       r["sample_points"] = points.size();
-      r["output_vertices"] = mesh.vertex_count();
+      r["sample_vertices"] = points.surface_count;
+      r["output_vertices"] = output_vertices;
+      if (!vdb_path.empty()) {
+        r["probes"] = {{"voxel", probe_params.voxel},
+                       {"clearance", probes.clearance},
+                       {"candidates", probes.candidates},
+                       {"valid", probes.position.size()},
+                       {"moved", probes.moved_count},
+                       {"left_out", {{"inside_solid_or_outside_scene", probes.inside_solid},
+                                     {"no_geometry_around", probes.no_geometry},
+                                     {"too_close_to_a_surface", probes.too_close}}},
+                       {"estimated_relative_error", st.probe_error},
+                       {"file_bytes", vdb_stats.bytes},
+                       {"write_seconds", vdb_stats.seconds},
+                       {"compressed", !no_compress}};
+      }
       r["threads"] = st.threads;
       r["seed"] = params.seed;
       r["paths"] = st.counts.paths;
@@ -144,6 +219,7 @@ int main(int argc, char** argv) {
       r["rays_per_second"] = rays / st.seconds;
       r["clamp_radius"] = params.kernel.clamp_radius;
       r["estimated_relative_error"] = st.relative_error;
+      if (!ply_path.empty()) r["vertex_estimated_relative_error"] = st.vertex_error;
       r["estimated_relative_error_definition"] =
           "RMS over lit vertices (and sides) of sqrt(sum of squared standard errors of the coefficient means / sum of "
           "squared means), channels and coefficients summed: by Parseval, the relative RMS standard error of each "
@@ -158,7 +234,8 @@ int main(int argc, char** argv) {
     if (!quiet)
       std::fprintf(stderr, "shbake: %llu paths in %.1f s (%.0f paths/s, %.2f M shadow rays/s), estimated error %.2f%%\nshbake: wrote %s\n",
                    static_cast<unsigned long long>(st.counts.paths), st.seconds, st.counts.paths / st.seconds,
-                   st.counts.shadow_rays / st.seconds * 1e-6, 100 * st.relative_error, out_path.c_str());
+                   st.counts.shadow_rays / st.seconds * 1e-6, 100 * st.relative_error,
+                   (ply_path + (ply_path.empty() || vdb_path.empty() ? "" : " and ") + vdb_path).c_str());
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "shbake: error: %s\n", e.what());

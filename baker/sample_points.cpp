@@ -1,5 +1,5 @@
-// Splitting scene vertices into sample points. See surface_points.h.
-#include "surface_points.h"
+// Splitting scene vertices into sample points. See sample_points.h.
+#include "sample_points.h"
 
 #include <cmath>
 #include <unordered_map>
@@ -8,8 +8,8 @@
 
 namespace shbake {
 
-SurfacePoints build_surface_points(const Scene& scene, int order) {
-  SurfacePoints pts;
+SamplePoints build_surface_points(const Scene& scene, int order) {
+  SamplePoints pts;
   pts.order = order;
   const double cos_crease = std::cos(kCreaseAngleDegrees * std::numbers::pi / 180.0);
   struct Cluster {
@@ -73,6 +73,7 @@ SurfacePoints build_surface_points(const Scene& scene, int order) {
     slot += size_t(pts.sides[i]) * pts.coeff_count[i] * 3;
   }
   pts.slot_count = slot;
+  pts.surface_count = n;
   // A vertex on a crease sees the neighbouring face exactly edge-on, so its radiance is not the
   // limit of its face's radiance (the value the viewer interpolates). The connections therefore
   // end a thousandth of the shortest adjacent edge inside the point's faces, toward the mean of
@@ -94,6 +95,20 @@ SurfacePoints build_surface_points(const Scene& scene, int order) {
     if (len > 0) pts.sample_position[i] = pts.position[i] + (1e-3 * min_edge[i] / len) * d;
   }
   return pts;
+}
+
+void append_probes(SamplePoints& pts, const std::vector<Vec3>& positions) {
+  for (const Vec3& p : positions) {
+    pts.position.push_back(p);
+    pts.sample_position.push_back(p);
+    pts.normal.push_back(Vec3(0.0));
+    pts.material.push_back(kNoMaterial);
+    pts.kind.push_back(SampleKind::Probe);
+    pts.coeff_count.push_back(sh_count(pts.order));
+    pts.sides.push_back(1);
+    pts.offset.push_back(pts.slot_count);
+    pts.slot_count += size_t(sh_count(pts.order)) * 3;
+  }
 }
 
 }  // namespace shbake

@@ -25,7 +25,9 @@ inline constexpr const char* kShBasisSentence =
     "real orthonormal SH, k=l(l+1)+m, no Condon-Shortley phase, theta from +z, phi from +x to +y, "
     "Y_1-1=c*y Y_10=c*z Y_11=c*x";
 
-enum class SampleKind : uint8_t { Outgoing = 0, Mirror = 1 };
+/// What a sample point stores: outgoing radiance (surface vertex), incident radiance at a mirror
+/// vertex (looked up in the reflected direction), or incident radiance at a probe in free space.
+enum class SampleKind : uint8_t { Outgoing = 0, Mirror = 1, Probe = 2 };
 
 struct ShMesh {
   int order = 0;

@@ -31,7 +31,7 @@ void run_furnace(const FurnaceCase& fc) {
   test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/" + fc.file, kFurnaceMaxEdge, params);
   const double exact = 1.0 / (1.0 - fc.rho);
   const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) * exact;
-  const SurfacePoints& pts = *b.points;
+  const SamplePoints& pts = *b.points;
   const double z = test::sidak_z(kFamilyAlpha, pts.size() * 3);
   double worst = 0, worst_z = 0;
   for (size_t i = 0; i < pts.size(); ++i) {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "bake.h"
-#include "surface_points.h"
+#include "sample_points.h"
 
 namespace shbake::test {
 
@@ -16,7 +16,7 @@ struct BakedScene {
   std::unique_ptr<RayTracer> tracer;
   std::unique_ptr<EmitterSet> emitters;
   std::unique_ptr<TraceContext> ctx;
-  std::unique_ptr<SurfacePoints> points;
+  std::unique_ptr<SamplePoints> points;
   BakeResult result;
   ShMesh mesh;
 };
@@ -28,10 +28,10 @@ inline BakedScene bake_file(const std::string& path, double max_edge, const Bake
   b.tracer = std::make_unique<RayTracer>(*b.scene);
   b.emitters = std::make_unique<EmitterSet>(*b.scene);
   b.ctx = std::make_unique<TraceContext>(TraceContext{*b.scene, *b.tracer, *b.emitters, params.max_depth});
-  b.points = std::make_unique<SurfacePoints>(build_surface_points(*b.scene, params.order));
+  b.points = std::make_unique<SamplePoints>(build_surface_points(*b.scene, params.order));
   BakeParams p = params;
   p.kernel.clamp_radius = clamp_fraction * b.scene->bounds.diagonal();
-  b.result = bake_surface(*b.ctx, *b.points, p);
+  b.result = bake(*b.ctx, *b.points, p);
   b.mesh = make_sh_mesh(*b.points, b.result);
   return b;
 }

@@ -1,0 +1,185 @@
+// OpenVDB reading and writing of SH probe volumes. See sh_vdb.h.
+#include "sh_vdb.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <unistd.h>
+
+#include <openvdb/openvdb.h>
+
+#include "error.h"
+#include "sh_ply.h"
+
+namespace shbake {
+
+namespace {
+
+void initialize_openvdb() {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+}
+
+void put_metadata(openvdb::MetaMap& m, const ShVolume& v) {
+  m.insertMeta("shbake_format", openvdb::Int32Metadata(kShVdbVersion));
+  m.insertMeta("sh_order", openvdb::Int32Metadata(v.order));
+  for (const auto& [key, value] : v.metadata) m.insertMeta(key, openvdb::StringMetadata(value));
+}
+
+}  // namespace
+
+std::string ShVolume::meta(const std::string& key, const std::string& fallback) const {
+  for (const auto& [k, v] : metadata)
+    if (k == key) return v;
+  return fallback;
+}
+
+VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool compress) {
+  initialize_openvdb();
+  const auto t0 = std::chrono::steady_clock::now();
+  const size_t np = v.probe_count(), nk = v.coeff_count();
+  if (v.coeffs.size() != np * nk * 3 || v.rel_errors.size() != np || v.offsets.size() != np || v.moved.size() != np)
+    throw std::logic_error("write_sh_vdb: inconsistent array sizes");
+  for (size_t j = 0; j < v.coeffs.size(); ++j)
+    if (!std::isfinite(v.coeffs[j]))
+      throw InputError(path, "refusing to write a non-finite SH coefficient at probe " + std::to_string(j / (nk * 3)));
+  for (size_t p = 0; p < np; ++p)
+    if (!std::isfinite(v.rel_errors[p]) || !std::isfinite(v.offsets[p][0]) || !std::isfinite(v.offsets[p][1]) ||
+        !std::isfinite(v.offsets[p][2]))
+      throw InputError(path, "refusing to write a non-finite value at probe " + std::to_string(p));
+
+  const auto transform = openvdb::math::Transform::createLinearTransform(v.voxel);
+  openvdb::GridPtrVec grids;
+  for (size_t k = 0; k < nk; ++k) {
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setName("sh_" + std::to_string(k));
+    grid->setTransform(transform->copy());
+    auto acc = grid->getAccessor();
+    for (size_t p = 0; p < np; ++p) {
+      const auto& c = v.coords[p];
+      acc.setValue(openvdb::Coord(c[0], c[1], c[2]),
+                   openvdb::Vec3s(v.coeffs[(p * nk + k) * 3], v.coeffs[(p * nk + k) * 3 + 1], v.coeffs[(p * nk + k) * 3 + 2]));
+    }
+    put_metadata(*grid, v);
+    grid->insertMeta("sh_index", openvdb::Int32Metadata(int(k)));
+    grids.push_back(grid);
+  }
+  {
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("rel_error");
+    grid->setTransform(transform->copy());
+    auto acc = grid->getAccessor();
+    for (size_t p = 0; p < np; ++p) acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]), v.rel_errors[p]);
+    put_metadata(*grid, v);
+    grids.push_back(grid);
+  }
+  {
+    auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    grid->setName("probe_offset");
+    grid->setTransform(transform->copy());
+    auto acc = grid->getAccessor();
+    for (size_t p = 0; p < np; ++p)
+      if (v.moved[p])
+        acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]),
+                     openvdb::Vec3s(v.offsets[p][0], v.offsets[p][1], v.offsets[p][2]));
+    put_metadata(*grid, v);
+    grids.push_back(grid);
+  }
+  openvdb::MetaMap file_meta;
+  put_metadata(file_meta, v);
+
+  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
+  try {
+    openvdb::io::File file(temp);
+    uint32_t flags = openvdb::io::COMPRESS_ACTIVE_MASK;
+    if (compress && openvdb::io::Archive::hasBloscCompression()) flags |= openvdb::io::COMPRESS_BLOSC;
+    file.setCompression(flags);
+    file.write(grids, file_meta);
+    file.close();
+  } catch (const std::exception& e) {
+    std::remove(temp.c_str());
+    throw InputError(path, std::string("cannot write the volume: ") + e.what());
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    throw InputError(path, "cannot rename the finished file into place");
+  }
+  VdbWriteStats stats;
+  stats.bytes = std::filesystem::file_size(path);
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return stats;
+}
+
+ShVolume read_sh_vdb(const std::string& path) {
+  initialize_openvdb();
+  if (!std::filesystem::exists(path)) throw InputError(path, "cannot open file");
+  openvdb::GridPtrVecPtr grids;
+  openvdb::MetaMap::Ptr file_meta;
+  try {
+    openvdb::io::File file(path);
+    file.open();
+    grids = file.getGrids();
+    file_meta = file.getMetadata();
+    file.close();
+  } catch (const std::exception& e) {
+    throw InputError(path, std::string("not a readable OpenVDB file: ") + e.what());
+  }
+  std::map<std::string, openvdb::GridBase::Ptr> by_name;
+  for (const auto& g : *grids) by_name[g->getName()] = g;
+  auto it0 = by_name.find("sh_0");
+  if (it0 == by_name.end()) throw InputError(path, "no sh_0 grid: not an SH probe volume (expected grids sh_0 .. sh_N)");
+  ShVolume v;
+  const auto order_meta = file_meta->getMetadata<openvdb::Int32Metadata>("sh_order");
+  if (!order_meta) throw InputError(path, "no sh_order metadata");
+  v.order = order_meta->value();
+  if (v.order < 0 || v.order > 64) throw InputError(path, "sh_order out of range 0..64");
+  for (auto m = file_meta->beginMeta(); m != file_meta->endMeta(); ++m)
+    if (m->second->typeName() == openvdb::StringMetadata::staticTypeName()) v.metadata.emplace_back(m->first, m->second->str());
+  const int nk = v.coeff_count();
+  std::vector<openvdb::Vec3SGrid::Ptr> sh(nk);
+  for (int k = 0; k < nk; ++k) {
+    auto it = by_name.find("sh_" + std::to_string(k));
+    if (it == by_name.end()) throw InputError(path, "grid sh_" + std::to_string(k) + " is missing for sh_order " + std::to_string(v.order));
+    sh[k] = openvdb::gridPtrCast<openvdb::Vec3SGrid>(it->second);
+    if (!sh[k]) throw InputError(path, "grid sh_" + std::to_string(k) + " is not a Vec3SGrid");
+  }
+  v.voxel = sh[0]->voxelSize()[0];
+  for (auto iter = sh[0]->cbeginValueOn(); iter; ++iter) {
+    const openvdb::Coord c = iter.getCoord();
+    v.coords.push_back({c.x(), c.y(), c.z()});
+  }
+  v.coeffs.assign(v.coords.size() * nk * 3, 0.0f);
+  v.rel_errors.assign(v.coords.size(), 0.0f);
+  v.offsets.assign(v.coords.size(), {0.f, 0.f, 0.f});
+  v.moved.assign(v.coords.size(), 0);
+  for (int k = 0; k < nk; ++k) {
+    auto acc = sh[k]->getConstAccessor();
+    for (size_t p = 0; p < v.coords.size(); ++p) {
+      const openvdb::Vec3s val = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
+      for (int c = 0; c < 3; ++c) v.coeffs[(p * nk + k) * 3 + c] = val[c];
+    }
+  }
+  if (auto it = by_name.find("rel_error"); it != by_name.end())
+    if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(it->second)) {
+      auto acc = g->getConstAccessor();
+      for (size_t p = 0; p < v.coords.size(); ++p) v.rel_errors[p] = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
+    }
+  if (auto it = by_name.find("probe_offset"); it != by_name.end())
+    if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(it->second)) {
+      auto acc = g->getConstAccessor();
+      for (size_t p = 0; p < v.coords.size(); ++p) {
+        const openvdb::Coord c(v.coords[p][0], v.coords[p][1], v.coords[p][2]);
+        if (acc.isValueOn(c)) {
+          const auto o = acc.getValue(c);
+          v.offsets[p] = {o[0], o[1], o[2]};
+          v.moved[p] = 1;
+        }
+      }
+    }
+  return v;
+}
+
+}  // namespace shbake

@@ -1,0 +1,55 @@
+// The probe volume file (OpenVDB): SH of incident radiance per active voxel, read by shview, Blender, Houdini and pyopenvdb.
+//
+// Layout (DESIGN.md, "Files"), format version kShVdbVersion:
+//   grids  sh_0 .. sh_<(L+1)^2 - 1>   Vec3SGrid, RGB coefficient k of the incident radiance
+//          rel_error                  FloatGrid, each probe's estimated relative standard error
+//          probe_offset               Vec3SGrid, active only where a probe was moved off a surface:
+//                                     baked position minus voxel centre (world units)
+//   every grid: linear transform of voxel size `voxel` (probe (i,j,k) at voxel * (i,j,k)), active
+//   voxels only where a probe is valid, background 0;
+//   metadata on the file and on every grid: sh_order (int), sh_basis, sh_function ("incident
+//   radiance"), units, scene, paths, estimated_relative_error, shbake_format (int) and any extra.
+// OpenVDB's headers stay inside sh_vdb.cpp (they dominate compile time).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace shbake {
+
+inline constexpr int kShVdbVersion = 1;
+
+struct ShVolume {
+  int order = 0;
+  double voxel = 0;
+  std::vector<std::array<int32_t, 3>> coords;  // index coordinates of the active probes
+  /// coeffs[(p * count + k) * 3 + c]: coefficient k, channel c of probe p.
+  std::vector<float> coeffs;
+  std::vector<float> rel_errors;
+  std::vector<std::array<float, 3>> offsets;  // zero unless moved
+  std::vector<uint8_t> moved;
+  std::vector<std::pair<std::string, std::string>> metadata;  // string metadata (sh_order is separate)
+
+  int coeff_count() const { return (order + 1) * (order + 1); }
+  size_t probe_count() const { return coords.size(); }
+  float coeff(size_t p, int k, int c) const { return coeffs[(p * coeff_count() + k) * 3 + c]; }
+  std::string meta(const std::string& key, const std::string& fallback = "") const;
+};
+
+struct VdbWriteStats {
+  uint64_t bytes = 0;
+  double seconds = 0;
+};
+
+/// Writes atomically (temporary file, then rename); Blosc compression if `compress` (where the
+/// library has it). Throws InputError on a non-finite value or an I/O failure.
+VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& volume, bool compress = true);
+
+/// Reads a file written by write_sh_vdb. Throws InputError naming the file when it is missing,
+/// not a VDB, or lacks the sh_* grids or their metadata.
+ShVolume read_sh_vdb(const std::string& path);
+
+}  // namespace shbake
