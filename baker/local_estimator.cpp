@@ -26,7 +26,9 @@ constexpr double kTwoOverSqrtPi = 1.1283791670955126;  // 2 / sqrt(pi) = 4 pi Y_
 
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
     : ctx_(ctx), pts_(points), kernel_(kernel) {
-  clamp_b_ = kernel.clamp_radius > 0 ? 1.0 / (kernel.clamp_radius * kernel.clamp_radius) : std::numeric_limits<double>::infinity();
+  auto b_of = [](double r) { return r > 0 ? 1.0 / (r * r) : std::numeric_limits<double>::infinity(); };
+  clamp_b_ = b_of(kernel.clamp_radius);
+  probe_clamp_b_ = b_of(kernel.probe_clamp_radius);
   for (const Material& m : ctx.scene.materials) {
     std::vector<double> f;
     if (m.has_phong()) {
@@ -92,7 +94,7 @@ void LocalEstimator::connect(const PathNode& node, std::vector<ShadowRay>& rays,
       // The incident field: no cosine at the point. Probes keep a clearance from surfaces, but
       // one just outside it still sees 1/clearance^2 bursts, so they are clamped and compensated
       // like mirror vertices.
-      g = std::min(cos_x / d2, clamp_b_);
+      g = std::min(cos_x / d2, clamp_b(i));
     } else {
       if (cos_p == 0) continue;
       side = cos_p > 0 ? 0 : 1;
@@ -147,19 +149,20 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   const Vec3 org = pts_.sample_position[i] + (cos_p >= 0 ? eps : -eps) * pts_.normal[i];
   Hit hit;
   ++counts.gather_rays;
-  if (!ctx_.tracer.intersect(org, dir, 0.0, kernel_.clamp_radius, hit)) return;
+  const double b = clamp_b(i);
+  if (!ctx_.tracer.intersect(org, dir, 0.0, 1.0 / std::sqrt(b), hit)) return;
   const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
   const Vec3 to_y = y.position - pts_.sample_position[i];
   const double d2 = glm::dot(to_y, to_y);
   const double cos_y = std::abs(glm::dot(y.face_normal, dir));
   const double g = mirror ? cos_y / d2 : cos_y * std::abs(cos_p) / d2;
-  if (!(g > clamp_b_)) return;
+  if (!(g > b)) return;
   const Vec3 wo = -dir;
   RadianceEstimate est = estimate_reflected_radiance(ctx_, y, wo, rng);
   counts.gather_rays += est.rays;
   const Vec3 radiance = est.radiance + emitted_radiance(ctx_.scene, y, wo);
   if (!(radiance.x > 0 || radiance.y > 0 || radiance.z > 0)) return;
-  deposit(i, side, radiance * (scale * pdf_factor * (1.0 - clamp_b_ / g)), dir, accum, sh);
+  deposit(i, side, radiance * (scale * pdf_factor * (1.0 - b / g)), dir, accum, sh);
 }
 
 BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {
@@ -180,10 +183,11 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   }
   flush(rays, pending, accum, sh, counts);
   // Gathers are averaged over their count; the caller divides the whole batch by `paths`.
-  if (kernel_.clamp_radius > 0 && kernel_.gathers_per_path > 0) {
+  if (kernel_.gathers_per_path > 0) {
     const int gathers = std::max(1, static_cast<int>(std::lround(kernel_.gathers_per_path * paths)));
     const double scale = double(paths) / gathers;
     for (uint32_t i = 0; i < pts_.size(); ++i) {
+      if (!std::isfinite(clamp_b(i))) continue;  // no clamp, nothing to compensate
       if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
       for (int side = 0; side < pts_.sides[i]; ++side)
         for (int g = 0; g < gathers; ++g) gather(i, side, rng, scale, accum, sh, counts);

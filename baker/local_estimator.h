@@ -16,6 +16,10 @@ struct KernelParams {
   /// (Kollig and Keller 2004), which keeps the variance finite at creases without bias.
   /// 0 turns both off (the plain, unclamped estimator).
   double clamp_radius = 0.0;
+  /// The same for probes, which see the near field over a whole sphere: a larger radius moves
+  /// more of it onto the gathers (measured on the furnace with a solid cube, 20k paths: a probe
+  /// 0.05 from a face had 4.5% error at 5% of the diagonal, 2.7% at 20%, for 7% more time).
+  double probe_clamp_radius = 0.0;
   /// Gather rays per point and side, per light path of the batch (at least one per batch). A
   /// gather costs a few rays for one point, a light path about one shadow ray per point and node,
   /// so a ratio well below 1 keeps the compensation's share of the cost small.
@@ -66,7 +70,8 @@ class LocalEstimator {
   const TraceContext& ctx_;
   const SamplePoints& pts_;
   KernelParams kernel_;
-  double clamp_b_;  // b = 1 / clamp_radius^2, or +inf
+  double clamp_b_, probe_clamp_b_;  // b = 1 / radius^2, or +inf
+  double clamp_b(uint32_t i) const { return pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
   /// Per material: the Phong zonal factors Ks-free, (n + 2) / (n + 1) a_l(n), l = 0..order.
   std::vector<std::vector<double>> phong_factor_;
 };

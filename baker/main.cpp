@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> outs;
   BakeParams params;
   ProbeParams probe_params;
-  double max_edge = 0, clamp_radius_rel = 0.05;
+  double max_edge = 0, clamp_radius_rel = 0.05, probe_clamp_radius_rel = 0.2;
   bool quiet = false, no_compress = false;
   app.add_option("scene", scene_path, "Scene to bake (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", outs,
@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   app.add_option("--report", report_path, "Write a JSON report: paths, time, rays per second, estimated error");
   app.add_option("--clamp-radius", clamp_radius_rel,
                  "Kernel clamp radius as a fraction of the scene's diagonal (Kollig-Keller compensation inside it; 0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--probe-clamp-radius", probe_clamp_radius_rel, "The same for probes (fraction of the diagonal; 0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--gathers", params.kernel.gathers_per_path, "Compensation gather rays per point and side, per light path")
@@ -124,6 +127,7 @@ int main(int argc, char** argv) {
                                          " (every voxel centre is inside a solid, outside the scene or too close to a surface)");
     }
     params.kernel.clamp_radius = clamp_radius_rel * scene.bounds.diagonal();
+    params.kernel.probe_clamp_radius = probe_clamp_radius_rel * scene.bounds.diagonal();
     const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count();
     if (!quiet) {
       std::fprintf(stderr, "shbake: %s: %zu triangles, %zu emitter triangles, order %d\n", scene_path.c_str(), scene.triangles.size(),
@@ -218,6 +222,7 @@ int main(int argc, char** argv) {
       r["gather_rays"] = st.counts.gather_rays;
       r["rays_per_second"] = rays / st.seconds;
       r["clamp_radius"] = params.kernel.clamp_radius;
+      r["probe_clamp_radius"] = params.kernel.probe_clamp_radius;
       r["estimated_relative_error"] = st.relative_error;
       if (!ply_path.empty()) r["vertex_estimated_relative_error"] = st.vertex_error;
       r["estimated_relative_error_definition"] =

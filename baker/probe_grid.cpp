@@ -31,8 +31,6 @@ struct Probe {
 
 struct RaySummary {
   int hits = 0, back = 0;
-  double nearest = 1e300;
-  Vec3 nearest_dir{0.0};
 };
 
 RaySummary cast(const Scene& scene, const RayTracer& tracer, const std::vector<Vec3>& dirs, const Vec3& p) {
@@ -42,12 +40,34 @@ RaySummary cast(const Scene& scene, const RayTracer& tracer, const std::vector<V
     if (!tracer.intersect(p, d, 0.0, 1e300, hit)) continue;
     ++s.hits;
     if (glm::dot(scene.triangle_cross(hit.triangle), d) > 0) ++s.back;
-    if (hit.t < s.nearest) {
-      s.nearest = hit.t;
-      s.nearest_dir = d;
-    }
   }
   return s;
+}
+
+/// The nearest surface plane within `clearance` of p along any test line: segments from
+/// p - clearance d to p + clearance d catch surfaces through p too, which rays starting at p miss.
+struct NearSurface {
+  bool found = false;
+  double distance = 1e300;  // signed distance of p from the plane, positive on the front side
+  Vec3 normal{0.0};         // unit front normal of that face
+};
+
+NearSurface nearest_surface(const Scene& scene, const RayTracer& tracer, const std::vector<Vec3>& dirs, const Vec3& p,
+                            double clearance) {
+  NearSurface near;
+  for (const Vec3& d : dirs) {
+    Hit hit;
+    if (!tracer.intersect(p - clearance * d, d, 0.0, 2.0 * clearance, hit)) continue;
+    const Vec3 n = glm::normalize(scene.triangle_cross(hit.triangle));
+    const Vec3 h = p - clearance * d + hit.t * d;
+    const double dist = glm::dot(p - h, n);
+    if (std::abs(dist) < std::abs(near.distance)) {
+      near.found = true;
+      near.distance = dist;
+      near.normal = n;
+    }
+  }
+  return near;
 }
 
 Probe test_probe(const Scene& scene, const RayTracer& tracer, const std::vector<Vec3>& dirs, const ProbeParams& params,
@@ -55,22 +75,25 @@ Probe test_probe(const Scene& scene, const RayTracer& tracer, const std::vector<
   const RaySummary s = cast(scene, tracer, dirs, centre);
   if (s.hits == 0) return {Verdict::NoGeometry, centre};
   if (s.back > params.back_face_share * s.hits) return {Verdict::InsideSolid, centre};
-  if (s.nearest >= clearance) return {Verdict::Valid, centre};
-  // Move away from the nearest surface, up to twice (a corner needs two pushes), never through
-  // anything, and never more than half a voxel.
+  NearSurface near = nearest_surface(scene, tracer, dirs, centre, clearance);
+  if (!near.found || std::abs(near.distance) >= clearance) return {Verdict::Valid, centre};
+  // Behind a surface within the clearance: inside the solid it bounds.
+  if (near.distance < -1e-9 * clearance) return {Verdict::InsideSolid, centre};
+  // Push off the nearest surfaces along their front normals (three pushes for a corner), never
+  // more than half a voxel, never through anything, and check the new place like the first.
   Vec3 p = centre;
-  RaySummary cur = s;
-  for (int attempt = 0; attempt < 2 && cur.nearest < clearance; ++attempt) {
-    const Vec3 away = -cur.nearest_dir;
-    const double shift = 1.05 * (clearance - cur.nearest);
+  for (int attempt = 0; attempt < 3 && near.found && std::abs(near.distance) < clearance; ++attempt) {
+    if (near.distance < -1e-9 * clearance) return {Verdict::TooClose, centre};
+    const double shift = 1.05 * clearance - near.distance;
     Hit hit;
-    if (tracer.intersect(p, away, 0.0, shift + clearance, hit)) return {Verdict::TooClose, centre};
-    p += away * shift;
+    if (tracer.intersect(p, near.normal, 1e-6 * clearance, shift + clearance, hit)) return {Verdict::TooClose, centre};
+    p += near.normal * shift;
     if (glm::length(p - centre) > 0.5 * params.voxel) return {Verdict::TooClose, centre};
-    cur = cast(scene, tracer, dirs, p);
-    if (cur.hits == 0 || cur.back > params.back_face_share * cur.hits) return {Verdict::TooClose, centre};
+    near = nearest_surface(scene, tracer, dirs, p, clearance);
   }
-  if (cur.nearest < clearance) return {Verdict::TooClose, centre};
+  if (near.found && std::abs(near.distance) < clearance) return {Verdict::TooClose, centre};
+  const RaySummary moved = cast(scene, tracer, dirs, p);
+  if (moved.hits == 0 || moved.back > params.back_face_share * moved.hits) return {Verdict::TooClose, centre};
   return {Verdict::Moved, p};
 }
 

@@ -17,23 +17,52 @@ struct BakedScene {
   std::unique_ptr<EmitterSet> emitters;
   std::unique_ptr<TraceContext> ctx;
   std::unique_ptr<SamplePoints> points;
+  ProbeSet probes;
   BakeResult result;
   ShMesh mesh;
+  ShVolume volume;
 };
 
-inline BakedScene bake_file(const std::string& path, double max_edge, const BakeParams& params, double clamp_fraction = 0.05) {
+/// What to bake: vertices, probes (voxel > 0), or both.
+struct BakeSpec {
+  double max_edge = 0;
+  bool vertices = true;
+  double voxel = 0;
+  double clamp_fraction = 0.05;
+  double probe_clamp_fraction = 0.2;
+  double clearance_fraction = 0.25;
+};
+
+inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const BakeParams& params) {
   BakedScene b;
   b.scene = std::make_unique<Scene>(load_obj_scene(path));
-  if (max_edge > 0) subdivide_scene(*b.scene, max_edge);
+  if (spec.max_edge > 0) subdivide_scene(*b.scene, spec.max_edge);
   b.tracer = std::make_unique<RayTracer>(*b.scene);
   b.emitters = std::make_unique<EmitterSet>(*b.scene);
   b.ctx = std::make_unique<TraceContext>(TraceContext{*b.scene, *b.tracer, *b.emitters, params.max_depth});
-  b.points = std::make_unique<SamplePoints>(build_surface_points(*b.scene, params.order));
+  b.points = std::make_unique<SamplePoints>();
+  b.points->order = params.order;
+  if (spec.vertices) *b.points = build_surface_points(*b.scene, params.order);
+  if (spec.voxel > 0) {
+    ProbeParams pp;
+    pp.voxel = spec.voxel;
+    pp.clearance_fraction = spec.clearance_fraction;
+    b.probes = place_probes(*b.scene, *b.tracer, pp);
+    append_probes(*b.points, b.probes.position);
+  }
   BakeParams p = params;
-  p.kernel.clamp_radius = clamp_fraction * b.scene->bounds.diagonal();
+  p.kernel.clamp_radius = spec.clamp_fraction * b.scene->bounds.diagonal();
+  p.kernel.probe_clamp_radius = spec.probe_clamp_fraction * b.scene->bounds.diagonal();
   b.result = bake(*b.ctx, *b.points, p);
-  b.mesh = make_sh_mesh(*b.points, b.result);
+  if (spec.vertices) b.mesh = make_sh_mesh(*b.points, b.result);
+  if (spec.voxel > 0) b.volume = make_sh_volume(*b.points, b.probes, b.result);
   return b;
+}
+
+inline BakedScene bake_file(const std::string& path, double max_edge, const BakeParams& params) {
+  BakeSpec spec;
+  spec.max_edge = max_edge;
+  return bake_file(path, spec, params);
 }
 
 inline std::string source_dir() { return SHBAKE_SOURCE_DIR; }
