@@ -8,3 +8,11 @@ target_compile_definitions(shbake_tests PRIVATE
   SHBAKE_BINARY="$<TARGET_FILE:shbake>")
 add_dependencies(shbake_tests shbake)
 gtest_discover_tests(shbake_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Other tools read our files: pyopenvdb (Debian's python3-openvdb, importable by /usr/bin/python3
+# only) and Blender (skipped with a note where it is not installed).
+add_test(NAME pyopenvdb.ReadsTheProbeVolume
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vdb_pyopenvdb.py $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR})
+add_test(NAME blender.ImportsTheProbeVolume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vdb_blender.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR})
+set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 77)

@@ -1,0 +1,50 @@
+"""Reads a baked probe volume with pyopenvdb (Debian's python3-openvdb) the way a user's script would.
+
+Usage: /usr/bin/python3 check_vdb_pyopenvdb.py SHBAKE SOURCE_DIR. Bakes the albedo-0.5 furnace box at
+voxel 0.25 and checks grid names and types, metadata, the transform, and the value at a known probe:
+radiance 2 from every direction, so C_0 = 2 sqrt(pi) * 2 (within 3%: 20k paths give about 0.5%).
+"""
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+import pyopenvdb as vdb
+
+shbake, source = sys.argv[1], sys.argv[2]
+out = os.path.join(tempfile.mkdtemp(), "furnace.vdb")
+subprocess.run([shbake, os.path.join(source, "scenes/furnace/furnace-050.obj"), "--out", out, "--voxel", "0.25",
+                "--order", "2", "--paths", "20000", "--quiet"], check=True)
+grids, meta = vdb.readAll(out)
+names = {g.name: g for g in grids}
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+check(set(names) == {f"sh_{k}" for k in range(9)} | {"rel_error", "probe_offset"}, f"grid names: {sorted(names)}")
+check(all(names[f"sh_{k}"].valueTypeName == "vec3s" for k in range(9)), "sh_k grids are vec3s")
+check(names["rel_error"].valueTypeName == "float", "rel_error is float")
+check(meta.get("sh_order") == 2, f"file metadata sh_order = {meta.get('sh_order')}")
+check(meta.get("sh_function") == "incident radiance", "sh_function is incident radiance")
+check("Condon-Shortley" in meta.get("sh_basis", ""), "sh_basis names the convention")
+for key in ("units", "scene", "paths", "estimated_relative_error"):
+    check(key in meta, f"file metadata has {key}")
+g0 = names["sh_0"]
+check(g0["sh_order"] == 2, "grid metadata sh_order")
+check(abs(g0.transform.voxelSize()[0] - 0.25) < 1e-12, f"voxel size {g0.transform.voxelSize()}")
+world = g0.transform.indexToWorld((2, 2, 2))
+check(max(abs(c - 0.5) for c in world) < 1e-9, f"index (2,2,2) is at world {world}")
+acc = g0.getConstAccessor()
+check(acc.isValueOn((2, 2, 2)), "the probe at the box's centre is active")
+exact = 2 * math.sqrt(math.pi) * 2
+value = acc.getValue((2, 2, 2))
+check(all(abs(c / exact - 1) < 0.03 for c in value), f"C_0 at the centre {value} vs exact {exact:.4f}")
+check(not acc.isValueOn((5, 5, 5)), "no probe outside the box")
+print(f"{9 + 2 + 4 + 7 - len(failures)} passed, {len(failures)} failed")
+sys.exit(1 if failures else 0)
