@@ -4,6 +4,8 @@
 // cases.
 #include <gtest/gtest.h>
 
+#include "quadrature.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -22,41 +24,8 @@ constexpr double kPi = std::numbers::pi;
 // ---------------------------------------------------------------------------------------------
 // Deterministic quadrature, independent of the sampler.
 
-struct Rule {
-  std::vector<double> x, w;
-};
-
-/// Gauss-Legendre rule with `count` nodes on [a, b] (Newton on the Legendre recurrence).
-Rule gauss_legendre(int count, double a, double b) {
-  Rule r;
-  r.x.resize(count);
-  r.w.resize(count);
-  for (int i = 0; i < (count + 1) / 2; ++i) {
-    double z = std::cos(kPi * (i + 0.75) / (count + 0.5));
-    double dp = 1.0;
-    for (int iter = 0; iter < 100; ++iter) {
-      double p0 = 1.0, p1 = z;
-      for (int k = 2; k <= count; ++k) {
-        const double p2 = ((2.0 * k - 1.0) * z * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = count * (z * p1 - p0) / (z * z - 1.0);
-      const double dz = p1 / dp;
-      z -= dz;
-      if (std::abs(dz) < 1e-16) break;
-    }
-    const double w = 2.0 / ((1.0 - z * z) * dp * dp);
-    r.x[i] = -z;
-    r.x[count - 1 - i] = z;
-    r.w[i] = r.w[count - 1 - i] = w;
-  }
-  for (int i = 0; i < count; ++i) {
-    r.x[i] = 0.5 * (a + b) + 0.5 * (b - a) * r.x[i];
-    r.w[i] *= 0.5 * (b - a);
-  }
-  return r;
-}
+using test::Rule;
+using test::gauss_legendre;
 
 /// Any unit vector perpendicular to the unit vector v.
 Vec3 any_perpendicular(const Vec3& v) {

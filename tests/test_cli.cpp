@@ -97,7 +97,8 @@ TEST(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
   }
   // Bad options.
   const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
-  EXPECT_NE(run_shbake(box + " --out x.vdb --paths 10").code, 0);
+  EXPECT_NE(run_shbake(box + " --out x.txt --paths 10").code, 0);
+  EXPECT_NE(run_shbake(box + " --out a.ply --out b.ply --paths 10").code, 0) << "two outputs of one kind";
   EXPECT_NE(run_shbake(box + " --out " + (dir / "o.ply").string() + " --order -1").code, 0);
   EXPECT_NE(run_shbake(box + " --out " + (dir / "o.ply").string() + " --paths 0").code, 0);
   EXPECT_NE(run_shbake(box).code, 0) << "--out is required";

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "error.h"
+#include "quadrature.h"
 #include "sh.h"
 #include "sh_vdb.h"
 #include "test_util.h"
@@ -28,28 +29,6 @@ Vec3 probe_world(const ShVolume& v, size_t p) {
   return v.voxel * Vec3(v.coords[p][0], v.coords[p][1], v.coords[p][2]) + Vec3(v.offsets[p][0], v.offsets[p][1], v.offsets[p][2]);
 }
 
-/// Gauss-Legendre nodes and weights on [-1, 1] (Newton on the Legendre recurrence).
-void gauss_legendre(int n, std::vector<double>& x, std::vector<double>& w) {
-  x.resize(n);
-  w.resize(n);
-  for (int i = 0; i < n; ++i) {
-    double z = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5)), dp = 0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1, p1 = z;
-      for (int l = 2; l <= n; ++l) {
-        const double p2 = ((2 * l - 1) * z * p1 - (l - 1) * p0) / l;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (z * p1 - p0) / (z * z - 1);
-      const double dz = p1 / dp;
-      z -= dz;
-      if (std::abs(dz) < 1e-15) break;
-    }
-    x[i] = z;
-    w[i] = 2.0 / ((1 - z * z) * dp * dp);
-  }
-}
 }  // namespace
 
 // A closed furnace box holding a solid cube: every valid probe sees radiance 2 from every
@@ -114,8 +93,8 @@ TEST(Probes, LoneEmitterMatchesQuadrature) {
   test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/lone-emitter.obj", spec, params);
   const ShVolume& v = b.volume;
   const int nk = v.coeff_count();
-  std::vector<double> gx, gw;
-  gauss_legendre(64, gx, gw);
+  const test::Rule rule = test::gauss_legendre(64);
+  const std::vector<double>&gx = rule.x, &gw = rule.w;
   const double z = test::sidak_z(kFamilyAlpha, size_t(4) * nk);
   int checked = 0;
   for (const Vec3 target : {Vec3(0, 0, 1), Vec3(0.5, 0, 0.5), Vec3(1, 1, 1), Vec3(-0.5, 0.5, 1.5)}) {
