@@ -175,7 +175,6 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   }
   result.stats.seconds = seconds_since(t0);
   result.stats.batches = stats.n;
-  result.stats.relative_error = relative_error(point_side_errors(stats, emission, points));
   result.mean.resize(slots);
   result.std_error.resize(slots);
   for (size_t j = 0; j < slots; ++j) {
@@ -183,6 +182,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     result.std_error[j] = stats.std_error(j);
   }
   result.point_side_error = point_side_errors(stats, emission, points);
+  result.stats.relative_error = relative_error(result.point_side_error);
   result.stats.vertex_error = relative_error(result.point_side_error, 0, points.surface_count);
   result.stats.probe_error = relative_error(result.point_side_error, points.surface_count, points.size());
   std::vector<double> lit;

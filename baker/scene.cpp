@@ -113,21 +113,22 @@ Scene load_obj_scene(const std::string& path) {
     mat.ke = to_vec(m.emission);
     mat.ns = m.shininess;
     mat.mirror = (m.illum == 3 || m.illum == 5);
-    const std::string where = material_location(path, m.name);
+    // The MTL line is looked up only when there is something to report: it re-reads the files.
+    auto where = [&] { return material_location(path, m.name); };
     for (int c = 0; c < 3; ++c) {
       if (mat.kd[c] < 0 || mat.ks[c] < 0 || mat.ke[c] < 0 || !std::isfinite(mat.kd[c]) || !std::isfinite(mat.ks[c]) ||
           !std::isfinite(mat.ke[c]))
-        throw InputError(where, "material '" + m.name + "': Kd, Ks and Ke must be finite and non-negative");
+        throw InputError(where(), "material '" + m.name + "': Kd, Ks and Ke must be finite and non-negative");
       const double sum = mat.mirror ? mat.ks[c] : mat.kd[c] + mat.ks[c];
       if (sum > 1.0 + 1e-6) {
         std::ostringstream s;
         s << "material '" << m.name << "': " << (mat.mirror ? "Ks" : "Kd + Ks") << " = " << sum << " > 1 in channel "
           << "RGB"[c] << " (it would create energy; lower Kd or Ks)";
-        throw InputError(where, s.str());
+        throw InputError(where(), s.str());
       }
     }
     if (mat.has_phong() && !(mat.ns >= 0 && mat.ns <= 1e6))
-      throw InputError(where, "material '" + m.name + "': Ns must be in [0, 1e6]");
+      throw InputError(where(), "material '" + m.name + "': Ns must be in [0, 1e6]");
     if (mat.mirror) mat.kd = Vec3(0.0);  // a perfect mirror has no diffuse part (DESIGN.md)
     scene.materials.push_back(mat);
   }
