@@ -88,11 +88,11 @@ int main(int argc, char** argv) {
   }
   std::string ply_path, vdb_path;
   for (const std::string& o : outs) {
-    std::string& slot = ends_with(o, ".ply") ? ply_path : ends_with(o, ".vdb") ? vdb_path : ply_path;
     if (!ends_with(o, ".ply") && !ends_with(o, ".vdb")) {
       std::fprintf(stderr, "shbake: --out %s: expected a .ply (vertices) or .vdb (probes) file\n", o.c_str());
       return 2;
     }
+    std::string& slot = ends_with(o, ".ply") ? ply_path : vdb_path;
     if (!slot.empty()) {
       std::fprintf(stderr, "shbake: --out %s: at most one .ply and one .vdb output\n", o.c_str());
       return 2;
