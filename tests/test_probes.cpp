@@ -231,3 +231,54 @@ TEST(Probes, CornellBoxMatchesMitsuba) {
 }
 
 }  // namespace shbake
+
+namespace shbake {
+
+// The same incident field baked two ways from the same light paths: at a probe in free space
+// and at the vertices of a mirror (which store the incident radiance). The mirror is 0.02 wide and
+// 1e-4 above the probe, facing the emitter, and reflects 0.001 of the light: from below both see
+// the emitter; from above the probe sees the mirror (at most 0.001 of the field) and the mirror's
+// back sees nothing. The corners sit 0.014 to the side of the probe, which tilts their field by
+// about 1% of C_0 in bands 1-2 (measured), but symmetrically: their average cancels that to first
+// order, and kGeometryAllowance covers the second-order rest. Beyond it the difference must be
+// within the combined standard errors (the two are positively correlated through the shared
+// paths, so adding the variances overstates the spread of their difference: conservative).
+TEST(Probes, AgreeWithMirrorVertexIncidentField) {
+  constexpr double kGeometryAllowance = 0.003;  // of C_0
+  BakeParams params;
+  params.order = 2;
+  params.paths = 1000000;  // about 10 s: the probe's standard error on C_0 is then about 0.5%
+  params.seed = 21;
+  test::BakeSpec spec;
+  spec.vertices = true;
+  spec.voxel = 0.5;
+  spec.clearance_fraction = 0.0;  // the probe sits 1e-4 from the mirror on purpose
+  test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/mirror-probe.obj", spec, params);
+  const SamplePoints& pts = *b.points;
+  size_t probe = pts.size();
+  for (size_t i = pts.surface_count; i < pts.size(); ++i)
+    if (glm::length(pts.position[i] - Vec3(0, 0, 1)) < 1e-9) probe = i;
+  ASSERT_LT(probe, pts.size()) << "no probe at (0, 0, 1)";
+  const int nk = sh_count(params.order);
+  std::vector<size_t> mirrors;
+  for (size_t i = 0; i < pts.surface_count; ++i)
+    if (pts.kind[i] == SampleKind::Mirror) mirrors.push_back(i);
+  ASSERT_EQ(mirrors.size(), 4u);
+  const double z = test::sidak_z(kFamilyAlpha, size_t(3) * nk);
+  const double c0 = b.result.mean[pts.slot(probe, 0, 0, 0)];
+  for (int k = 0; k < nk; ++k)
+    for (int c = 0; c < 3; ++c) {
+      double a = 0, sa = 0;
+      for (size_t i : mirrors) {
+        a += b.result.mean[pts.slot(i, 0, k, c)] / 4.0;
+        sa = std::max(sa, b.result.std_error[pts.slot(i, 0, k, c)]);  // bounds the average's error
+      }
+      const double p = b.result.mean[pts.slot(probe, 0, k, c)], sp = b.result.std_error[pts.slot(probe, 0, k, c)];
+      EXPECT_LT(std::abs(a - p), z * std::sqrt(sa * sa + sp * sp) + kGeometryAllowance * c0)
+          << "k = " << k << ": mirror vertices " << a << " vs probe " << p << " (standard errors " << sa << ", " << sp << ")";
+      if (c == 0 && k < 4) std::printf("  k = %d: mirror vertices %.5f, probe %.5f +- %.5f\n", k, a, p, sp);
+    }
+
+}
+
+}  // namespace shbake
