@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
+#include "forward_estimator.h"
 #include "sh.h"
 
 namespace shbake {
@@ -104,10 +106,31 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
                         const ProgressCallback& progress) {
   const int threads = params.threads > 0 ? params.threads : tbb::info::default_concurrency();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-  LocalEstimator estimator(ctx, points, params.kernel);
+  std::unique_ptr<Estimator> owned;
+  if (params.estimator == EstimatorKind::Forward)
+    owned = std::make_unique<ForwardEstimator>(ctx, points);
+  else
+    owned = std::make_unique<LocalEstimator>(ctx, points, params.kernel);
+  const Estimator& estimator = *owned;
   const size_t slots = points.slot_count;
   std::vector<double> emission(slots, 0.0);
-  estimator.add_emission(emission);
+  add_point_emission(ctx.scene, points, emission);
+  std::vector<double> current(slots);
+  // The state of the means now, against the reference if there is one.
+  auto checkpoint = [&](const BatchStatistics& st, double now, const BakeStats& bs, const std::vector<double>& side_errors) {
+    Checkpoint c;
+    c.seconds = now;
+    c.paths = bs.counts.paths;
+    c.rays = bs.counts.rays();
+    c.batches = st.n;
+    c.relative_error = relative_error(side_errors);
+    if (params.reference) {
+      for (size_t j = 0; j < slots; ++j) current[j] = st.mean(j) + emission[j];
+      c.truth = true_error(*params.reference, points, current, side_errors);
+      c.has_true_error = true;
+    }
+    return c;
+  };
 
   const auto t0 = Clock::now();
   // Batch size. With a path budget it depends on the budget alone (never on the thread count), so
@@ -124,7 +147,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
       constexpr uint32_t kPilotPaths = 8;
       estimator.run_batch(params.seed ^ 0xA5A5A5A5ULL, ~0ULL, kPilotPaths, pilot);
       const double per_path = std::max(1e-7, seconds_since(tp) / kPilotPaths);
-      const double budget = params.seconds > 0 ? params.seconds : 10.0;
+      const double budget = params.seconds > 0 ? params.seconds : 10.0;  // a target error alone: as for 10 s
       const double target = std::min(0.5, budget * threads / 64.0);
       batch_paths = static_cast<uint32_t>(std::clamp(target / per_path, 1.0, 65536.0));
     }
@@ -138,11 +161,15 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   const size_t window = static_cast<size_t>(threads) * 2;
   std::vector<std::vector<double>> buffers(window, std::vector<double>(slots));
   std::vector<BatchCounts> counts(window);
-  double next_checkpoint = 0.25;
+  double next_checkpoint = 0;  // the first window gives the first checkpoint
   uint64_t batch = 0;
+  result.stats.stopped_by = "paths";
   while (batch < total_batches) {
     const double elapsed = seconds_since(t0);
-    if (params.seconds > 0 && elapsed >= params.seconds && stats.n >= 2) break;
+    if (params.seconds > 0 && elapsed >= params.seconds && stats.n >= 2) {
+      result.stats.stopped_by = "time";
+      break;
+    }
     const size_t w = static_cast<size_t>(std::min<uint64_t>(window, total_batches - batch));
     tbb::parallel_for(size_t(0), w, [&](size_t j) {
       std::fill(buffers[j].begin(), buffers[j].end(), 0.0);
@@ -154,10 +181,20 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     }
     batch += w;
     const double now = seconds_since(t0);
-    const double rel = relative_error(point_side_errors(stats, emission, points));
-    if (now >= next_checkpoint || batch >= total_batches) {
-      result.stats.history.push_back({now, result.stats.counts.paths, rel});
-      while (next_checkpoint <= now) next_checkpoint *= 2.0;
+    const std::vector<double> side_errors = point_side_errors(stats, emission, points);
+    const double rel = relative_error(side_errors);
+    const bool reached = params.target_error > 0 && stats.n >= kMinBatchesForTarget && rel > 0 && rel <= params.target_error;
+    const bool last = batch >= total_batches || reached || (params.seconds > 0 && now >= params.seconds);
+    const bool at_checkpoint = now >= next_checkpoint || last;
+    double truth = -1;
+    if (at_checkpoint || (params.reference && progress)) {
+      const Checkpoint c = checkpoint(stats, now, result.stats, side_errors);
+      if (c.has_true_error) truth = c.truth.relative_error;
+      if (at_checkpoint) result.stats.history.push_back(c);
+    }
+    if (at_checkpoint) {
+      if (next_checkpoint == 0) next_checkpoint = now;
+      while (next_checkpoint <= now) next_checkpoint *= params.checkpoint_ratio;
     }
     if (progress) {
       BakeProgress p;
@@ -166,11 +203,18 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
       p.elapsed = now;
       p.time_limit = params.seconds;
       p.relative_error = rel;
+      p.true_error = truth;
+      p.target_error = params.target_error;
       p.batches = stats.n;
       if (!progress(p)) {
         result.stats.interrupted = true;
+        result.stats.stopped_by = "interrupted";
         break;
       }
+    }
+    if (reached) {
+      result.stats.stopped_by = "target error";
+      break;
     }
   }
   result.stats.seconds = seconds_since(t0);
@@ -185,6 +229,10 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   result.stats.relative_error = relative_error(result.point_side_error);
   result.stats.vertex_error = relative_error(result.point_side_error, 0, points.surface_count);
   result.stats.probe_error = relative_error(result.point_side_error, points.surface_count, points.size());
+  if (params.reference) {
+    result.stats.truth = true_error(*params.reference, points, result.mean, result.point_side_error);
+    result.stats.has_true_error = true;
+  }
   std::vector<double> lit;
   for (double e : result.point_side_error)
     if (e >= 0) lit.push_back(e);

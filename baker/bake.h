@@ -8,15 +8,26 @@
 
 #include "local_estimator.h"
 #include "probe_grid.h"
+#include "reference.h"
 #include "sh_ply.h"
 #include "sh_vdb.h"
 
 namespace shbake {
 
+enum class EstimatorKind { Local, Forward };
+
 struct BakeParams {
+  EstimatorKind estimator = EstimatorKind::Local;
   int order = 2;
-  uint64_t paths = 0;     // stop after this many light paths (0: no limit)
+  uint64_t paths = 0;     // stop after this many paths (0: no limit); forward: paths per point
   double seconds = 0;     // stop after this much time (0: no limit)
+  /// Stop once the estimated relative error (docs/ERROR.md) is at most this (0: off), judged only
+  /// after kMinBatchesForTarget batches, so that the spread of batch means is itself trustworthy.
+  double target_error = 0;
+  /// When set, the true error against it is measured at every checkpoint (not owned).
+  const Reference* reference = nullptr;
+  /// Checkpoints of the history are spaced by this factor in time, from the first window on.
+  double checkpoint_ratio = 1.4142135623730951;
   uint64_t seed = 1;
   int threads = 0;        // 0: all cores
   uint32_t batch_paths = 0;  // 0: chosen from the budget (see bake.cpp)
@@ -29,17 +40,25 @@ struct BakeProgress {
   uint64_t paths = 0, target_paths = 0;
   double elapsed = 0, time_limit = 0;
   double relative_error = 0;
-  /// The same over the vertices alone and over the probes alone (0 where there are none).
-  double vertex_error = 0, probe_error = 0;  // estimated, from the spread of the batch means (0 while unknown)
+  double true_error = -1;  // against the reference, -1 without one
+  double target_error = 0;
   uint64_t batches = 0;
 };
 /// Return false to stop the bake early (the result is then flagged as interrupted).
 using ProgressCallback = std::function<bool(const BakeProgress&)>;
 
+/// Batches whose spread the --target-error stop needs before it trusts the estimated error: the
+/// relative standard error of a standard deviation from n samples is about 1 / sqrt(2 (n - 1)),
+/// 18% at 16.
+inline constexpr uint64_t kMinBatchesForTarget = 16;
+
+/// The state of the bake at one moment: what a bake with that time budget would have given.
 struct Checkpoint {
-  double seconds;
-  uint64_t paths;
-  double relative_error;
+  double seconds = 0;
+  uint64_t paths = 0, rays = 0, batches = 0;
+  double relative_error = 0;  // estimated
+  bool has_true_error = false;
+  TrueError truth;            // against the reference, when there is one
 };
 
 struct BakeStats {
@@ -49,6 +68,8 @@ struct BakeStats {
   double seconds = 0;
   int threads = 1;
   bool interrupted = false;
+  /// What ended the bake: "paths", "time", "target error" or "interrupted".
+  std::string stopped_by;
   /// Estimated relative error: the RMS over lit sample points (and sides) of each point's relative
   /// standard error sqrt(sum_k,c se_kc^2 / sum_k,c C_kc^2), which by Parseval is the relative RMS
   /// standard error of its radiance over directions. se comes from the spread of batch means.
@@ -58,6 +79,8 @@ struct BakeStats {
   /// Median and 95th percentile over lit point sides of their relative standard errors.
   double point_error_median = 0, point_error_p95 = 0;
   std::vector<Checkpoint> history;
+  bool has_true_error = false;
+  TrueError truth;  // at the end, against the reference
 };
 
 struct BakeResult {

@@ -21,48 +21,13 @@ namespace shbake {
 
 namespace {
 constexpr size_t kRayChunk = 512;
-constexpr double kTwoOverSqrtPi = 1.1283791670955126;  // 2 / sqrt(pi) = 4 pi Y_00 / pi
 }  // namespace
 
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
-    : ctx_(ctx), pts_(points), kernel_(kernel) {
+    : ctx_(ctx), pts_(points), kernel_(kernel), lobes_(ctx.scene, points) {
   auto b_of = [](double r) { return r > 0 ? 1.0 / (r * r) : std::numeric_limits<double>::infinity(); };
   clamp_b_ = b_of(kernel.clamp_radius);
   probe_clamp_b_ = b_of(kernel.probe_clamp_radius);
-  for (const Material& m : ctx.scene.materials) {
-    std::vector<double> f;
-    if (m.has_phong()) {
-      f = cosine_power_lobe_factors(m.ns, points.order);
-      for (double& a : f) a *= (m.ns + 2.0) / (m.ns + 1.0);
-    }
-    phong_factor_.push_back(std::move(f));
-  }
-}
-
-void LocalEstimator::deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum,
-                             std::vector<double>& sh) const {
-  double* a = accum.data() + pts_.slot(i, side, 0, 0);
-  if (pts_.kind[i] != SampleKind::Outgoing) {  // mirror vertex or probe: the incident field
-    sh_eval(pts_.order, w.x, w.y, w.z, sh);
-    for (uint32_t k = 0; k < pts_.coeff_count[i]; ++k)
-      for (int c = 0; c < 3; ++c) a[3 * k + c] += value[c] * sh[k];
-    return;
-  }
-  const Material& m = ctx_.scene.materials[pts_.material[i]];
-  for (int c = 0; c < 3; ++c) a[c] += value[c] * m.kd[c] * kTwoOverSqrtPi;
-  if (m.has_phong()) {
-    const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];
-    const Vec3 r = reflect_about(w, n);
-    sh_eval(pts_.order, r.x, r.y, r.z, sh);
-    const auto& factor = phong_factor_[pts_.material[i]];
-    for (int l = 0, k = 0; l <= pts_.order; ++l) {
-      const double fl = factor[l];
-      for (int mm = -l; mm <= l; ++mm, ++k) {
-        const double y = fl * sh[k];
-        for (int c = 0; c < 3; ++c) a[3 * k + c] += value[c] * m.ks[c] * y;
-      }
-    }
-  }
 }
 
 void LocalEstimator::connect(const PathNode& node, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
@@ -117,7 +82,7 @@ void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& p
   ctx_.tracer.occluded(rays);
   counts.shadow_rays += rays.size();
   for (size_t j = 0; j < rays.size(); ++j)
-    if (!rays[j].blocked) deposit(pending[j].point, pending[j].side, pending[j].value, pending[j].w, accum, sh);
+    if (!rays[j].blocked) lobes_.deposit(pending[j].point, pending[j].side, pending[j].value, pending[j].w, accum, sh);
   rays.clear();
   pending.clear();
 }
@@ -162,7 +127,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   counts.gather_rays += est.rays;
   const Vec3 radiance = est.radiance + emitted_radiance(ctx_.scene, y, wo);
   if (!(radiance.x > 0 || radiance.y > 0 || radiance.z > 0)) return;
-  deposit(i, side, radiance * (scale * pdf_factor * (1.0 - b / g)), dir, accum, sh);
+  lobes_.deposit(i, side, radiance * (scale * pdf_factor * (1.0 - b / g)), dir, accum, sh);
 }
 
 BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {
@@ -196,15 +161,6 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   const double inv = 1.0 / paths;
   for (double& v : accum) v *= inv;
   return counts;
-}
-
-void LocalEstimator::add_emission(std::vector<double>& coeffs) const {
-  constexpr double kTwoSqrtPi = 3.5449077018110318;  // C_0 of a constant 1
-  for (uint32_t i = 0; i < pts_.surface_count; ++i) {
-    const Material& m = ctx_.scene.materials[pts_.material[i]];
-    if (!m.is_emitter() || pts_.kind[i] == SampleKind::Mirror) continue;
-    for (int c = 0; c < 3; ++c) coeffs[pts_.slot(i, 0, 0, c)] += kTwoSqrtPi * m.ke[c];
-  }
 }
 
 }  // namespace shbake

@@ -4,7 +4,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "estimator.h"
 #include "light_path.h"
+#include "lobe_projector.h"
 #include "sample_points.h"
 
 namespace shbake {
@@ -26,29 +28,16 @@ struct KernelParams {
   double gathers_per_path = 0.25;
 };
 
-struct BatchCounts {
-  uint64_t paths = 0, nodes = 0, path_rays = 0, shadow_rays = 0, gather_rays = 0;
-  BatchCounts& operator+=(const BatchCounts& o) {
-    paths += o.paths;
-    nodes += o.nodes;
-    path_rays += o.path_rays;
-    shadow_rays += o.shadow_rays;
-    gather_rays += o.gather_rays;
-    return *this;
-  }
-};
 
-class LocalEstimator {
+class LocalEstimator final : public Estimator {
  public:
   LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel);
 
   /// One independent batch: `paths` light paths and the gather rays, with its own random stream.
   /// Adds into `accum` (size points.slot_count, zeroed by the caller) the batch's estimate of every
   /// coefficient, the mean over its paths, without the points' own emission.
-  BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const;
+  BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const override;
 
-  /// Adds Le (as C_0 = 2 sqrt(pi) Le on the front side) for emitter points.
-  void add_emission(std::vector<double>& coeffs) const;
 
  private:
   struct Pending {
@@ -63,17 +52,13 @@ class LocalEstimator {
              std::vector<double>& sh_scratch, BatchCounts& counts) const;
   void gather(uint32_t point, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh_scratch,
               BatchCounts& counts) const;
-  /// accum += value * B_k(point, w): the SH of the point's stored function for light from w.
-  void deposit(uint32_t point, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum,
-               std::vector<double>& sh_scratch) const;
 
   const TraceContext& ctx_;
   const SamplePoints& pts_;
   KernelParams kernel_;
   double clamp_b_, probe_clamp_b_;  // b = 1 / radius^2, or +inf
   double clamp_b(uint32_t i) const { return pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
-  /// Per material: the Phong zonal factors Ks-free, (n + 2) / (n + 1) a_l(n), l = 0..order.
-  std::vector<std::vector<double>> phong_factor_;
+  LobeProjector lobes_;
 };
 
 }  // namespace shbake

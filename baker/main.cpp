@@ -14,6 +14,7 @@
 #include "error.h"
 #include "progress_bar.h"
 #include "probe_grid.h"
+#include "reference.h"
 #include "sh.h"
 #include "sh_vdb.h"
 
@@ -39,8 +40,8 @@ void write_report(const std::string& path, const nlohmann::json& report) {
 int main(int argc, char** argv) {
   CLI::App app{"shbake: bakes the global illumination of an OBJ scene into spherical-harmonic coefficients of radiance,\n"
                "by Monte Carlo local estimates from light paths (see README.md)."};
-  std::string scene_path, report_path;
-  std::vector<std::string> outs;
+  std::string scene_path, report_path, estimator_name = "local";
+  std::vector<std::string> outs, reference_specs;
   BakeParams params;
   ProbeParams probe_params;
   double max_edge = 0, clamp_radius_rel = 0.05, probe_clamp_radius_rel = 0.2;
@@ -61,6 +62,18 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   auto* paths_opt = app.add_option("--paths", params.paths, "Stop after this many light paths");
   app.add_option("--time", params.seconds, "Stop after this many seconds (default 10 when --paths is not given)")->check(CLI::PositiveNumber);
+  app.add_option("--target-error", params.target_error,
+                 "Stop once the estimated relative error (docs/ERROR.md) is at most this, e.g. 0.02; --time and --paths "
+                 "still bound the run")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--estimator", estimator_name,
+                 "local: light paths connected to every point (the paper's local estimates); forward: paths traced from "
+                 "every point, as per-probe bakers do (--paths then counts paths per point)")
+      ->check(CLI::IsMember({"local", "forward"}))
+      ->capture_default_str();
+  app.add_option("--reference", reference_specs,
+                 "Measure the true error against a baked .ply and/or .vdb of the same points, or uniform:L (a furnace): "
+                 "shown while it runs and written to the --report checkpoints");
   app.add_option("--seed", params.seed, "Random seed; with --paths the result is the same for any --threads")->capture_default_str();
   app.add_option("--threads", params.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--report", report_path, "Write a JSON report: paths, time, rays per second, estimated error");
@@ -81,7 +94,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  if (params.paths == 0 && params.seconds == 0) params.seconds = 10.0;
+  if (params.paths == 0 && params.seconds == 0 && params.target_error == 0) params.seconds = 10.0;
+  params.estimator = estimator_name == "forward" ? EstimatorKind::Forward : EstimatorKind::Local;
   if (paths_opt->count() && params.paths == 0) {
     std::fprintf(stderr, "shbake: --paths must be at least 1\n");
     return 2;
@@ -126,6 +140,11 @@ int main(int argc, char** argv) {
         throw InputError(scene_path, "no valid probe at voxel size " + std::to_string(probe_params.voxel) +
                                          " (every voxel centre is inside a solid, outside the scene or too close to a surface)");
     }
+    Reference reference;
+    if (!reference_specs.empty()) {
+      reference = load_references(reference_specs, points, vdb_path.empty() ? nullptr : &probes);
+      params.reference = &reference;
+    }
     params.kernel.clamp_radius = clamp_radius_rel * scene.bounds.diagonal();
     params.kernel.probe_clamp_radius = probe_clamp_radius_rel * scene.bounds.diagonal();
     const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count();
@@ -158,7 +177,7 @@ int main(int argc, char** argv) {
         {"sh_basis", kShBasisSentence},
         {"units", "radiance in the scene's Ke units (linear RGB); positions in the OBJ's units"},
         {"scene", scene_path},
-        {"estimator", "local"},
+        {"estimator", estimator_name},
         {"paths", std::to_string(st.counts.paths)}};
     size_t output_vertices = 0;
     if (!ply_path.empty()) {
@@ -186,7 +205,9 @@ int main(int argc, char** argv) {
       nlohmann::json r;
       r["scene"] = scene_path;
       r["out"] = outs;
-      r["estimator"] = "local";
+      r["estimator"] = estimator_name;
+      r["stopped_by"] = st.stopped_by;
+      if (params.target_error > 0) r["target_error"] = params.target_error;
       r["order"] = params.order;
       r["max_edge"] = max_edge;
       r["triangles"] = scene.triangles.size();
@@ -232,10 +253,35 @@ int main(int argc, char** argv) {
       r["point_relative_error_median"] = st.point_error_median;
       r["point_relative_error_p95"] = st.point_error_p95;
       nlohmann::json hist = nlohmann::json::array();
-      for (const auto& c : st.history) hist.push_back({{"seconds", c.seconds}, {"paths", c.paths}, {"estimated_relative_error", c.relative_error}});
+      auto truth_json = [](const TrueError& t, double seconds) {
+        nlohmann::json j = {{"true_relative_error", t.relative_error},
+                            {"rel_mse", t.rel_mse},
+                            {"reference_rel_mse", t.reference_rel_mse},
+                            {"compared_sides", t.sides}};
+        if (t.rel_mse > 0 && seconds > 0) j["figure_of_merit"] = 1.0 / (t.rel_mse * seconds);
+        return j;
+      };
+      for (const auto& c : st.history) {
+        nlohmann::json j = {{"seconds", c.seconds}, {"paths", c.paths}, {"rays", c.rays}, {"batches", c.batches},
+                            {"estimated_relative_error", c.relative_error}};
+        if (c.has_true_error) j.update(truth_json(c.truth, c.seconds));
+        hist.push_back(j);
+      }
       r["checkpoints"] = hist;
+      if (st.has_true_error) {
+        r["reference"] = reference.description;
+        r["reference_unmatched_probes"] = reference.unmatched;
+        r.update(truth_json(st.truth, st.seconds));
+        r["true_error_definition"] =
+            "sqrt of rel_mse, the mean over compared point sides of sum_kc (x - r)^2 / (sum_kc r^2 + eps): each point's "
+            "squared L2 error over directions relative to its mean square radiance (docs/ERROR.md); "
+            "reference_rel_mse is the reference's own estimated share of it";
+      }
       write_report(report_path, r);
     }
+    if (!quiet && st.has_true_error)
+      std::fprintf(stderr, "shbake: true error against %s: %.3f%% (relative MSE %.3g, reference's own %.3g)\n",
+                   reference.description.c_str(), 100 * st.truth.relative_error, st.truth.rel_mse, st.truth.reference_rel_mse);
     if (!quiet)
       std::fprintf(stderr, "shbake: %llu paths in %.1f s (%.0f paths/s, %.2f M shadow rays/s), estimated error %.2f%%\nshbake: wrote %s\n",
                    static_cast<unsigned long long>(st.counts.paths), st.seconds, st.counts.paths / st.seconds,

@@ -13,6 +13,8 @@ void ProgressBar::update(const BakeProgress& p) {
   double fraction = 0;
   if (p.target_paths > 0) fraction = double(p.paths) / double(p.target_paths);
   if (p.time_limit > 0) fraction = std::max(fraction, p.elapsed / p.time_limit);
+  // The squared error falls as 1/time, so (target / error)^2 is the share of the time spent.
+  if (p.target_error > 0 && p.relative_error > 0) fraction = std::max(fraction, std::pow(p.target_error / p.relative_error, 2.0));
   fraction = std::clamp(fraction, 0.0, 1.0);
   const double rate = p.elapsed > 0 ? p.paths / p.elapsed : 0;
   const double left = fraction > 0 ? p.elapsed * (1.0 - fraction) / fraction : 0;
@@ -22,8 +24,10 @@ void ProgressBar::update(const BakeProgress& p) {
   bar += std::string(kWidth - filled, '.');
   char err[32] = "  --";
   if (p.relative_error > 0) std::snprintf(err, sizeof err, "%5.2f%%", 100.0 * p.relative_error);
-  std::fprintf(stderr, "\r[%s] %3.0f%%  %llu paths  %.0f paths/s  error %s  %.0fs left   ", bar.c_str(), 100 * fraction,
-               static_cast<unsigned long long>(p.paths), rate, err, left);
+  char truth[40] = "";
+  if (p.true_error >= 0) std::snprintf(truth, sizeof truth, " (true %.2f%%)", 100.0 * p.true_error);
+  std::fprintf(stderr, "\r[%s] %3.0f%%  %llu paths  %.0f paths/s  error %s%s  %.0fs left   ", bar.c_str(), 100 * fraction,
+               static_cast<unsigned long long>(p.paths), rate, err, truth, left);
   std::fflush(stderr);
   drawn_ = true;
 }

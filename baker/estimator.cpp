@@ -1,0 +1,15 @@
+// Shared parts of the estimators. See estimator.h.
+#include "estimator.h"
+
+namespace shbake {
+
+void add_point_emission(const Scene& scene, const SamplePoints& points, std::vector<double>& coeffs) {
+  constexpr double kTwoSqrtPi = 3.5449077018110318;  // C_0 of a constant 1
+  for (uint32_t i = 0; i < points.surface_count; ++i) {
+    const Material& m = scene.materials[points.material[i]];
+    if (!m.is_emitter() || points.kind[i] == SampleKind::Mirror) continue;
+    for (int c = 0; c < 3; ++c) coeffs[points.slot(i, 0, 0, c)] += kTwoSqrtPi * m.ke[c];
+  }
+}
+
+}  // namespace shbake

@@ -1,0 +1,40 @@
+// What the bake needs of an estimator: independent batches that add into an accumulator of SH coefficients.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sample_points.h"
+
+namespace shbake {
+
+/// Rays and work of a batch, summed over batches for the report.
+struct BatchCounts {
+  /// Local estimator: light paths. Forward estimator: paths per sample point and side (every point
+  /// traced this many), so that --paths means "samples per point" there.
+  uint64_t paths = 0;
+  uint64_t nodes = 0, path_rays = 0, shadow_rays = 0, gather_rays = 0;
+  BatchCounts& operator+=(const BatchCounts& o) {
+    paths += o.paths;
+    nodes += o.nodes;
+    path_rays += o.path_rays;
+    shadow_rays += o.shadow_rays;
+    gather_rays += o.gather_rays;
+    return *this;
+  }
+  uint64_t rays() const { return path_rays + shadow_rays + gather_rays; }
+};
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  /// One independent batch of `paths` paths with its own random stream (seeded by seed and batch
+  /// alone). Adds into `accum` (size points.slot_count, zeroed by the caller) the batch's estimate
+  /// of every coefficient, without the points' own emission.
+  virtual BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const = 0;
+};
+
+/// Adds every emitter point's own Le (C_0 = 2 sqrt(pi) Le on its front side); exact, no sampling.
+void add_point_emission(const Scene& scene, const SamplePoints& points, std::vector<double>& coeffs);
+
+}  // namespace shbake

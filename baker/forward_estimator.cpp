@@ -1,0 +1,114 @@
+// Per-point path tracing projected onto SH. See forward_estimator.h.
+//
+// A point p stores sum_k C_k Y_k with C_k = integral over the sphere of L_in(p, w) c(w) B_k(p, w) dw,
+// where c(w) = max(0, cos_p) on the chosen side for a reflecting vertex and 1 for a probe or a
+// mirror vertex (their stored function is the incident field; B_k is in lobe_projector.h). One
+// sample of that integral combines two strategies (Veach 1997, ch. 9, power heuristic):
+//   directions: w from the density p_dir (cosine about the side's normal, or uniform over the
+//     sphere), the ray's first hit y, and L_in = Le(y, -w) * weight + L_reflected(y, -w), the latter
+//     an unbiased path-traced estimate; deposit L_in c / p_dir;
+//   emitters:   a point e on an emitter (area density converted to solid angle, p_light =
+//     pdf_area d^2 / cos_e), deposit Le c / p_light * weight when it is visible.
+// Only the emission reached directly is weighted; the reflected part has no second strategy.
+#include "forward_estimator.h"
+
+#include <cmath>
+
+#include "radiance_estimate.h"
+#include "sh.h"
+
+namespace shbake {
+
+namespace {
+double power_heuristic(double a, double b) {
+  const double a2 = a * a, b2 = b * b;
+  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
+}
+constexpr double kUniformSpherePdf = 1.0 / (4.0 * std::numbers::pi);
+}  // namespace
+
+ForwardEstimator::ForwardEstimator(const TraceContext& ctx, const SamplePoints& points) : ctx_(ctx), pts_(points), lobes_(ctx.scene, points) {}
+
+void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vector<double>& accum, std::vector<double>& sh,
+                                    BatchCounts& counts) const {
+  const double eps = ctx_.tracer.epsilon();
+  const bool incident = pts_.kind[i] != SampleKind::Outgoing;  // probe or mirror vertex
+  const bool probe = pts_.is_probe(i);
+  const Vec3 p = pts_.sample_position[i];
+  const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];  // meaningless for probes
+  // Where a ray toward w starts: off the surface on w's side (probes sit in free space).
+  auto origin_toward = [&](const Vec3& w) { return probe ? p : p + (glm::dot(pts_.normal[i], w) >= 0 ? eps : -eps) * pts_.normal[i]; };
+  // The density of the direction strategy and the point's factor c(w).
+  auto dir_pdf = [&](const Vec3& w) { return incident ? kUniformSpherePdf : cosine_hemisphere_pdf(glm::dot(n, w)); };
+  auto point_factor = [&](const Vec3& w) { return incident ? 1.0 : std::max(0.0, glm::dot(n, w)); };
+
+  // Emitter strategy.
+  {
+    const EmitterSample e = ctx_.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+    const Vec3 to = e.position - p;
+    const double d2 = glm::dot(to, to);
+    if (d2 > 0) {
+      const Vec3 w = to / std::sqrt(d2);
+      const double cos_e = -glm::dot(e.normal, w), c = point_factor(w);
+      if (cos_e > 0 && c > 0) {
+        ShadowRay ray;
+        ray.org = origin_toward(w);
+        ray.dir = (e.position + e.normal * eps) - ray.org;
+        ray.tnear = 0;
+        ray.tfar = 1.0 - 1e-4;
+        ctx_.tracer.occluded({&ray, 1});
+        ++counts.shadow_rays;
+        if (!ray.blocked) {
+          const double p_light = e.pdf_area * d2 / cos_e;
+          const double weight = power_heuristic(p_light, dir_pdf(w));
+          lobes_.deposit(i, side, e.radiance * (c / p_light * weight), w, accum, sh);
+        }
+      }
+    }
+  }
+  // Direction strategy.
+  Vec3 w;
+  if (incident) {
+    const double z = 1.0 - 2.0 * rng.uniform(), phi = 2.0 * std::numbers::pi * rng.uniform();
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    w = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+  } else {
+    w = Frame(n).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+  }
+  const double pdf = dir_pdf(w), c = point_factor(w);
+  if (!(pdf > 0) || !(c > 0)) return;
+  Hit hit;
+  ++counts.path_rays;
+  ++counts.nodes;
+  if (!ctx_.tracer.intersect(origin_toward(w), w, 0.0, 1e300, hit)) return;
+  const SurfaceHit y = make_surface_hit(ctx_.scene, hit, w);
+  Vec3 radiance(0.0);
+  const Vec3 le = emitted_radiance(ctx_.scene, y, -w);
+  if (le.x > 0 || le.y > 0 || le.z > 0) {
+    const double cos_e = std::abs(glm::dot(y.face_normal, w));
+    const double p_light = ctx_.emitters.pdf_area(y.triangle) * hit.t * hit.t / std::max(cos_e, 1e-300);
+    radiance += le * power_heuristic(pdf, p_light);
+  }
+  const RadianceEstimate reflected = estimate_reflected_radiance(ctx_, y, -w, rng);
+  counts.path_rays += reflected.rays;
+  radiance += reflected.radiance;
+  if (radiance.x > 0 || radiance.y > 0 || radiance.z > 0) lobes_.deposit(i, side, radiance * (c / pdf), w, accum, sh);
+}
+
+BatchCounts ForwardEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {
+  BatchCounts counts;
+  Pcg32 rng(splitmix64(seed * 0xD1B54A32D192ED03ULL + batch), batch);
+  thread_local std::vector<double> sh;
+  sh.resize(sh_count(pts_.order));
+  for (uint32_t i = 0; i < pts_.size(); ++i) {
+    if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // it shows its emission only
+    for (int side = 0; side < pts_.sides[i]; ++side)
+      for (uint32_t s = 0; s < paths; ++s) sample_point(i, side, rng, accum, sh, counts);
+  }
+  counts.paths = paths;
+  const double inv = 1.0 / paths;
+  for (double& v : accum) v *= inv;
+  return counts;
+}
+
+}  // namespace shbake
