@@ -18,6 +18,7 @@ struct BakedScene {
   std::unique_ptr<TraceContext> ctx;
   std::unique_ptr<SamplePoints> points;
   ProbeSet probes;
+  Reference reference;
   BakeResult result;
   ShMesh mesh;
   ShVolume volume;
@@ -31,6 +32,8 @@ struct BakeSpec {
   double clamp_fraction = 0.05;
   double probe_clamp_fraction = 0.2;
   double clearance_fraction = 0.25;
+  /// References to measure the true error against (reference.h), e.g. "uniform:2".
+  std::vector<std::string> references;
 };
 
 inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const BakeParams& params) {
@@ -51,6 +54,10 @@ inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const
     append_probes(*b.points, b.probes.position);
   }
   BakeParams p = params;
+  if (!spec.references.empty()) {
+    b.reference = load_references(spec.references, *b.points, spec.voxel > 0 ? &b.probes : nullptr);
+    p.reference = &b.reference;
+  }
   p.kernel.clamp_radius = spec.clamp_fraction * b.scene->bounds.diagonal();
   p.kernel.probe_clamp_radius = spec.probe_clamp_fraction * b.scene->bounds.diagonal();
   b.result = bake(*b.ctx, *b.points, p);

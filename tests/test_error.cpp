@@ -1,0 +1,181 @@
+// Error against run time: the estimated error against the true one, the --target-error stop, and
+// the forward estimator against the local one.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "test_util.h"
+
+namespace shbake {
+
+namespace {
+
+// The furnace at albedo 0.9 has radiance Le / (1 - rho) = 10 everywhere (DESIGN.md).
+const std::string kFurnace090 = "/scenes/furnace/furnace-090.obj";
+constexpr const char* kFurnace090Radiance = "uniform:10";
+// Max edge 0.25: 246 vertices, corners and creases included; voxel 0.2: 64 probes in the box.
+constexpr double kMaxEdge = 0.25, kVoxel = 0.2;
+
+// The estimated error is the RMS over point sides of each side's standard error over its norm; the
+// true error the RMS of the actual deviation over the same norm. Over ~550 sides the two agree to a
+// few percent (measured on this furnace, seeds 1 to 6 per estimator: true / estimated within 0.88
+// to 1.09 (local) and 0.97 to 1.08 (forward) at every checkpoint); the issue allows a factor 1.5.
+constexpr double kTrueOverEstimatedBound = 1.5;
+
+void check_estimated_against_true(EstimatorKind kind, uint64_t paths) {
+  BakeParams params;
+  params.estimator = kind;
+  params.order = 2;
+  params.paths = paths;
+  params.seed = 11;
+  test::BakeSpec spec;
+  spec.max_edge = kMaxEdge;
+  spec.voxel = kVoxel;
+  spec.references = {kFurnace090Radiance};
+  const test::BakedScene b = test::bake_file(test::source_dir() + kFurnace090, spec, params);
+  const auto& history = b.result.stats.history;
+  ASSERT_GE(history.size(), 3u) << "too few checkpoints to say anything";
+  double lo = 1e300, hi = 0;
+  for (const Checkpoint& c : history) {
+    ASSERT_TRUE(c.has_true_error);
+    ASSERT_GT(c.relative_error, 0.0);
+    const double ratio = c.truth.relative_error / c.relative_error;
+    lo = std::min(lo, ratio);
+    hi = std::max(hi, ratio);
+    EXPECT_LT(ratio, kTrueOverEstimatedBound) << "at " << c.seconds << " s, " << c.batches << " batches: true "
+                                              << c.truth.relative_error << ", estimated " << c.relative_error;
+    EXPECT_GT(ratio, 1.0 / kTrueOverEstimatedBound) << "at " << c.seconds << " s, " << c.batches << " batches: true "
+                                                    << c.truth.relative_error << ", estimated " << c.relative_error;
+  }
+  // Every vertex and every probe was compared (the uniform reference takes the lit sides: the
+  // inner side of every wall, and every probe).
+  EXPECT_EQ(history.back().truth.sides, b.probes.position.size() + b.points->surface_count);
+  std::printf("  %s: %zu checkpoints, %.1f s, final estimated %.3f%%, true %.3f%%, true/estimated in [%.3f, %.3f]\n",
+              kind == EstimatorKind::Local ? "local" : "forward", history.size(), b.result.stats.seconds,
+              100 * b.result.stats.relative_error, 100 * b.result.stats.truth.relative_error, lo, hi);
+}
+
+}  // namespace
+
+TEST(ErrorReport, LocalEstimateMatchesTrueErrorOnFurnace) { check_estimated_against_true(EstimatorKind::Local, 30000); }
+TEST(ErrorReport, ForwardEstimateMatchesTrueErrorOnFurnace) { check_estimated_against_true(EstimatorKind::Forward, 4000); }
+
+}  // namespace shbake
+
+namespace shbake {
+
+// --target-error: the bake stops once its estimated error is at most the target, and the true error
+// then is at or below the target too. Albedo 0.9 and 64 probes make 2% take more batches than the
+// minimum (kMinBatchesForTarget), so the stop is the rule's doing, not the minimum's.
+TEST(ErrorReport, TargetErrorStopsAtOrBelowTrueTarget) {
+  constexpr double kTarget = 0.02;
+  BakeParams params;
+  params.order = 2;
+  params.target_error = kTarget;
+  params.seconds = 120;  // a bound that must not be the one that stops it
+  params.seed = 5;
+  test::BakeSpec spec;
+  spec.max_edge = kMaxEdge;
+  spec.voxel = kVoxel;
+  spec.references = {kFurnace090Radiance};
+  const test::BakedScene b = test::bake_file(test::source_dir() + kFurnace090, spec, params);
+  const BakeStats& st = b.result.stats;
+  EXPECT_EQ(st.stopped_by, "target error");
+  EXPECT_LE(st.relative_error, kTarget);
+  ASSERT_TRUE(st.has_true_error);
+  EXPECT_LE(st.truth.relative_error, kTarget);
+  // Not trivially early: the checkpoint before the stop was still above the target.
+  ASSERT_GE(st.history.size(), 2u);
+  EXPECT_GT(st.history[st.history.size() - 2].relative_error, kTarget);
+  std::printf("  stopped after %llu batches, %.1f s: estimated %.3f%%, true %.3f%% (target %.1f%%)\n",
+              static_cast<unsigned long long>(st.batches), st.seconds, 100 * st.relative_error, 100 * st.truth.relative_error,
+              100 * kTarget);
+}
+
+// The two estimators compute the same integral by different paths, so on the same points their
+// means must agree within their combined standard errors: coefficient by coefficient (every band,
+// every channel) at every vertex side and every probe of McGuire's Cornell box, Sidak-corrected so
+// that the whole family of comparisons has a false-alarm rate of kFamilyAlpha under the normal
+// approximation of 64 batch means.
+TEST(Forward, AgreesWithLocalOnCornellBox) {
+  constexpr double kFamilyAlpha = 1e-3;
+  test::BakeSpec spec;
+  spec.max_edge = 100;  // mm: the built-in box is 556 mm wide
+  spec.voxel = 100;
+  BakeParams params;
+  params.order = 2;
+  params.seed = 21;
+  params.paths = 20000;
+  const std::string scene = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
+  const test::BakedScene local = test::bake_file(scene, spec, params);
+  params.estimator = EstimatorKind::Forward;
+  params.paths = 1024;  // per point: at 128 a ceiling vertex beside the light was 6 standard errors off
+  // (batches of 2 paths per point are too skewed for the normal approximation of their mean)
+  const test::BakedScene fwd = test::bake_file(scene, spec, params);
+  const SamplePoints& pts = *local.points;
+  ASSERT_EQ(pts.slot_count, fwd.points->slot_count);
+  // A side is compared where both estimators found it lit. The back of the light, lit only through
+  // its 0.5 mm gap below the ceiling (~1e-5 of the ceiling's radiance), is found by the local
+  // estimator's light paths but not by 1024 paths from the point: the forward side stays dark,
+  // with no spread to judge it by. The count of such sides is printed.
+  auto both_lit = [&](size_t i, int s) {
+    return local.result.point_side_error[2 * i + s] >= 0 && fwd.result.point_side_error[2 * i + s] >= 0;
+  };
+  auto norm = [&](const BakeResult& r, size_t i, int s) {
+    double n2 = 0;
+    for (uint32_t k = 0; k < pts.coeff_count[i]; ++k)
+      for (int c = 0; c < 3; ++c) n2 += r.mean[pts.slot(i, s, k, c)] * r.mean[pts.slot(i, s, k, c)];
+    return std::sqrt(n2);
+  };
+  std::vector<double> lit_norms;
+  for (size_t i = 0; i < pts.surface_count; ++i)
+    for (int s = 0; s < pts.sides[i]; ++s)
+      if (both_lit(i, s)) lit_norms.push_back(norm(local.result, i, s));
+  std::nth_element(lit_norms.begin(), lit_norms.begin() + lit_norms.size() / 2, lit_norms.end());
+  const double median_norm = lit_norms[lit_norms.size() / 2];
+  // A side lit by one estimator only must be dark next to the others: below the share of the
+  // median vertex side under which the error figure judges a side against that floor rather than
+  // its own value (docs/ERROR.md). Such sides are the back of the light (~1e-5, lit through its
+  // gap) and the inner sides of the blocks at their seams, where the published geometry leaks.
+  constexpr double kOneSidedDarkShare = 1e-2;
+  size_t compared = 0, skipped = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (int s = 0; s < pts.sides[i]; ++s) {
+      if (both_lit(i, s)) {
+        compared += pts.coeff_count[i] * 3;
+      } else if (local.result.point_side_error[2 * i + s] >= 0 || fwd.result.point_side_error[2 * i + s] >= 0) {
+        ++skipped;
+        const double n = std::max(norm(local.result, i, s), norm(fwd.result, i, s));
+        EXPECT_LT(n, kOneSidedDarkShare * median_norm) << "point " << i << " side " << s << " at " << pts.position[i].x << " "
+                                                       << pts.position[i].y << " " << pts.position[i].z
+                                                       << " is lit by one estimator only, at " << n / median_norm
+                                                       << " of the median side";
+      }
+    }
+  const double z = test::sidak_z(kFamilyAlpha, compared);
+  double worst = 0;
+  size_t worst_point = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (int s = 0; s < pts.sides[i]; ++s) {
+      if (!both_lit(i, s)) continue;
+      for (uint32_t k = 0; k < pts.coeff_count[i]; ++k)
+        for (int c = 0; c < 3; ++c) {
+          const size_t j = pts.slot(i, s, k, c);
+          const double a = local.result.mean[j], b = fwd.result.mean[j];
+          const double se = std::hypot(local.result.std_error[j], fwd.result.std_error[j]);
+          const double zz = se > 0 ? std::abs(a - b) / se : (a == b ? 0.0 : 1e300);
+          if (zz > worst) worst = zz, worst_point = i;
+          EXPECT_LT(zz, z) << (pts.is_probe(i) ? "probe" : "vertex") << " " << i << " side " << s << " at " << pts.position[i].x
+                           << " " << pts.position[i].y << " " << pts.position[i].z << ", coefficient " << k << " channel " << c
+                           << ": local " << a << " +- " << local.result.std_error[j] << ", forward " << b << " +- "
+                           << fwd.result.std_error[j];
+        }
+    }
+  std::printf("  %zu vertices, %zu probes, %zu coefficients compared (%zu sides lit by one only): worst |z| %.2f at point %zu (bound %.2f); local %.1f s, "
+              "forward %.1f s; estimated error local %.2f%%, forward %.2f%%\n",
+              pts.surface_count, pts.size() - pts.surface_count, compared, skipped, worst, worst_point, z, local.result.stats.seconds,
+              fwd.result.stats.seconds, 100 * local.result.stats.relative_error, 100 * fwd.result.stats.relative_error);
+}
+
+}  // namespace shbake
