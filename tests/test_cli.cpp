@@ -109,3 +109,43 @@ TEST(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
 }
 
 }  // namespace shbake
+
+namespace shbake {
+
+// A forward bake measured against a reference file: the report's checkpoints carry the true error,
+// the figure of merit and the rays, and a reference of other points is refused by name.
+TEST(Cli, ForwardBakeAgainstAReferenceFile) {
+  const fs::path dir = temp_dir();
+  const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
+  const fs::path ref = dir / "ref.ply", out = dir / "fwd.ply", report = dir / "fwd.json";
+  fs::remove(out);
+  ASSERT_EQ(run_shbake(box + " --out " + ref.string() + " --paths 4000 --max-edge 150 --quiet").code, 0);
+  const CliRun r = run_shbake(box + " --out " + out.string() + " --estimator forward --paths 64 --max-edge 150 --quiet --reference " +
+                              ref.string() + " --report " + report.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(read_sh_ply(out.string()).meta("estimator"), "forward");
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["estimator"], "forward");
+  EXPECT_EQ(j["stopped_by"], "paths");
+  ASSERT_GE(j["checkpoints"].size(), 2u);
+  for (const auto& c : j["checkpoints"]) {
+    EXPECT_GT(c["rays"].get<double>(), 0);
+    EXPECT_GT(c["true_relative_error"].get<double>(), 0);
+    // Its own reference's noise is part of what it measures, and is reported beside it.
+    EXPECT_GT(c["reference_rel_mse"].get<double>(), 0);
+    EXPECT_NEAR(c["figure_of_merit"].get<double>(), 1.0 / (c["rel_mse"].get<double>() * c["seconds"].get<double>()), 1e-9 * c["figure_of_merit"].get<double>());
+  }
+  // A reference of another subdivision: refused, with the file's name, and nothing written.
+  fs::remove(out);
+  const CliRun bad = run_shbake(box + " --out " + out.string() + " --paths 100 --max-edge 100 --quiet --reference " + ref.string());
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find(ref.string()), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("--max-edge"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(out));
+  const CliRun bad_spec = run_shbake(box + " --out " + out.string() + " --paths 100 --quiet --reference uniform:abc");
+  EXPECT_EQ(bad_spec.code, 1);
+  EXPECT_NE(bad_spec.output.find("uniform:L"), std::string::npos) << bad_spec.output;
+}
+
+}  // namespace shbake
