@@ -32,7 +32,8 @@ struct BakeParams {
   int threads = 0;        // 0: all cores
   uint32_t batch_paths = 0;  // 0: chosen from the budget (see bake.cpp)
   KernelParams kernel;
-  int max_depth = 1000;
+  int max_depth = 100000;   // safety net only (trace_context.h)
+  double rr_threshold = 1.0;  // trace_context.h, russian_roulette
 };
 
 /// What the library tells its caller while it runs; the caller draws the progress bar.

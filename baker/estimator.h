@@ -14,7 +14,13 @@ struct BatchCounts {
   /// traced this many), so that --paths means "samples per point" there.
   uint64_t paths = 0;
   uint64_t nodes = 0, path_rays = 0, shadow_rays = 0, gather_rays = 0;
+  /// What the connections and the compensation gathers added to the C_0 of all points (channels
+  /// summed, per path of the batch): the compensation's share of the energy is the second over
+  /// their sum. 0 for the forward estimator.
+  double connected_c0 = 0, compensated_c0 = 0;
   BatchCounts& operator+=(const BatchCounts& o) {
+    connected_c0 += o.connected_c0;
+    compensated_c0 += o.compensated_c0;
     paths += o.paths;
     nodes += o.nodes;
     path_rays += o.path_rays;
@@ -23,6 +29,9 @@ struct BatchCounts {
     return *this;
   }
   uint64_t rays() const { return path_rays + shadow_rays + gather_rays; }
+  double compensation_share() const {
+    return connected_c0 + compensated_c0 > 0 ? compensated_c0 / (connected_c0 + compensated_c0) : 0.0;
+  }
 };
 
 class Estimator {

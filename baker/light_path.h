@@ -52,7 +52,7 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
     const BsdfSample b = bsdf_sample(m, node.normal, node.wi, rng.uniform(), rng.uniform(), rng.uniform());
     if (!b.valid) break;
     throughput *= b.weight;
-    if (!russian_roulette(throughput, rng)) break;
+    if (!russian_roulette(throughput, rng, ctx.rr_threshold)) break;
     node.beta = beta0 * throughput;
     dir = b.wo;
     origin = s.position + s.facing_normal * ctx.tracer.epsilon();

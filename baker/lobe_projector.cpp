@@ -20,16 +20,18 @@ LobeProjector::LobeProjector(const Scene& scene, const SamplePoints& points) : s
   }
 }
 
-void LobeProjector::deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum,
+double LobeProjector::deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum,
                             std::span<double> sh) const {
   double* a = accum.data() + pts_.slot(i, side, 0, 0);
   if (pts_.kind[i] != SampleKind::Outgoing) {  // mirror vertex or probe: the incident field
     sh_eval(pts_.order, w.x, w.y, w.z, sh);
     for (uint32_t k = 0; k < pts_.coeff_count[i]; ++k)
       for (int c = 0; c < 3; ++c) a[3 * k + c] += value[c] * sh[k];
-    return;
+    return (value.x + value.y + value.z) * sh[0];
   }
   const Material& m = scene_.materials[pts_.material[i]];
+  double c0 = 0;
+  for (int c = 0; c < 3; ++c) c0 += value[c] * m.kd[c] * kTwoOverSqrtPi;
   for (int c = 0; c < 3; ++c) a[c] += value[c] * m.kd[c] * kTwoOverSqrtPi;
   if (m.has_phong()) {
     const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];
@@ -41,9 +43,12 @@ void LobeProjector::deposit(uint32_t i, int side, const Vec3& value, const Vec3&
       for (int mm = -l; mm <= l; ++mm, ++k) {
         const double y = fl * sh[k];
         for (int c = 0; c < 3; ++c) a[3 * k + c] += value[c] * m.ks[c] * y;
+        if (k == 0)
+          for (int c = 0; c < 3; ++c) c0 += value[c] * m.ks[c] * y;
       }
     }
   }
+  return c0;
 }
 
 }  // namespace shbake

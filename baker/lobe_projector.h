@@ -20,7 +20,8 @@ class LobeProjector {
  public:
   LobeProjector(const Scene& scene, const SamplePoints& points);
   /// accum[slot(i, side, k, c)] += value[c] * B_k(i, w). `sh` is scratch of at least sh_count(order).
-  void deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum, std::span<double> sh) const;
+  /// Returns what it added to C_0, summed over the channels (a measure of the energy deposited).
+  double deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum, std::span<double> sh) const;
 
  private:
   const Scene& scene_;

@@ -11,6 +11,7 @@
 // For a node on an emitter, f_x = 1/pi (Le over its exitance pi Le).
 #include "local_estimator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -28,14 +29,26 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
   auto b_of = [](double r) { return r > 0 ? 1.0 / (r * r) : std::numeric_limits<double>::infinity(); };
   clamp_b_ = b_of(kernel.clamp_radius);
   probe_clamp_b_ = b_of(kernel.probe_clamp_radius);
+  // Pilot: the mean number of connectable nodes per light path, from a fixed stream so that the
+  // stride (and so the bake) does not depend on anything but the scene and the settings.
+  constexpr int kPilotPaths = 256;
+  Pcg32 rng(0x5EED5EEDULL, 77);
+  uint64_t nodes = 0;
+  for (int p = 0; p < kPilotPaths; ++p) trace_light_path(ctx, rng, [&](const PathNode&) { ++nodes; });
+  mean_nodes_ = double(nodes) / kPilotPaths;
+  if (kernel.connected_nodes_per_path > 0)
+    stride_ = static_cast<uint32_t>(std::clamp(std::floor(mean_nodes_ / kernel.connected_nodes_per_path), 1.0, 1e6));
 }
 
-void LocalEstimator::connect(const PathNode& node, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
+void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
                              std::vector<double>& accum, std::vector<double>& sh, BatchCounts& counts) const {
   const double eps = ctx_.tracer.epsilon();
   const Material& mx = ctx_.scene.material_of(node.triangle);
   const Vec3 node_org = node.position + node.normal * eps;
-  for (uint32_t i = 0; i < pts_.size(); ++i) {
+  // Every stride-th point from a uniform offset: each point with probability 1/stride, weight stride.
+  const uint32_t first = stride_ > 1 ? static_cast<uint32_t>(rng.uniform() * stride_) : 0;
+  const double weight = double(stride_);
+  for (uint32_t i = first; i < pts_.size(); i += stride_) {
     const bool probe = pts_.is_probe(i);
     if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
     const Vec3 p = pts_.sample_position[i];
@@ -72,7 +85,7 @@ void LocalEstimator::connect(const PathNode& node, std::vector<ShadowRay>& rays,
     ray.tnear = 0;
     ray.tfar = 1.0 - 1e-4;
     rays.push_back(ray);
-    pending.push_back({i, static_cast<uint8_t>(side), node.beta * f * g, w});
+    pending.push_back({i, static_cast<uint8_t>(side), node.beta * f * (g * weight), w});
     if (rays.size() == kRayChunk) flush(rays, pending, accum, sh, counts);
   }
 }
@@ -82,7 +95,7 @@ void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& p
   ctx_.tracer.occluded(rays);
   counts.shadow_rays += rays.size();
   for (size_t j = 0; j < rays.size(); ++j)
-    if (!rays[j].blocked) lobes_.deposit(pending[j].point, pending[j].side, pending[j].value, pending[j].w, accum, sh);
+    if (!rays[j].blocked) counts.connected_c0 += lobes_.deposit(pending[j].point, pending[j].side, pending[j].value, pending[j].w, accum, sh);
   rays.clear();
   pending.clear();
 }
@@ -127,7 +140,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   counts.gather_rays += est.rays;
   const Vec3 radiance = est.radiance + emitted_radiance(ctx_.scene, y, wo);
   if (!(radiance.x > 0 || radiance.y > 0 || radiance.z > 0)) return;
-  lobes_.deposit(i, side, radiance * (scale * pdf_factor * (1.0 - b / g)), dir, accum, sh);
+  counts.compensated_c0 += lobes_.deposit(i, side, radiance * (scale * pdf_factor * (1.0 - b / g)), dir, accum, sh);
 }
 
 BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {
@@ -142,7 +155,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   for (uint32_t path = 0; path < paths; ++path) {
     counts.path_rays += trace_light_path(ctx_, rng, [&](const PathNode& node) {
       ++counts.nodes;
-      connect(node, rays, pending, accum, sh, counts);
+      connect(node, rng, rays, pending, accum, sh, counts);
     });
     ++counts.paths;
   }
@@ -160,6 +173,8 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   }
   const double inv = 1.0 / paths;
   for (double& v : accum) v *= inv;
+  counts.connected_c0 *= inv;
+  counts.compensated_c0 *= inv;
   return counts;
 }
 

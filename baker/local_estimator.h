@@ -26,6 +26,12 @@ struct KernelParams {
   /// gather costs a few rays for one point, a light path about one shadow ray per point and node,
   /// so a ratio well below 1 keeps the compensation's share of the cost small.
   double gathers_per_path = 0.25;
+  /// Where light paths are long (albedo near 1), each node is connected to every m-th point only
+  /// (from a random offset, weight m: unbiased), with m chosen so that a path makes about this many
+  /// connections per point: the nodes of one long path are dense in the scene, so a share of them
+  /// carries nearly all of its information at a fraction of the cost. m = 1 (all) for short paths.
+  /// 0 turns it off.
+  double connected_nodes_per_path = 32;
 };
 
 
@@ -38,6 +44,9 @@ class LocalEstimator final : public Estimator {
   /// coefficient, the mean over its paths, without the points' own emission.
   BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const override;
 
+  /// m of KernelParams::connected_nodes_per_path, from a pilot of light paths.
+  uint32_t connection_stride() const { return stride_; }
+  double mean_nodes_per_path() const { return mean_nodes_; }
 
  private:
   struct Pending {
@@ -46,7 +55,7 @@ class LocalEstimator final : public Estimator {
     Vec3 value;  // beta f G (clamped), RGB
     Vec3 w;      // unit, from the point toward the node
   };
-  void connect(const PathNode& node, std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
+  void connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
                std::vector<double>& sh_scratch, BatchCounts& counts) const;
   void flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
              std::vector<double>& sh_scratch, BatchCounts& counts) const;
@@ -57,6 +66,8 @@ class LocalEstimator final : public Estimator {
   const SamplePoints& pts_;
   KernelParams kernel_;
   double clamp_b_, probe_clamp_b_;  // b = 1 / radius^2, or +inf
+  uint32_t stride_ = 1;
+  double mean_nodes_ = 0;
   double clamp_b(uint32_t i) const { return pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
   LobeProjector lobes_;
 };

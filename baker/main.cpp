@@ -87,6 +87,14 @@ int main(int argc, char** argv) {
   app.add_option("--gathers", params.kernel.gathers_per_path, "Compensation gather rays per point and side, per light path")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--rr-threshold", params.rr_threshold,
+                 "Russian roulette starts once a path's throughput falls below this (1: from the first bounce)")
+      ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
+  app.add_option("--connected-nodes", params.kernel.connected_nodes_per_path,
+                 "Long light paths connect only every m-th point per node, m = nodes per path / this (0: all)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--no-compress", no_compress, "Write the .vdb without Blosc compression");
   app.add_flag("--quiet,-q", quiet, "No progress bar or summary");
   try {
@@ -124,7 +132,7 @@ int main(int argc, char** argv) {
       for (const auto& w : scene.warnings) std::fprintf(stderr, "shbake: %s: warning: %s\n", scene_path.c_str(), w.c_str());
     RayTracer tracer(scene);
     EmitterSet emitters(scene);
-    TraceContext ctx{scene, tracer, emitters, params.max_depth};
+    TraceContext ctx{scene, tracer, emitters, params.max_depth, params.rr_threshold};
     SamplePoints points;
     points.order = params.order;
     if (!ply_path.empty()) points = build_surface_points(scene, params.order);
@@ -243,6 +251,11 @@ int main(int argc, char** argv) {
       r["gather_rays"] = st.counts.gather_rays;
       r["rays_per_second"] = rays / st.seconds;
       r["clamp_radius"] = params.kernel.clamp_radius;
+      r["compensation_share"] = st.counts.compensation_share();
+      r["compensation_share_definition"] =
+          "share of the band-0 energy of all points that came through the Kollig-Keller compensation gathers rather "
+          "than the clamped connections (local estimator; 0 for forward)";
+      r["rr_threshold"] = params.rr_threshold;
       r["probe_clamp_radius"] = params.kernel.probe_clamp_radius;
       r["estimated_relative_error"] = st.relative_error;
       if (!ply_path.empty()) r["vertex_estimated_relative_error"] = st.vertex_error;
@@ -279,6 +292,8 @@ int main(int argc, char** argv) {
       }
       write_report(report_path, r);
     }
+    if (!quiet && params.estimator == EstimatorKind::Local)
+      std::fprintf(stderr, "shbake: %.1f%% of the energy came through the near-field compensation\n", 100 * st.counts.compensation_share());
     if (!quiet && st.has_true_error)
       std::fprintf(stderr, "shbake: true error against %s: %.3f%% (relative MSE %.3g, reference's own %.3g)\n",
                    reference.description.c_str(), 100 * st.truth.relative_error, st.truth.rel_mse, st.truth.reference_rel_mse);

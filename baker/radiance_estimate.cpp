@@ -56,7 +56,7 @@ RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const Surf
     if (!b.valid) break;
     const double p_bsdf = b.delta ? 0.0 : bsdf_pdf(m, n, wo, b.wo);
     throughput *= b.weight;
-    if (!russian_roulette(throughput, rng)) break;
+    if (!russian_roulette(throughput, rng, ctx.rr_threshold)) break;
     Hit hit;
     ++out.rays;
     if (!ctx.tracer.intersect(s.position + n * eps, b.wo, 0.0, 1e300, hit)) break;

@@ -13,8 +13,11 @@ struct TraceContext {
   const RayTracer& tracer;
   const EmitterSet& emitters;
   /// Safety net only: paths end by Russian roulette. At albedo rho a cap of K bounces loses
-  /// rho^(K+1) of the light; 1000 keeps that below 1e-4 up to rho = 0.99.
-  int max_depth = 1000;
+  /// rho^(K+1) of the light: at the default 100000 that is e^-100 at rho = 0.999 (a cap of 1000
+  /// would lose 37% there).
+  int max_depth = 100000;
+  /// Russian roulette starts once the path throughput falls below this (see russian_roulette).
+  double rr_threshold = 1.0;
 };
 
 /// A point where a ray met a surface: position, unit geometric normal of the face (front side),
@@ -34,11 +37,19 @@ inline SurfaceHit make_surface_hit(const Scene& scene, const Hit& hit, const Vec
   return s;
 }
 
-/// Russian roulette on the path throughput (the product of the f cos / pdf factors): survive with
-/// q = min(1, max channel), and divide by q. Returns false when the path ends.
-inline bool russian_roulette(Vec3& throughput, Pcg32& rng) {
-  const double q = std::min(1.0, std::max({throughput.x, throughput.y, throughput.z}));
-  if (!(q > 0.0) || rng.uniform() >= q) return false;
+/// Russian roulette on the path throughput t (the product of the f cos / pdf factors): survive with
+/// q = min(1, max channel of t / threshold) and divide t by q, so that an ended path's expected
+/// contribution is carried by the survivors (unbiased). At threshold 1 every node carries the same
+/// weight and a path's length is geometric, with a spread as large as its mean at any albedo: at
+/// albedo 0.999 that spread dominates the error. A lower threshold traces the first bounces
+/// deterministically (down to throughput `threshold`) and leaves only the tail to chance: about
+/// ln(threshold) / ln(rho) more bounces per path, far less spread (docs/STABILITY.md).
+/// Returns false when the path ends.
+inline bool russian_roulette(Vec3& throughput, Pcg32& rng, double threshold = 1.0) {
+  const double q = std::min(1.0, std::max({throughput.x, throughput.y, throughput.z}) / threshold);
+  if (!(q > 0.0)) return false;
+  if (q >= 1.0) return true;
+  if (rng.uniform() >= q) return false;
   throughput /= q;
   return true;
 }

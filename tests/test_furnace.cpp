@@ -70,6 +70,67 @@ TEST(Furnace, Albedo050GivesRadiance2) { run_furnace({"furnace-050.obj", 0.5, 20
 // of about 0.5% (measured); 200k paths bring that to about 0.37%, so 2% is over 5 sigma.
 TEST(Furnace, Albedo090GivesRadiance10) { run_furnace({"furnace-090.obj", 0.9, 200000, 0.02}); }
 
+// Albedo near 1 (DESIGN.md: the Neumann series converges as rho^k). At rho = 0.999 a path is a
+// thousand bounces long; with Russian roulette from the first bounce (threshold 1) its length is
+// geometric, with a spread as large as its mean, and that spread is the whole error. Roulette from
+// throughput 0.01 on traces the first ln(0.01)/ln(0.999) = 4600 bounces deterministically and
+// leaves only the tail to chance. With that, the forward estimator (each path from a point sees
+// the uniform field) reaches 2% in seconds; the local estimator spends its time in the
+// compensation gathers at the creases, each a path as long (docs/STABILITY.md gives the figures).
+// Every vertex and probe: C_0 within the bound and within a Sidak z of its standard error; every
+// higher coefficient of the probes within z of 0.
+struct HighAlbedoCase {
+  const char* file;
+  double rho;
+  EstimatorKind estimator;
+  double rr_threshold;
+  uint64_t paths;
+  double tolerance;
+};
+
+void run_high_albedo(const HighAlbedoCase& hc) {
+  BakeParams params;
+  params.order = 2;
+  params.paths = hc.paths;
+  params.seed = 9;
+  params.estimator = hc.estimator;
+  params.rr_threshold = hc.rr_threshold;
+  test::BakeSpec spec;
+  spec.max_edge = kFurnaceMaxEdge;
+  spec.voxel = 0.2;
+  const test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/" + hc.file, spec, params);
+  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - hc.rho);
+  const SamplePoints& pts = *b.points;
+  size_t tests = 0;
+  for (size_t i = 0; i < pts.size(); ++i) tests += 3 * pts.coeff_count[i];
+  const double z = test::sidak_z(kFamilyAlpha, tests);
+  double worst_vertex = 0, worst_probe = 0, worst_z = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (uint32_t k = 0; k < pts.coeff_count[i]; ++k)
+      for (int c = 0; c < 3; ++c) {
+        const size_t j = pts.slot(i, 0, k, c);
+        const double exact = k == 0 ? exact_c0 : 0.0, got = b.result.mean[j], se = b.result.std_error[j];
+        ASSERT_TRUE(std::isfinite(got)) << "point " << i;
+        if (k == 0) {
+          const double rel = std::abs(got / exact_c0 - 1.0);
+          (pts.is_probe(i) ? worst_probe : worst_vertex) = std::max(pts.is_probe(i) ? worst_probe : worst_vertex, rel);
+          EXPECT_LT(rel, hc.tolerance) << (pts.is_probe(i) ? "probe " : "vertex ") << i << " at " << pts.position[i].x << " "
+                                       << pts.position[i].y << " " << pts.position[i].z << ": C_0 " << got << ", exact " << exact_c0;
+        }
+        ASSERT_GT(se, 0.0);
+        worst_z = std::max(worst_z, std::abs(got - exact) / se);
+        EXPECT_LT(std::abs(got - exact), z * se) << "point " << i << " coefficient " << k << ": " << got << " +- " << se;
+      }
+  std::printf("  rho %.3f: %llu paths, %.1f s, %zu vertices, %zu probes: worst C_0 deviation %.3f%% (vertices), %.3f%% (probes), "
+              "bound %.0f%%; worst |z| %.2f (bound %.2f)\n",
+              hc.rho, static_cast<unsigned long long>(b.result.stats.counts.paths), b.result.stats.seconds, pts.surface_count,
+              pts.size() - pts.surface_count, 100 * worst_vertex, 100 * worst_probe, 100 * hc.tolerance, worst_z, z);
+}
+
+TEST(Furnace, Albedo0999ForwardGivesRadiance1000) {
+  run_high_albedo({"furnace-0999.obj", 0.999, EstimatorKind::Forward, 0.01, 24, 0.02});
+}
+
 TEST(Determinism, SameResultForAnyThreadCount) {
   BakeParams params;
   params.order = 2;

@@ -42,7 +42,7 @@ inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const
   if (spec.max_edge > 0) subdivide_scene(*b.scene, spec.max_edge);
   b.tracer = std::make_unique<RayTracer>(*b.scene);
   b.emitters = std::make_unique<EmitterSet>(*b.scene);
-  b.ctx = std::make_unique<TraceContext>(TraceContext{*b.scene, *b.tracer, *b.emitters, params.max_depth});
+  b.ctx = std::make_unique<TraceContext>(TraceContext{*b.scene, *b.tracer, *b.emitters, params.max_depth, params.rr_threshold});
   b.points = std::make_unique<SamplePoints>();
   b.points->order = params.order;
   if (spec.vertices) *b.points = build_surface_points(*b.scene, params.order);
