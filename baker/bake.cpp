@@ -57,32 +57,38 @@ constexpr double kErrorFloor = 1e-2;
 /// darker than 1% of the median is judged against that 1%, so a faint leak of light into a closed
 /// solid does not read as a 100% error.
 std::vector<double> point_side_errors(const BatchStatistics& s, const std::vector<double>& emission, const SamplePoints& points) {
-  std::vector<double> out(points.size() * 2, -1.0), val2(points.size() * 2, 0.0), err2(points.size() * 2, 0.0);
+  std::vector<double> out(points.size() * 2, -1.0), val2(points.size() * 2, 0.0), err2(points.size() * 2, 0.0),
+      recv2(points.size() * 2, 0.0);
   for (size_t i = 0; i < points.size(); ++i)
     for (int side = 0; side < points.sides[i]; ++side) {
-      double e2 = 0, v2 = 0;
+      double e2 = 0, v2 = 0, r2 = 0;
       for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
         for (int c = 0; c < 3; ++c) {
           const size_t j = points.slot(i, side, k, c);
           const double e = s.n >= 2 ? s.std_error(j) : 0.0, m = s.mean(j) + emission[j];
           e2 += e * e;
           v2 += m * m;
+          r2 += s.mean(j) * s.mean(j);
         }
       val2[2 * i + side] = v2;
       err2[2 * i + side] = e2;
+      recv2[2 * i + side] = r2;
     }
   // Vertices (outgoing radiance) and probes (incident radiance) are judged each on their own scale.
   for (const auto& [begin, end] : {std::pair<size_t, size_t>{0, points.surface_count}, {points.surface_count, points.size()}}) {
-    double max_val2 = 0;
-    for (size_t j = 2 * begin; j < 2 * end; ++j) max_val2 = std::max(max_val2, val2[j]);
+    // Lit means: received light. A side's own emission is exact, and a lamp's (a tiny one has a
+    // huge Ke) must not make every reflector look dark next to it.
+    double max_recv2 = 0;
+    for (size_t j = 2 * begin; j < 2 * end; ++j) max_recv2 = std::max(max_recv2, recv2[j]);
+    auto is_lit = [&](size_t j) { return recv2[j] > kLitFraction * max_recv2; };
     std::vector<double> lit;
     for (size_t j = 2 * begin; j < 2 * end; ++j)
-      if (val2[j] > kLitFraction * max_val2) lit.push_back(val2[j]);
+      if (is_lit(j)) lit.push_back(val2[j]);
     if (lit.empty()) continue;
     std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
     const double eps = kErrorFloor * kErrorFloor * lit[lit.size() / 2];
     for (size_t j = 2 * begin; j < 2 * end; ++j)
-      if (val2[j] > kLitFraction * max_val2) out[j] = std::sqrt(err2[j] / (val2[j] + eps));
+      if (is_lit(j)) out[j] = std::sqrt(err2[j] / (val2[j] + eps));
   }
   return out;
 }

@@ -22,6 +22,10 @@ namespace shbake {
 
 namespace {
 constexpr size_t kRayChunk = 512;
+double power_heuristic(double a, double b) {
+  const double a2 = a * a, b2 = b * b;
+  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
+}
 }  // namespace
 
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
@@ -107,40 +111,79 @@ void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& p
 // for a mirror vertex or a probe (G = cos_y / d^2, uniform directions, pdf 1 / (4 pi))
 // 4 pi L (1 - b/G)^+ Y_k.
 // G > b needs d < b^(-1/2) = clamp_radius, so the gather ray stops there.
+// L = Le + L_reflected. A direction rarely finds a small emitter, so the Le part is sampled twice,
+// by the direction and by a point on the emitters (as the light paths choose theirs), combined by
+// the power heuristic (Veach 1997): without the second, the clamped part of the direct light of a
+// lamp much smaller than the clamp radius would come back only through rare, huge hits.
 void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh,
                             BatchCounts& counts) const {
   const double eps = ctx_.tracer.epsilon();
   const bool mirror = pts_.kind[i] != SampleKind::Outgoing;  // mirror vertex or probe: incident field
+  const Vec3 p = pts_.sample_position[i];
+  const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];
+  const double b = clamp_b(i);
+  // Density of the direction strategy, and the point's factor c(w) in G = cos_y c / d^2.
+  auto dir_pdf = [&](const Vec3& w) { return mirror ? 1.0 / (4.0 * std::numbers::pi) : cosine_hemisphere_pdf(glm::dot(n_side, w)); };
+  auto point_factor = [&](const Vec3& w) { return mirror ? 1.0 : std::max(0.0, glm::dot(n_side, w)); };
+  auto origin_toward = [&](const Vec3& w) { return p + (glm::dot(pts_.normal[i], w) >= 0 ? eps : -eps) * pts_.normal[i]; };
+
+  // Emitter strategy, for the Le part of the near field.
+  {
+    ++counts.gather_rays;
+    const EmitterSample e = ctx_.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+    const Vec3 to = e.position - p;
+    const double d2 = glm::dot(to, to);
+    if (d2 > 0) {
+      const Vec3 w = to / std::sqrt(d2);
+      const double cos_e = -glm::dot(e.normal, w), c = point_factor(w);
+      const double g = cos_e * c / d2;
+      if (cos_e > 0 && c > 0 && g > b) {
+        ShadowRay ray;
+        ray.org = origin_toward(w);
+        ray.dir = (e.position + e.normal * eps) - ray.org;
+        ray.tnear = 0;
+        ray.tfar = 1.0 - 1e-4;
+        ctx_.tracer.occluded({&ray, 1});
+        if (!ray.blocked) {
+          const double p_light = e.pdf_area * d2 / cos_e;
+          const double weight = power_heuristic(p_light, dir_pdf(w));
+          counts.compensated_c0 +=
+              lobes_.deposit(i, side, e.radiance * (scale * c / p_light * weight * (1.0 - b / g)), w, accum, sh);
+        }
+      }
+    }
+  }
+  // Direction strategy.
   Vec3 dir;
-  double pdf_factor;
   if (mirror) {
     const double z = 1.0 - 2.0 * rng.uniform(), phi = 2.0 * std::numbers::pi * rng.uniform();
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     dir = Vec3(r * std::cos(phi), r * std::sin(phi), z);
-    pdf_factor = 4.0 * std::numbers::pi;
   } else {
-    const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];
-    dir = Frame(n).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
-    pdf_factor = std::numbers::pi;
+    dir = Frame(n_side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
   }
-  const double cos_p = glm::dot(pts_.normal[i], dir);
-  const Vec3 org = pts_.sample_position[i] + (cos_p >= 0 ? eps : -eps) * pts_.normal[i];
+  const double pdf = dir_pdf(dir), c = point_factor(dir);
+  if (!(pdf > 0) || !(c > 0)) return;
   Hit hit;
   ++counts.gather_rays;
-  const double b = clamp_b(i);
-  if (!ctx_.tracer.intersect(org, dir, 0.0, 1.0 / std::sqrt(b), hit)) return;
+  if (!ctx_.tracer.intersect(origin_toward(dir), dir, 0.0, 1.0 / std::sqrt(b), hit)) return;
   const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
-  const Vec3 to_y = y.position - pts_.sample_position[i];
+  const Vec3 to_y = y.position - p;
   const double d2 = glm::dot(to_y, to_y);
   const double cos_y = std::abs(glm::dot(y.face_normal, dir));
-  const double g = mirror ? cos_y / d2 : cos_y * std::abs(cos_p) / d2;
+  const double g = cos_y * c / d2;
   if (!(g > b)) return;
   const Vec3 wo = -dir;
   RadianceEstimate est = estimate_reflected_radiance(ctx_, y, wo, rng);
   counts.gather_rays += est.rays;
-  const Vec3 radiance = est.radiance + emitted_radiance(ctx_.scene, y, wo);
+  Vec3 radiance = est.radiance;
+  const Vec3 le = emitted_radiance(ctx_.scene, y, wo);
+  if (le.x > 0 || le.y > 0 || le.z > 0) {
+    const double p_light = ctx_.emitters.pdf_area(y.triangle) * d2 / std::max(cos_y, 1e-300);
+    radiance += le * power_heuristic(pdf, p_light);
+  }
   if (!(radiance.x > 0 || radiance.y > 0 || radiance.z > 0)) return;
-  counts.compensated_c0 += lobes_.deposit(i, side, radiance * (scale * pdf_factor * (1.0 - b / g)), dir, accum, sh);
+  counts.compensated_c0 += lobes_.deposit(i, side, radiance * (scale * c / pdf * (1.0 - b / g)), dir, accum, sh);
 }
 
 BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {

@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
     }
     Reference reference;
     if (!reference_specs.empty()) {
-      reference = load_references(reference_specs, points, vdb_path.empty() ? nullptr : &probes);
+      reference = load_references(reference_specs, scene, points, vdb_path.empty() ? nullptr : &probes);
       params.reference = &reference;
     }
     params.kernel.clamp_radius = clamp_radius_rel * scene.bounds.diagonal();

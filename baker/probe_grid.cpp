@@ -37,7 +37,9 @@ RaySummary cast(const Scene& scene, const RayTracer& tracer, const std::vector<V
   RaySummary s;
   for (const Vec3& d : dirs) {
     Hit hit;
-    if (!tracer.intersect(p, d, 0.0, 1e300, hit)) continue;
+    // From tnear = epsilon: a centre on a surface plane (within round-off, on either side) must
+    // not count that surface, which it would see from behind half the time.
+    if (!tracer.intersect(p, d, tracer.epsilon(), 1e300, hit)) continue;
     ++s.hits;
     if (glm::dot(scene.triangle_cross(hit.triangle), d) > 0) ++s.back;
   }
@@ -77,13 +79,16 @@ Probe test_probe(const Scene& scene, const RayTracer& tracer, const std::vector<
   if (s.back > params.back_face_share * s.hits) return {Verdict::InsideSolid, centre};
   NearSurface near = nearest_surface(scene, tracer, dirs, centre, clearance);
   if (!near.found || std::abs(near.distance) >= clearance) return {Verdict::Valid, centre};
-  // Behind a surface within the clearance: inside the solid it bounds.
-  if (near.distance < -1e-9 * clearance) return {Verdict::InsideSolid, centre};
+  // Behind a surface within the clearance: inside the solid it bounds. A centre within the ray
+  // tracer's epsilon of the plane lies on it (the hit point is only that exact): at scale 1e-4 a
+  // centre on a wall came out 1e-12 behind it and was taken for inside a solid.
+  const double on_plane = std::max(1e-9 * clearance, tracer.epsilon());
+  if (near.distance < -on_plane) return {Verdict::InsideSolid, centre};
   // Push off the nearest surfaces along their front normals (three pushes for a corner), never
   // more than half a voxel, never through anything, and check the new place like the first.
   Vec3 p = centre;
   for (int attempt = 0; attempt < 3 && near.found && std::abs(near.distance) < clearance; ++attempt) {
-    if (near.distance < -1e-9 * clearance) return {Verdict::TooClose, centre};
+    if (near.distance < -on_plane) return {Verdict::TooClose, centre};
     const double shift = 1.05 * clearance - near.distance;
     Hit hit;
     if (tracer.intersect(p, near.normal, 1e-6 * clearance, shift + clearance, hit)) return {Verdict::TooClose, centre};
@@ -107,8 +112,12 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   std::array<int64_t, 3> lo{}, hi{};
   double count = 1;
   for (int a = 0; a < 3; ++a) {
-    lo[a] = static_cast<int64_t>(std::ceil(scene.bounds.lo[a] / params.voxel));
-    hi[a] = static_cast<int64_t>(std::floor(scene.bounds.hi[a] / params.voxel));
+    // A bound that is a whole number of voxels in decimal is rarely one in binary, and the OBJ's
+    // coordinates arrive as float (1e-4f / 2.5e-5 = 3.9999999): round to the nearest index when
+    // within a few float roundings of it.
+    constexpr double kIndexTolerance = 1e-5;
+    lo[a] = static_cast<int64_t>(std::ceil(scene.bounds.lo[a] / params.voxel - kIndexTolerance));
+    hi[a] = static_cast<int64_t>(std::floor(scene.bounds.hi[a] / params.voxel + kIndexTolerance));
     count *= double(std::max<int64_t>(0, hi[a] - lo[a] + 1));
   }
   if (count > double(1 << 27))

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "error.h"
+#include "estimator.h"
 #include "sh.h"
 #include "sh_ply.h"
 #include "sh_vdb.h"
@@ -30,28 +31,37 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-double side_norm2(const Reference& r, const SamplePoints& points, size_t i, int side) {
+double side_norm2(const Reference& r, const SamplePoints& points, size_t i, int side, const std::vector<double>* less = nullptr) {
   double v2 = 0;
   for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
-    for (int c = 0; c < 3; ++c) v2 += r.value[points.slot(i, side, k, c)] * r.value[points.slot(i, side, k, c)];
+    for (int c = 0; c < 3; ++c) {
+      const size_t j = points.slot(i, side, k, c);
+      const double v = r.value[j] - (less ? (*less)[j] : 0.0);
+      v2 += v * v;
+    }
   return v2;
 }
 
-/// Leaves out the reference's dark sides and sets eps over the range [begin, end) of points.
-void finish_sides(Reference& r, const SamplePoints& points, size_t begin, size_t end, const std::vector<uint8_t>& present) {
+/// Leaves out the reference's dark sides and sets eps over the range [begin, end) of points. As in
+/// the bake, a side is lit when what it received (its value less its own emission) is.
+void finish_sides(Reference& r, const SamplePoints& points, size_t begin, size_t end, const std::vector<uint8_t>& present,
+                  const std::vector<double>& emission) {
   double max2 = 0;
-  std::vector<double> n2(2 * points.size(), 0.0);
+  std::vector<double> n2(2 * points.size(), 0.0), recv2(2 * points.size(), 0.0);
   for (size_t i = begin; i < end; ++i)
     for (int s = 0; s < points.sides[i]; ++s)
-      if (present[2 * i + s]) max2 = std::max(max2, n2[2 * i + s] = side_norm2(r, points, i, s));
+      if (present[2 * i + s]) {
+        n2[2 * i + s] = side_norm2(r, points, i, s);
+        max2 = std::max(max2, recv2[2 * i + s] = side_norm2(r, points, i, s, &emission));
+      }
   std::vector<double> lit;
   for (size_t j = 2 * begin; j < 2 * end; ++j)
-    if (present[j] && n2[j] > kLitFraction * max2) lit.push_back(n2[j]);
+    if (present[j] && recv2[j] > kLitFraction * max2) lit.push_back(n2[j]);
   if (lit.empty()) return;
   std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
   const double eps = kErrorFloor * kErrorFloor * lit[lit.size() / 2];
   for (size_t j = 2 * begin; j < 2 * end; ++j)
-    if (present[j] && n2[j] > kLitFraction * max2) {
+    if (present[j] && recv2[j] > kLitFraction * max2) {
       r.compared[j] = 1;
       r.eps[j] = eps;
     }
@@ -63,7 +73,7 @@ std::string format_point(const Vec3& p) {
   return s.str();
 }
 
-void from_ply(Reference& r, const std::string& path, const SamplePoints& points) {
+void from_ply(Reference& r, const std::string& path, const SamplePoints& points, const std::vector<double>& emission) {
   const ShMesh mesh = read_sh_ply(path);
   const size_t n = points.surface_count;
   if (n == 0) throw InputError(path, "a .ply reference, but the bake has no vertices (give the .ply reference with a .ply --out)");
@@ -106,10 +116,11 @@ void from_ply(Reference& r, const std::string& path, const SamplePoints& points)
     by_position_normal.erase(it);
     if (points.sides[i] == 2) copy(v, i, 1);
   }
-  finish_sides(r, points, 0, n, present);
+  finish_sides(r, points, 0, n, present, emission);
 }
 
-void from_vdb(Reference& r, const std::string& path, const SamplePoints& points, const ProbeSet* probes) {
+void from_vdb(Reference& r, const std::string& path, const SamplePoints& points, const ProbeSet* probes,
+              const std::vector<double>& emission) {
   const ShVolume vol = read_sh_vdb(path);
   if (!probes || probes->position.empty())
     throw InputError(path, "a .vdb reference, but the bake has no probes (give the .vdb reference with a .vdb --out)");
@@ -133,7 +144,7 @@ void from_vdb(Reference& r, const std::string& path, const SamplePoints& points,
     r.own_rel_var[2 * i] = e * e;
     present[2 * i] = 1;
   }
-  finish_sides(r, points, points.surface_count, points.size(), present);
+  finish_sides(r, points, points.surface_count, points.size(), present, emission);
 }
 
 void uniform(Reference& r, const std::string& spec, const std::string& values, const SamplePoints& points) {
@@ -163,7 +174,9 @@ void uniform(Reference& r, const std::string& spec, const std::string& values, c
 
 }  // namespace
 
-Reference load_references(const std::vector<std::string>& specs, const SamplePoints& points, const ProbeSet* probes) {
+Reference load_references(const std::vector<std::string>& specs, const Scene& scene, const SamplePoints& points, const ProbeSet* probes) {
+  std::vector<double> emission(points.slot_count, 0.0);
+  add_point_emission(scene, points, emission);
   Reference r;
   r.value.assign(points.slot_count, 0.0);
   r.compared.assign(points.size() * 2, 0);
@@ -176,10 +189,10 @@ Reference load_references(const std::vector<std::string>& specs, const SamplePoi
       if (specs.size() > 1) throw InputError(spec, "a uniform reference covers every point: give it alone");
       uniform(r, spec, spec.substr(8), points);
     } else if (ends_with(spec, ".ply") && !ply) {
-      from_ply(r, spec, points);
+      from_ply(r, spec, points, emission);
       ply = true;
     } else if (ends_with(spec, ".vdb") && !vdb) {
-      from_vdb(r, spec, points, probes);
+      from_vdb(r, spec, points, probes, emission);
       vdb = true;
     } else {
       throw InputError(spec, "expected a reference .ply, a .vdb (at most one of each) or uniform:L");

@@ -31,7 +31,8 @@ struct Reference {
 /// .vdb (the same scene and --voxel: the probes), or `uniform:L` / `uniform:R,G,B`, the radiance of
 /// a furnace, L in every direction at every point. Throws InputError naming the file when it does
 /// not fit the bake's points. `probes` may be null when the bake has no probes.
-Reference load_references(const std::vector<std::string>& specs, const SamplePoints& points, const ProbeSet* probes);
+Reference load_references(const std::vector<std::string>& specs, const Scene& scene, const SamplePoints& points,
+                          const ProbeSet* probes);
 
 struct TrueError {
   /// sqrt(rel_mse): comparable with the estimated relative error of docs/ERROR.md.

@@ -45,9 +45,9 @@ def at_budget(cps, seconds):
     return best
 
 
-def slope(cps, key, t_min):
-    """Least-squares slope of log(key) against log(seconds) over checkpoints from t_min on."""
-    pts = [(math.log(c["seconds"]), math.log(c[key])) for c in cps if c["seconds"] >= t_min and c.get(key, 0) > 0]
+def slope(cps, key, t_min, x="seconds"):
+    """Least-squares slope of log(key) against log(x) over checkpoints from t_min seconds on."""
+    pts = [(math.log(c[x]), math.log(c[key])) for c in cps if c["seconds"] >= t_min and c.get(key, 0) > 0]
     if len(pts) < 3:
         return float("nan")
     mx = sum(p[0] for p in pts) / len(pts)
@@ -81,13 +81,15 @@ def table(runs):
                         f" {c['figure_of_merit']:.3g}{fom_less} |")
             lines.append(row)
     lines.append("")
-    lines.append("| run | slope of true relMSE vs time (from 3 s) | slope of estimated relMSE vs time |")
-    lines.append("|---|---|---|")
+    lines.append("| run | slope of true relMSE vs time (from 3 s) | vs paths | slope of estimated relMSE vs time | vs paths |")
+    lines.append("|---|---|---|---|---|")
     for label, _, cps in runs:
         for c in cps:
             c["estimated_rel_mse"] = c["estimated_relative_error"] ** 2
         s_true = slope(cps, "rel_mse", 3) if has_truth else float("nan")
-        lines.append(f"| {label} | {s_true:.2f} | {slope(cps, 'estimated_rel_mse', 3):.2f} |")
+        p_true = slope(cps, "rel_mse", 3, "paths") if has_truth else float("nan")
+        lines.append(f"| {label} | {s_true:.2f} | {p_true:.2f} | {slope(cps, 'estimated_rel_mse', 3):.2f} | "
+                     f"{slope(cps, 'estimated_rel_mse', 3, 'paths'):.2f} |")
     if has_truth and len(runs) >= 2:
         lines.append("")
         lines.append("Ratio of relative MSE at equal time (first run over each other run; above 1: the other run is better):")

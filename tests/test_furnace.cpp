@@ -103,7 +103,8 @@ void run_high_albedo(const HighAlbedoCase& hc) {
   const SamplePoints& pts = *b.points;
   size_t tests = 0;
   for (size_t i = 0; i < pts.size(); ++i) tests += 3 * pts.coeff_count[i];
-  const double z = test::sidak_z(kFamilyAlpha, tests);
+  // Few batches (one path per point each): the bound of Student's t with batches - 1 degrees.
+  const double z = test::student_bound(test::sidak_z(kFamilyAlpha, tests), double(b.result.stats.batches - 1));
   double worst_vertex = 0, worst_probe = 0, worst_z = 0;
   for (size_t i = 0; i < pts.size(); ++i)
     for (uint32_t k = 0; k < pts.coeff_count[i]; ++k)

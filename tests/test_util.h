@@ -55,7 +55,7 @@ inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const
   }
   BakeParams p = params;
   if (!spec.references.empty()) {
-    b.reference = load_references(spec.references, *b.points, spec.voxel > 0 ? &b.probes : nullptr);
+    b.reference = load_references(spec.references, *b.scene, *b.points, spec.voxel > 0 ? &b.probes : nullptr);
     p.reference = &b.reference;
   }
   p.kernel.clamp_radius = spec.clamp_fraction * b.scene->bounds.diagonal();
@@ -77,6 +77,14 @@ inline std::string source_dir() { return SHBAKE_SOURCE_DIR; }
 inline std::string shared_dir() {
   const std::filesystem::path p = std::filesystem::path(SHBAKE_SOURCE_DIR) / ".." / "shared";
   return std::filesystem::exists(p) ? p.lexically_normal().string() : std::string();
+}
+
+/// The Student t quantile matching a normal quantile z at `dof` degrees of freedom (Cornish-Fisher
+/// expansion, Abramowitz and Stegun 26.7.5, to the 1/dof^2 term): a standard error from n batch means
+/// has n - 1 degrees of freedom, and its heavier tail needs the wider bound.
+inline double student_bound(double z, double dof) {
+  const double z3 = z * z * z, z5 = z3 * z * z;
+  return z + (z3 + z) / (4 * dof) + (5 * z5 + 16 * z3 + 3 * z) / (96 * dof * dof);
 }
 
 /// Two-sided z value for a family of `count` comparisons at overall false-alarm rate alpha
