@@ -23,6 +23,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # sets BUILD_SHARED_LIBS ON in our scope, so our libraries say STATIC explicitly.
 list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
 find_package(OpenVDB REQUIRED)
+# Ceres (libceres-dev) fits the non-negative SH reconstruction (baker/sh_dering.cpp, the shdering tool).
+find_package(Ceres REQUIRED)
 
 # ---- Warnings, as one interface target ----------------------------------------------------
 add_library(shbake_warnings INTERFACE)

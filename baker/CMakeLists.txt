@@ -9,3 +9,14 @@ target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree ti
 add_executable(shbake main.cpp progress_bar.cpp)
 target_link_libraries(shbake PRIVATE shbake_lib CLI11::CLI11 nlohmann_json::nlohmann_json shbake_warnings)
 install(TARGETS shbake RUNTIME DESTINATION bin)
+
+# shbake_dering: the non-negative SH reconstruction (Ceres); a library of its own so that only what
+# deringes links Ceres.
+add_library(shbake_dering STATIC sh_dering.cpp)
+target_include_directories(shbake_dering PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(shbake_dering PUBLIC shbake_common PRIVATE Ceres::ceres TBB::tbb shbake_warnings)
+
+# shdering: deringes a baked .ply or .vdb (every point made non-negative, smallest L2 change).
+add_executable(shdering dering_main.cpp)
+target_link_libraries(shdering PRIVATE shbake_dering CLI11::CLI11 shbake_warnings)
+install(TARGETS shdering RUNTIME DESTINATION bin)

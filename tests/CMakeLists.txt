@@ -1,12 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_executable(shbake_tests
-  test_sh.cpp test_bsdf.cpp test_ply.cpp test_scene.cpp test_furnace.cpp test_cornell.cpp test_cli.cpp test_probes.cpp)
-target_link_libraries(shbake_tests PRIVATE shbake_lib GTest::gtest_main nlohmann_json::nlohmann_json shbake_warnings)
+  test_sh.cpp test_bsdf.cpp test_ply.cpp test_scene.cpp test_furnace.cpp test_cornell.cpp test_cli.cpp test_probes.cpp
+  test_dering.cpp)
+target_link_libraries(shbake_tests PRIVATE shbake_lib shbake_dering GTest::gtest_main nlohmann_json::nlohmann_json shbake_warnings)
 target_compile_definitions(shbake_tests PRIVATE
   SHBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SHBAKE_BINARY="$<TARGET_FILE:shbake>")
-add_dependencies(shbake_tests shbake)
+  SHBAKE_BINARY="$<TARGET_FILE:shbake>"
+  SHDERING_BINARY="$<TARGET_FILE:shdering>")
+add_dependencies(shbake_tests shbake shdering)
 gtest_discover_tests(shbake_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # Other tools read our files: pyopenvdb (Debian's python3-openvdb, importable by /usr/bin/python3
