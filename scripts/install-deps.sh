@@ -10,6 +10,8 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev python3-openvdb
   libgtest-dev googletest
   python3 python3-numpy
+  libceres-dev
+  clang libclang-rt-dev
 )
 
 missing=()
