@@ -44,8 +44,8 @@ void check_vertex_lines(const std::string& path) {
   }
 }
 
-/// Line of "newmtl name" in the MTL files of the OBJ, for messages about that material.
-std::string material_location(const std::string& obj_path, const std::string& name) {
+/// The MTL files an OBJ names in its mtllib lines (beside the OBJ), in order.
+std::vector<std::string> material_libraries(const std::string& obj_path) {
   std::ifstream in(obj_path);
   std::string line;
   std::vector<std::string> libs;
@@ -58,7 +58,43 @@ std::string material_location(const std::string& obj_path, const std::string& na
       while (ls >> lib) libs.push_back(directory_of(obj_path) + lib);
     }
   }
-  for (const std::string& lib : libs) {
+  return libs;
+}
+
+/// tinyobjloader reads a word where a number belongs ("Kd 0.5 abc 0.5", "Ns shiny") as 0, "nan" as
+/// 0, and a missing number as 0, all without a word. The statements whose values shbake uses are
+/// checked here first, with the MTL's line: Kd, Ks, Ke need 3 finite numbers, Ns and illum one.
+/// (A missing file is left to the loader, which reports it.)
+void check_material_lines(const std::string& mtl_path) {
+  std::ifstream in(mtl_path);
+  if (!in) return;
+  std::string line;
+  long line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF files
+    std::istringstream ls(line);
+    std::string key;
+    if (!(ls >> key)) continue;
+    const int wanted = (key == "Kd" || key == "Ks" || key == "Ke") ? 3 : (key == "Ns" || key == "illum") ? 1 : 0;
+    if (wanted == 0) continue;
+    std::vector<std::string> tokens;
+    for (std::string t; ls >> t;) tokens.push_back(t);
+    const std::string needs = key + " needs " + (wanted == 3 ? "3 numbers (r g b)" : "1 number");
+    if (static_cast<int>(tokens.size()) != wanted) throw InputError(mtl_path, line_no, needs + ", got " + std::to_string(tokens.size()));
+    for (const std::string& t : tokens) {
+      char* end = nullptr;
+      const double v = std::strtod(t.c_str(), &end);
+      if (end == t.c_str() || *end != '\0') throw InputError(mtl_path, line_no, needs + "; '" + t + "' is not a number");
+      if (!std::isfinite(v)) throw InputError(mtl_path, line_no, needs + "; '" + t + "' is not finite");
+    }
+  }
+}
+
+/// Line of "newmtl name" in the MTL files of the OBJ, for messages about that material.
+std::string material_location(const std::string& obj_path, const std::string& name) {
+  std::string line;
+  for (const std::string& lib : material_libraries(obj_path)) {
     std::ifstream m(lib);
     long n = 0;
     while (std::getline(m, line)) {
@@ -78,6 +114,7 @@ Vec3 to_vec(const tinyobj::real_t* v) { return Vec3(v[0], v[1], v[2]); }
 
 Scene load_obj_scene(const std::string& path) {
   check_vertex_lines(path);
+  for (const std::string& lib : material_libraries(path)) check_material_lines(lib);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
