@@ -1,6 +1,7 @@
 // OBJ/MTL loading (through tinyobjloader), validation and subdivision of the scene. See scene.h.
 #include "scene.h"
 
+#include <cerrno>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -20,28 +21,52 @@ std::string directory_of(const std::string& path) {
   return slash == std::string::npos ? std::string("./") : path.substr(0, slash + 1);
 }
 
-/// tinyobjloader reads "nan" or "1e999" as some number without complaint, so every vertex line is
-/// checked here first, with its line number.
-void check_vertex_lines(const std::string& path) {
+/// tinyobjloader reads "nan" or "1e999" as some number without complaint, drops a face of fewer
+/// than 3 vertices silently, and reports a bad face index without its line, so every vertex and
+/// face line is checked here first, with its line number. OBJ indices start at 1; a negative one
+/// counts back from the last vertex defined so far.
+void check_obj_lines(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "cannot open scene file");
   std::string line;
-  long line_no = 0;
+  long line_no = 0, vertices = 0;
+  long max_index = 0, max_index_line = 0;  // the largest positive face index, checked at the end
   while (std::getline(in, line)) {
     ++line_no;
     const size_t i = line.find_first_not_of(" \t");
-    if (i == std::string::npos || line[i] != 'v' || i + 1 >= line.size() || (line[i + 1] != ' ' && line[i + 1] != '\t'))
-      continue;
+    if (i == std::string::npos || i + 1 >= line.size() || (line[i + 1] != ' ' && line[i + 1] != '\t')) continue;
     std::istringstream ls(line.substr(i + 1));
-    for (int c = 0; c < 3; ++c) {
-      std::string token;
-      if (!(ls >> token)) throw InputError(path, line_no, "vertex needs 3 coordinates");
-      char* end = nullptr;
-      const double v = std::strtod(token.c_str(), &end);
-      if (end == token.c_str() || *end != '\0') throw InputError(path, line_no, "vertex coordinate '" + token + "' is not a number");
-      if (!std::isfinite(v)) throw InputError(path, line_no, "vertex coordinate '" + token + "' is not finite");
+    if (line[i] == 'v') {
+      ++vertices;
+      for (int c = 0; c < 3; ++c) {
+        std::string token;
+        if (!(ls >> token)) throw InputError(path, line_no, "vertex needs 3 coordinates");
+        char* end = nullptr;
+        const double v = std::strtod(token.c_str(), &end);
+        if (end == token.c_str() || *end != '\0') throw InputError(path, line_no, "vertex coordinate '" + token + "' is not a number");
+        if (!std::isfinite(v)) throw InputError(path, line_no, "vertex coordinate '" + token + "' is not finite");
+      }
+    } else if (line[i] == 'f') {
+      int corners = 0;
+      for (std::string token; ls >> token; ++corners) {
+        const std::string index = token.substr(0, token.find('/'));
+        char* end = nullptr;
+        errno = 0;
+        const long v = std::strtol(index.c_str(), &end, 10);
+        if (end == index.c_str() || *end != '\0' || errno == ERANGE)
+          throw InputError(path, line_no, "face vertex '" + token + "' does not start with a vertex index");
+        if (v == 0) throw InputError(path, line_no, "face vertex index 0 (OBJ indices start at 1)");
+        if (v < 0 && -v > vertices)
+          throw InputError(path, line_no, "face vertex index " + std::to_string(v) + " reaches before the first vertex (" +
+                                              std::to_string(vertices) + " defined so far)");
+        if (v > max_index) max_index = v, max_index_line = line_no;
+      }
+      if (corners < 3) throw InputError(path, line_no, "face needs at least 3 vertices, got " + std::to_string(corners));
     }
   }
+  if (max_index > vertices)
+    throw InputError(path, max_index_line, "face refers to vertex " + std::to_string(max_index) + ", but the file has " +
+                                               std::to_string(vertices) + " vertices");
 }
 
 /// The MTL files an OBJ names in its mtllib lines (beside the OBJ), in order.
@@ -113,7 +138,7 @@ Vec3 to_vec(const tinyobj::real_t* v) { return Vec3(v[0], v[1], v[2]); }
 }  // namespace
 
 Scene load_obj_scene(const std::string& path) {
-  check_vertex_lines(path);
+  check_obj_lines(path);
   for (const std::string& lib : material_libraries(path)) check_material_lines(lib);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;

@@ -82,7 +82,7 @@ TEST(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
   } cases[] = {
       {(dir / "missing.obj").string(), "missing.obj"},
       {(dir / "nan.obj").string(), "nan.obj:3: vertex coordinate 'nan' is not finite"},
-      {(dir / "broken.obj").string(), "broken.obj: face in '' refers to vertex 7, which does not exist"},
+      {(dir / "broken.obj").string(), "broken.obj:7: face refers to vertex 7, but the file has 4 vertices"},
       {(dir / "nomtl.obj").string(), "missing material library"},
       {(dir / "dark.obj").string(), "no emitter"},
       {(dir / "hot.obj").string(), "hot.mtl:4: material 'hot': Kd + Ks = 1.1 > 1"},
