@@ -247,6 +247,17 @@ ShMesh read_sh_ply(const std::string& path) {
           throw InputError(path, s < 6 ? "vertex lacks position or normal properties"
                                        : "vertex lacks SH property for coefficient " + std::to_string((s - 6) / 3) +
                                              " (a PLY of plain mesh, or the wrong sh_order?)");
+      // Check the declared count against the bytes that are there before allocating for it: a
+      // corrupt or hostile count (4e9 vertices) would otherwise ask for tens of gigabytes.
+      const auto here = in.tellg();
+      in.seekg(0, std::ios::end);
+      const auto end = in.tellg();
+      in.seekg(here);
+      const double available = here >= 0 && end >= here ? double(end - here) : 0.0;
+      if (double(e.count) * double(row) > available)
+        throw InputError(path, "element vertex declares " + std::to_string(e.count) + " vertices of " + std::to_string(row) +
+                                   " bytes, but only " + std::to_string(static_cast<long long>(available)) +
+                                   " bytes follow the header (truncated file or wrong count)");
       mesh.positions.resize(e.count);
       mesh.normals.resize(e.count);
       mesh.coeffs.assign(e.count * nk * 3, 0.0f);
