@@ -290,7 +290,12 @@ ShMesh read_sh_ply(const std::string& path) {
           }
           char tmp[8];
           if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path, "file truncated in faces");
-          const long n = static_cast<long>(decode(p.count_type, tmp));
+          const double count = decode(p.count_type, tmp);
+          // A face of more than 1000 corners is not a mesh we wrote; a negative count is corrupt.
+          if (!(count >= 0 && count <= 1000))
+            throw InputError(path, "face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) +
+                                       " corners (expected 0 to 1000)");
+          const long n = static_cast<long>(count);
           std::vector<int32_t> idx(n);
           for (long j = 0; j < n; ++j) {
             if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path, "file truncated in faces");
@@ -312,8 +317,9 @@ ShMesh read_sh_ply(const std::string& path) {
             if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path, "file truncated in element '" + e.name + "'");
           } else {
             if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path, "file truncated");
-            const long n = static_cast<long>(decode(p.count_type, tmp));
-            in.ignore(static_cast<std::streamsize>(n * type_size(p.type)));
+            const double n = decode(p.count_type, tmp);
+            if (!(n >= 0)) throw InputError(path, "negative list length in element '" + e.name + "'");
+            in.ignore(static_cast<std::streamsize>(n * double(type_size(p.type))));
           }
         }
     }
