@@ -273,9 +273,19 @@ ShMesh read_sh_ply(const std::string& path) {
           off += type_size(e.props[i].type);
           const int s = slot[i];
           if (s < 0) continue;
+          if (!std::isfinite(val))
+            throw InputError(path, "vertex " + std::to_string(v) + ": property '" + e.props[i].name + "' is not finite");
           if (s < 3) mesh.positions[v][s] = static_cast<float>(val);
           else if (s < 6) mesh.normals[v][s - 3] = static_cast<float>(val);
-          else if (s == 1000) mesh.kinds[v] = static_cast<uint8_t>(val);
+          else if (s == 1000) {
+            if (!(val == 0 || val == 1 || val == 2))
+            {
+              std::ostringstream msg;
+              msg << "vertex " << v << ": sample_kind " << val << " (expected 0 outgoing, 1 mirror or 2 probe)";
+              throw InputError(path, msg.str());
+            }
+            mesh.kinds[v] = static_cast<uint8_t>(val);
+          }
           else if (s == 1001) mesh.rel_errors[v] = static_cast<float>(val);
           else mesh.coeffs[v * nk * 3 + (s - 6)] = static_cast<float>(val);
         }
