@@ -125,7 +125,11 @@ ShVolume read_sh_vdb(const std::string& path) {
     file_meta = file.getMetadata();
     file.close();
   } catch (const std::exception& e) {
-    throw InputError(path, std::string("not a readable OpenVDB file: ") + e.what());
+    // OpenVDB's message can hold whatever bytes a corrupt file had where a name belongs (a
+    // truncated file gave a 450 MB "KeyError: Map    ..."): keep its start only.
+    std::string what = e.what();
+    if (what.size() > 160) what = what.substr(0, what.find_last_not_of(' ', 160) + 1) + " ... (corrupt or truncated file)";
+    throw InputError(path, "not a readable OpenVDB file: " + what);
   }
   std::map<std::string, openvdb::GridBase::Ptr> by_name;
   for (const auto& g : *grids) by_name[g->getName()] = g;
