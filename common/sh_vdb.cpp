@@ -1,6 +1,7 @@
 // OpenVDB reading and writing of SH probe volumes. See sh_vdb.h.
 #include "sh_vdb.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -136,9 +137,12 @@ ShVolume read_sh_vdb(const std::string& path) {
   auto it0 = by_name.find("sh_0");
   if (it0 == by_name.end()) throw InputError(path, "no sh_0 grid: not an SH probe volume (expected grids sh_0 .. sh_N)");
   ShVolume v;
-  const auto order_meta = file_meta->getMetadata<openvdb::Int32Metadata>("sh_order");
-  if (!order_meta) throw InputError(path, "no sh_order metadata");
-  v.order = order_meta->value();
+  const openvdb::Metadata::Ptr order_any = (*file_meta)["sh_order"];
+  if (!order_any) throw InputError(path, "no sh_order metadata");
+  if (const auto i32 = file_meta->getMetadata<openvdb::Int32Metadata>("sh_order")) v.order = i32->value();
+  else if (const auto i64 = file_meta->getMetadata<openvdb::Int64Metadata>("sh_order"))
+    v.order = static_cast<int>(std::clamp<int64_t>(i64->value(), -1, 1000));
+  else throw InputError(path, "sh_order metadata is a " + order_any->typeName() + " ('" + order_any->str() + "'), expected an integer");
   if (v.order < 0 || v.order > 64) throw InputError(path, "sh_order out of range 0..64");
   for (auto m = file_meta->beginMeta(); m != file_meta->endMeta(); ++m)
     if (m->second->typeName() == openvdb::StringMetadata::staticTypeName()) v.metadata.emplace_back(m->first, m->second->str());
@@ -163,7 +167,12 @@ ShVolume read_sh_vdb(const std::string& path) {
     auto acc = sh[k]->getConstAccessor();
     for (size_t p = 0; p < v.coords.size(); ++p) {
       const openvdb::Vec3s val = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
-      for (int c = 0; c < 3; ++c) v.coeffs[(p * nk + k) * 3 + c] = val[c];
+      for (int c = 0; c < 3; ++c) {
+        if (!std::isfinite(val[c]))
+          throw InputError(path, "grid sh_" + std::to_string(k) + ": non-finite coefficient at voxel (" + std::to_string(v.coords[p][0]) +
+                                     ", " + std::to_string(v.coords[p][1]) + ", " + std::to_string(v.coords[p][2]) + ")");
+        v.coeffs[(p * nk + k) * 3 + c] = val[c];
+      }
     }
   }
   if (auto it = by_name.find("rel_error"); it != by_name.end())
