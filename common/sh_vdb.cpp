@@ -6,10 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <unistd.h>
 
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
 #include "error.h"
@@ -117,14 +119,25 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
 ShVolume read_sh_vdb(const std::string& path) {
   initialize_openvdb();
   if (!std::filesystem::exists(path)) throw InputError(path, "cannot open file");
+  if (std::filesystem::is_regular_file(path) && std::filesystem::file_size(path) == 0) throw InputError(path, "empty file (expected OpenVDB)");
   openvdb::GridPtrVecPtr grids;
   openvdb::MetaMap::Ptr file_meta;
   try {
-    openvdb::io::File file(path);
-    file.open();
-    grids = file.getGrids();
-    file_meta = file.getMetadata();
-    file.close();
+    // Read through a stream that throws at the end of the file: OpenVDB does not check its reads,
+    // so on a truncated file it took garbage past the end for string lengths (a 35 s, 450 MB
+    // allocation for a file of 400 bytes). io::Stream reads what io::File writes, in order.
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, "cannot open file");
+    in.exceptions(std::ios::failbit | std::ios::badbit);
+    try {
+      openvdb::io::Stream stream(in, /*delayLoad=*/false);
+      grids = stream.getGrids();
+      file_meta = stream.getMetadata();
+    } catch (const std::ios_base::failure&) {
+      throw InputError(path, "not a readable OpenVDB file: truncated (it ends inside the data)");
+    }
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
     // OpenVDB's message can hold whatever bytes a corrupt file had where a name belongs (a
     // truncated file gave a 450 MB "KeyError: Map    ..."): keep its start only.
