@@ -19,3 +19,7 @@ add_test(NAME blender.ImportsTheProbeVolume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vdb_blender.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 77)
 
+# The scene loader's libFuzzer target (tests/fuzz/): built with clang in build/fuzz by the script,
+# regressions replayed, then 25 s of fuzzing from the seed corpus. Skipped (77) without clang/libFuzzer.
+add_test(NAME fuzz.SceneLoader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_BINARY_DIR} 25)
+set_tests_properties(fuzz.SceneLoader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
