@@ -30,8 +30,10 @@ void print_stats(const DeringStats& s, double total_seconds) {
   std::printf("shdering: worst radiance on the %zu constraint directions: %.6g before, %.6g after\n", s.directions, s.worst_before,
               s.worst_after);
   if (s.check_directions)
-    std::printf("shdering: worst radiance on %zu independent random directions: %.6g before, %.6g after\n", s.check_directions,
-                s.worst_before_check, s.worst_after_check);
+    std::printf("shdering: worst radiance on %zu independent random directions: %.6g before, %.6g after; relative to the "
+                "point's peak: %.3g before, %.3g after\n",
+                s.check_directions, s.worst_before_check, s.worst_after_check, s.worst_relative_before_check,
+                s.worst_relative_after_check);
   std::printf("shdering: L2 change per point: mean %.6g over all points, %.6g over the changed ones (%.3g%% of their norm), max %.6g\n",
               s.mean_l2_change, s.mean_l2_change_changed, 100 * s.mean_relative_l2_change_changed, s.max_l2_change);
   std::printf("shdering: deringing took %.3f s (%.1f points/s), %.3f s in all; max KKT residual %.2g\n", s.seconds,

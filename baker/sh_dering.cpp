@@ -314,7 +314,7 @@ DeringStats dering_points(int order, std::span<float> coeffs, size_t point_count
   const std::vector<double> check_basis = n_check ? basis_table(order, random_directions(n_check, 0x5eed)) : std::vector<double>();
 
   struct PerPoint {
-    double change2 = 0, norm2 = 0, before = 0, after = 0, before_check = 0, after_check = 0, kkt = 0;
+    double change2 = 0, norm2 = 0, before = 0, after = 0, before_check = 0, after_check = 0, rel_before = 0, rel_after = 0, kkt = 0;
     int channels_changed = 0;
     bool converged = true;
   };
@@ -329,7 +329,9 @@ DeringStats dering_points(int order, std::span<float> coeffs, size_t point_count
         pp.before = std::min(pp.before, r.min_before);
         if (n_check) {
           eval_all(check_basis, n, c, g);
-          pp.before_check = std::min(pp.before_check, *std::min_element(g.begin(), g.end()));
+          const auto [lo, hi] = std::minmax_element(g.begin(), g.end());
+          pp.before_check = std::min(pp.before_check, *lo);
+          if (*hi > 0) pp.rel_before = std::min(pp.rel_before, *lo / *hi);
         }
         if (r.changed) {
           ++pp.channels_changed;
@@ -346,7 +348,9 @@ DeringStats dering_points(int order, std::span<float> coeffs, size_t point_count
         pp.after = std::min(pp.after, r.changed ? deringer.min_on_directions(cf) : r.min_before);
         if (n_check) {
           if (r.changed) eval_all(check_basis, n, cf, g);
-          pp.after_check = std::min(pp.after_check, *std::min_element(g.begin(), g.end()));
+          const auto [lo, hi] = std::minmax_element(g.begin(), g.end());
+          pp.after_check = std::min(pp.after_check, *lo);
+          if (*hi > 0) pp.rel_after = std::min(pp.rel_after, *lo / *hi);
         }
       }
     }
@@ -371,6 +375,8 @@ DeringStats dering_points(int order, std::span<float> coeffs, size_t point_count
     s.worst_after = std::min(s.worst_after, pp.after);
     s.worst_before_check = std::min(s.worst_before_check, pp.before_check);
     s.worst_after_check = std::min(s.worst_after_check, pp.after_check);
+    s.worst_relative_before_check = std::min(s.worst_relative_before_check, pp.rel_before);
+    s.worst_relative_after_check = std::min(s.worst_relative_after_check, pp.rel_after);
     s.max_kkt_residual = std::max(s.max_kkt_residual, pp.kkt);
     s.channels_changed += pp.channels_changed;
     if (pp.channels_changed > 0) {

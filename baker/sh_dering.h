@@ -89,6 +89,9 @@ struct DeringStats {
   double worst_after = 0;         ///< the same after (float output), on the constraint directions
   double worst_before_check = 0;  ///< most negative on the independent check set, before
   double worst_after_check = 0;   ///< the same after
+  /// Most negative min/max of one function (channel) on the check set, before and after: the
+  /// dip relative to the function's own peak (a dark point's tiny dip is not a bright point's).
+  double worst_relative_before_check = 0, worst_relative_after_check = 0;
   double mean_l2_change = 0;      ///< mean over all points of sqrt(sum over channels ||c' - c||^2)
   double mean_l2_change_changed = 0;  ///< the same over the changed points only
   double max_l2_change = 0;

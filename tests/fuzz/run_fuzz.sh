@@ -34,7 +34,7 @@ fi
 # 2. Bounded fuzzing from the seed corpus. New inputs go to a scratch corpus in the build tree, so
 # the checked-in corpus stays small; a crash leaves crash-* in $build/artifacts.
 mkdir -p "$build/corpus" "$build/artifacts"
-"$fuzzer" "$build/corpus" "$here/corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
+"$fuzzer" "$build/corpus" "$here/corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=4096 -dict="$here/obj.dict" \
   -artifact_prefix="$build/artifacts/" -print_final_stats=1 >"$build/fuzz.log" 2>&1 || {
   status=$?
   tail -n 60 "$build/fuzz.log"
@@ -42,5 +42,5 @@ mkdir -p "$build/corpus" "$build/artifacts"
   exit 1
 }
 grep -E "stat::number_of_executed_units|stat::average_exec_per_sec|stat::peak_rss_mb" "$build/fuzz.log" || true
-grep -E "^#[0-9]+ +DONE" "$build/fuzz.log" | tail -n 1 || true
+grep -E "^#[0-9]+[[:space:]]+DONE" "$build/fuzz.log" | tail -n 1 || true
 echo "fuzz: ${seconds} s of fuzzing found nothing"
