@@ -64,12 +64,17 @@ constexpr int kMaxDeringOrder = 32;
 /// the inner problems, so it is reached.
 constexpr double kKktTolerance = 1e-9;
 /// Penalty at the start, as rho |a_j|^2 (|a_j|^2 = (L+1)^2 / (4 pi) by the addition theorem): the
-/// constrained curvature is then 1000 times that of the objective, so the multipliers converge by
-/// about 1/(1 + 1000) per outer step; it grows tenfold when the violation falls by less than 4x.
+/// curvature along a constrained direction is then 1000 times that of the objective, and the method
+/// of multipliers contracts the multiplier error faster the larger that ratio; the penalty grows
+/// tenfold whenever the violation falls by less than 4x in a step.
 /// Measured (test Dering.CostAtOrders2To16): 1e2 needs 6-9 outer steps, 1e3 3-6, 1e4 and 1e5 fewer
 /// steps but more (and slower, worse-conditioned) Ceres iterations; 1e3 was fastest.
 constexpr double kInitialPenalty = 1e3;
+/// Cap on rho |a_j|^2: the normal equations' condition number is about this, and 1e8 keeps their
+/// Cholesky factor accurate to ~1e-8 in double (never reached in the tests: 3 to 10 outer steps).
 constexpr double kMaxPenalty = 1e8;
+/// A point that has not met kKktTolerance by then is returned (lifted to feasibility) and counted
+/// as not converged in DeringStats.
 constexpr int kMaxOuterIterations = 60;
 
 /// Residuals x - c: the objective 1/2 ||x - c||^2.
