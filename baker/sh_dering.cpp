@@ -71,7 +71,7 @@ constexpr double kKktTolerance = 1e-9;
 /// steps but more (and slower, worse-conditioned) Ceres iterations; 1e3 was fastest.
 constexpr double kInitialPenalty = 1e3;
 /// Cap on rho |a_j|^2: the normal equations' condition number is about this, and 1e8 keeps their
-/// Cholesky factor accurate to ~1e-8 in double (never reached in the tests: 3 to 10 outer steps).
+/// Cholesky factor accurate to ~1e-8 in double (the tests converge in 3 to 10 outer steps).
 constexpr double kMaxPenalty = 1e8;
 /// A point that has not met kKktTolerance by then is returned (lifted to feasibility) and counted
 /// as not converged in DeringStats.
