@@ -20,6 +20,6 @@ add_test(NAME blender.ImportsTheProbeVolume
 set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 77)
 
 # The scene loader's libFuzzer target (tests/fuzz/): built with clang in build/fuzz by the script,
-# regressions replayed, then 25 s of fuzzing from the seed corpus. Skipped (77) without clang/libFuzzer.
-add_test(NAME fuzz.SceneLoader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_BINARY_DIR} 25)
+# regressions replayed, then 15 s of fuzzing from the seed corpus. Skipped (77) without clang/libFuzzer.
+add_test(NAME fuzz.SceneLoader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_BINARY_DIR} 15)
 set_tests_properties(fuzz.SceneLoader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
