@@ -28,7 +28,7 @@ namespace shbake {
 struct DeringParams {
   /// Constraint directions per coefficient: N = ceil(this * (L+1)^2), at least 64. The deringed
   /// function can dip below zero between directions, by about 1/this (the spacing squared):
-  /// measured worst dips 2.3%, 1.2% and 0.9% of its maximum at 4, 8 and 16 (docs/DERINGING.md),
+  /// measured worst dips 2.7%, 1.3% and 0.9% of its maximum at 4, 8 and 16 (docs/DERINGING.md),
   /// at a cost roughly proportional to it. 8 is the default.
   double directions_per_coefficient = 8.0;
   /// Directions of the independent check set (a seeded uniform random set, not the Fibonacci set

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 /// The deringed function may dip below zero between the constraint directions. Measured worst
 /// undershoot over 16 N random directions, for the two lobes below at orders 2..16 and the default
-/// 8 directions per coefficient: 0.013 of the function's maximum (Phong n = 256 at order 12; 0.023
+/// 8 directions per coefficient: 0.013 of the function's maximum (Phong n = 256 at order 12; 0.027
 /// with 4 per coefficient, 0.009 with 16: the dip shrinks as the spacing squared, as it should for a
 /// smooth function touching zero at a node; docs/DERINGING.md has the table). 0.02 leaves room for
 /// other axes and lobes and still fails a solver that stops short (the input dips by 0.05 to 0.17).
