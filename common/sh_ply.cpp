@@ -247,6 +247,17 @@ ShMesh read_sh_ply(const std::string& path) {
           throw InputError(path, s < 6 ? "vertex lacks position or normal properties"
                                        : "vertex lacks SH property for coefficient " + std::to_string((s - 6) / 3) +
                                              " (a PLY of plain mesh, or the wrong sh_order?)");
+      // Check the declared count against the bytes that are there before allocating for it: a
+      // corrupt or hostile count (4e9 vertices) would otherwise ask for tens of gigabytes.
+      const auto here = in.tellg();
+      in.seekg(0, std::ios::end);
+      const auto end = in.tellg();
+      in.seekg(here);
+      const double available = here >= 0 && end >= here ? double(end - here) : 0.0;
+      if (double(e.count) * double(row) > available)
+        throw InputError(path, "element vertex declares " + std::to_string(e.count) + " vertices of " + std::to_string(row) +
+                                   " bytes, but only " + std::to_string(static_cast<long long>(available)) +
+                                   " bytes follow the header (truncated file or wrong count)");
       mesh.positions.resize(e.count);
       mesh.normals.resize(e.count);
       mesh.coeffs.assign(e.count * nk * 3, 0.0f);
@@ -262,9 +273,19 @@ ShMesh read_sh_ply(const std::string& path) {
           off += type_size(e.props[i].type);
           const int s = slot[i];
           if (s < 0) continue;
+          if (!std::isfinite(val))
+            throw InputError(path, "vertex " + std::to_string(v) + ": property '" + e.props[i].name + "' is not finite");
           if (s < 3) mesh.positions[v][s] = static_cast<float>(val);
           else if (s < 6) mesh.normals[v][s - 3] = static_cast<float>(val);
-          else if (s == 1000) mesh.kinds[v] = static_cast<uint8_t>(val);
+          else if (s == 1000) {
+            if (!(val == 0 || val == 1 || val == 2))
+            {
+              std::ostringstream msg;
+              msg << "vertex " << v << ": sample_kind " << val << " (expected 0 outgoing, 1 mirror or 2 probe)";
+              throw InputError(path, msg.str());
+            }
+            mesh.kinds[v] = static_cast<uint8_t>(val);
+          }
           else if (s == 1001) mesh.rel_errors[v] = static_cast<float>(val);
           else mesh.coeffs[v * nk * 3 + (s - 6)] = static_cast<float>(val);
         }
@@ -279,7 +300,12 @@ ShMesh read_sh_ply(const std::string& path) {
           }
           char tmp[8];
           if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path, "file truncated in faces");
-          const long n = static_cast<long>(decode(p.count_type, tmp));
+          const double count = decode(p.count_type, tmp);
+          // A face of more than 1000 corners is not a mesh we wrote; a negative count is corrupt.
+          if (!(count >= 0 && count <= 1000))
+            throw InputError(path, "face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) +
+                                       " corners (expected 0 to 1000)");
+          const long n = static_cast<long>(count);
           std::vector<int32_t> idx(n);
           for (long j = 0; j < n; ++j) {
             if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path, "file truncated in faces");
@@ -301,8 +327,9 @@ ShMesh read_sh_ply(const std::string& path) {
             if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path, "file truncated in element '" + e.name + "'");
           } else {
             if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path, "file truncated");
-            const long n = static_cast<long>(decode(p.count_type, tmp));
-            in.ignore(static_cast<std::streamsize>(n * type_size(p.type)));
+            const double n = decode(p.count_type, tmp);
+            if (!(n >= 0)) throw InputError(path, "negative list length in element '" + e.name + "'");
+            in.ignore(static_cast<std::streamsize>(n * double(type_size(p.type))));
           }
         }
     }

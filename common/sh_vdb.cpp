@@ -1,14 +1,17 @@
 // OpenVDB reading and writing of SH probe volumes. See sh_vdb.h.
 #include "sh_vdb.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <unistd.h>
 
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
 #include "error.h"
@@ -116,25 +119,43 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
 ShVolume read_sh_vdb(const std::string& path) {
   initialize_openvdb();
   if (!std::filesystem::exists(path)) throw InputError(path, "cannot open file");
+  if (std::filesystem::is_regular_file(path) && std::filesystem::file_size(path) == 0) throw InputError(path, "empty file (expected OpenVDB)");
   openvdb::GridPtrVecPtr grids;
   openvdb::MetaMap::Ptr file_meta;
   try {
-    openvdb::io::File file(path);
-    file.open();
-    grids = file.getGrids();
-    file_meta = file.getMetadata();
-    file.close();
+    // Read through a stream that throws at the end of the file: OpenVDB does not check its reads,
+    // so on a truncated file it took garbage past the end for string lengths (a 35 s, 450 MB
+    // allocation for a file of 400 bytes). io::Stream reads what io::File writes, in order.
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, "cannot open file");
+    in.exceptions(std::ios::failbit | std::ios::badbit);
+    try {
+      openvdb::io::Stream stream(in, /*delayLoad=*/false);
+      grids = stream.getGrids();
+      file_meta = stream.getMetadata();
+    } catch (const std::ios_base::failure&) {
+      throw InputError(path, "not a readable OpenVDB file: truncated (it ends inside the data)");
+    }
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
-    throw InputError(path, std::string("not a readable OpenVDB file: ") + e.what());
+    // OpenVDB's message can hold whatever bytes a corrupt file had where a name belongs (a
+    // truncated file gave a 450 MB "KeyError: Map    ..."): keep its start only.
+    std::string what = e.what();
+    if (what.size() > 160) what = what.substr(0, what.find_last_not_of(' ', 160) + 1) + " ... (corrupt or truncated file)";
+    throw InputError(path, "not a readable OpenVDB file: " + what);
   }
   std::map<std::string, openvdb::GridBase::Ptr> by_name;
   for (const auto& g : *grids) by_name[g->getName()] = g;
   auto it0 = by_name.find("sh_0");
   if (it0 == by_name.end()) throw InputError(path, "no sh_0 grid: not an SH probe volume (expected grids sh_0 .. sh_N)");
   ShVolume v;
-  const auto order_meta = file_meta->getMetadata<openvdb::Int32Metadata>("sh_order");
-  if (!order_meta) throw InputError(path, "no sh_order metadata");
-  v.order = order_meta->value();
+  const openvdb::Metadata::Ptr order_any = (*file_meta)["sh_order"];
+  if (!order_any) throw InputError(path, "no sh_order metadata");
+  if (const auto i32 = file_meta->getMetadata<openvdb::Int32Metadata>("sh_order")) v.order = i32->value();
+  else if (const auto i64 = file_meta->getMetadata<openvdb::Int64Metadata>("sh_order"))
+    v.order = static_cast<int>(std::clamp<int64_t>(i64->value(), -1, 1000));
+  else throw InputError(path, "sh_order metadata is a " + order_any->typeName() + " ('" + order_any->str() + "'), expected an integer");
   if (v.order < 0 || v.order > 64) throw InputError(path, "sh_order out of range 0..64");
   for (auto m = file_meta->beginMeta(); m != file_meta->endMeta(); ++m)
     if (m->second->typeName() == openvdb::StringMetadata::staticTypeName()) v.metadata.emplace_back(m->first, m->second->str());
@@ -159,7 +180,12 @@ ShVolume read_sh_vdb(const std::string& path) {
     auto acc = sh[k]->getConstAccessor();
     for (size_t p = 0; p < v.coords.size(); ++p) {
       const openvdb::Vec3s val = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
-      for (int c = 0; c < 3; ++c) v.coeffs[(p * nk + k) * 3 + c] = val[c];
+      for (int c = 0; c < 3; ++c) {
+        if (!std::isfinite(val[c]))
+          throw InputError(path, "grid sh_" + std::to_string(k) + ": non-finite coefficient at voxel (" + std::to_string(v.coords[p][0]) +
+                                     ", " + std::to_string(v.coords[p][1]) + ", " + std::to_string(v.coords[p][2]) + ")");
+        v.coeffs[(p * nk + k) * 3 + c] = val[c];
+      }
     }
   }
   if (auto it = by_name.find("rel_error"); it != by_name.end())
