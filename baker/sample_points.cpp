@@ -92,7 +92,11 @@ SamplePoints build_surface_points(const Scene& scene, int order) {
     Vec3 d = centroid_mean[i] / double(face_count[i]) - pts.position[i];
     d -= glm::dot(d, pts.normal[i]) * pts.normal[i];
     const double len = glm::length(d);
-    if (len > 0) pts.sample_position[i] = pts.position[i] + (1e-3 * min_edge[i] / len) * d;
+    // An interior vertex has its faces all around: d cancels to round-off, whose direction is
+    // noise, partly along the normal (at scale 1e-4 it moved a wall's vertex 1.8e-9 behind it,
+    // more than the ray offset, and every shadow ray was blocked). Such a vertex needs no nudge.
+    constexpr double kMeaningfulShare = 1e-6;
+    if (len > kMeaningfulShare * min_edge[i]) pts.sample_position[i] = pts.position[i] + (1e-3 * min_edge[i] / len) * d;
   }
   return pts;
 }

@@ -25,7 +25,10 @@ std::string directory_of(const std::string& path) {
 /// than 3 vertices silently, and reports a bad face index without its line, so every vertex and
 /// face line is checked here first, with its line number. OBJ indices start at 1; a negative one
 /// counts back from the last vertex defined so far.
-void check_obj_lines(const std::string& path) {
+/// Returns the vertex positions as written, in double: tinyobjloader (as Debian builds it) reads
+/// them as float, which at 1e5 from the origin rounds to 1/128 of a unit.
+std::vector<Vec3> check_obj_lines(const std::string& path) {
+  std::vector<Vec3> positions;
   std::ifstream in(path);
   if (!in) throw InputError(path, "cannot open scene file");
   std::string line;
@@ -38,6 +41,7 @@ void check_obj_lines(const std::string& path) {
     std::istringstream ls(line.substr(i + 1));
     if (line[i] == 'v') {
       ++vertices;
+      Vec3 p(0.0);
       for (int c = 0; c < 3; ++c) {
         std::string token;
         if (!(ls >> token)) throw InputError(path, line_no, "vertex needs 3 coordinates");
@@ -45,7 +49,9 @@ void check_obj_lines(const std::string& path) {
         const double v = std::strtod(token.c_str(), &end);
         if (end == token.c_str() || *end != '\0') throw InputError(path, line_no, "vertex coordinate '" + token + "' is not a number");
         if (!std::isfinite(v)) throw InputError(path, line_no, "vertex coordinate '" + token + "' is not finite");
+        p[c] = v;
       }
+      positions.push_back(p);
     } else if (line[i] == 'f') {
       int corners = 0;
       for (std::string token; ls >> token; ++corners) {
@@ -67,6 +73,7 @@ void check_obj_lines(const std::string& path) {
   if (max_index > vertices)
     throw InputError(path, max_index_line, "face refers to vertex " + std::to_string(max_index) + ", but the file has " +
                                                std::to_string(vertices) + " vertices");
+  return positions;
 }
 
 /// The MTL files an OBJ names in its mtllib lines (beside the OBJ), in order.
@@ -138,7 +145,7 @@ Vec3 to_vec(const tinyobj::real_t* v) { return Vec3(v[0], v[1], v[2]); }
 }  // namespace
 
 Scene load_obj_scene(const std::string& path) {
-  check_obj_lines(path);
+  const std::vector<Vec3> exact_positions = check_obj_lines(path);
   for (const std::string& lib : material_libraries(path)) check_material_lines(lib);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
@@ -165,7 +172,11 @@ Scene load_obj_scene(const std::string& path) {
   scene.path = path;
   const auto& attrib = reader.GetAttrib();
   const size_t nverts = attrib.vertices.size() / 3;
-  for (size_t i = 0; i < nverts; ++i) scene.positions.push_back(to_vec(&attrib.vertices[3 * i]));
+  // The positions as written (double), where the loader saw the same vertices; else its float ones.
+  if (exact_positions.size() == nverts)
+    scene.positions = exact_positions;
+  else
+    for (size_t i = 0; i < nverts; ++i) scene.positions.push_back(to_vec(&attrib.vertices[3 * i]));
 
   for (const auto& m : reader.GetMaterials()) {
     Material mat;
@@ -242,7 +253,10 @@ Scene load_obj_scene(const std::string& path) {
 
 void subdivide_scene(Scene& scene, double max_edge) {
   if (!(max_edge > 0)) return;
-  const double limit2 = max_edge * max_edge;
+  // An edge of exactly max_edge (a quarter of a wall at max-edge = wall / 4) is not split for the
+  // last bit of its length: halving in binary leaves it 1 ulp longer or shorter at random scales.
+  constexpr double kEdgeTolerance = 1e-6;  // relative: coordinates far from the origin round midpoints by more than 1e-9
+  const double limit2 = max_edge * max_edge * (1.0 + kEdgeTolerance);
   for (int round = 0; round < 64; ++round) {
     // Split every edge longer than max_edge once, at its midpoint, shared through an edge map.
     std::unordered_map<uint64_t, uint32_t> midpoint;
