@@ -3,6 +3,7 @@ project(shbake VERSION 0.1.0 LANGUAGES CXX)
 
 # ---- Options -------------------------------------------------------------------------------
 option(BUILD_TESTING "Build the tests" ON)
+option(SHBAKE_BUILD_VIEWER "Build the OpenGL viewer shview" ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -23,6 +24,14 @@ find_package(nlohmann_json 3 REQUIRED)
 # sets BUILD_SHARED_LIBS ON in our scope, so our libraries say STATIC explicitly.
 list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
 find_package(OpenVDB REQUIRED)
+if(SHBAKE_BUILD_VIEWER)
+  # The viewer: GLFW, libepoxy (GL loader, through pkg-config), OpenEXR and libpng.
+  find_package(glfw3 3.3 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
+  find_package(OpenEXR 3 REQUIRED)
+  find_package(PNG REQUIRED)
+endif()
 
 # ---- Warnings, as one interface target ----------------------------------------------------
 add_library(shbake_warnings INTERFACE)
@@ -30,6 +39,9 @@ target_compile_options(shbake_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 
 add_subdirectory(common)
 add_subdirectory(baker)
+if(SHBAKE_BUILD_VIEWER)
+  add_subdirectory(viewer)
+endif()
 
 if(BUILD_TESTING)
   enable_testing()

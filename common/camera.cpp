@@ -1,0 +1,82 @@
+// Camera parsing and primary rays. See camera.h.
+#include "camera.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace shbake {
+
+namespace {
+using V3 = std::array<double, 3>;
+V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+V3 cross(const V3& a, const V3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+double norm(const V3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+V3 normalized(const V3& a) {
+  const double n = norm(a);
+  return {a[0] / n, a[1] / n, a[2] / n};
+}
+}  // namespace
+
+Camera parse_camera(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (...) {
+      used = 0;
+    }
+    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    if (used == 0 || used != item.size() || !std::isfinite(x))
+      throw std::invalid_argument("'" + item + "' is not a number (expected ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees)");
+    v.push_back(x);
+  }
+  if (v.size() != 10)
+    throw std::invalid_argument("expected 10 numbers ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees, got " + std::to_string(v.size()));
+  Camera c;
+  c.eye = {v[0], v[1], v[2]};
+  c.target = {v[3], v[4], v[5]};
+  c.up = {v[6], v[7], v[8]};
+  c.fovy_degrees = v[9];
+  if (!(c.fovy_degrees > 0 && c.fovy_degrees < 180)) throw std::invalid_argument("fovy_degrees must lie in (0, 180)");
+  const V3 f = sub(c.target, c.eye);
+  if (norm(f) == 0) throw std::invalid_argument("the eye and the target are the same point");
+  if (norm(cross(normalized(f), c.up)) < 1e-9) throw std::invalid_argument("the up vector is zero or parallel to the view direction");
+  return c;
+}
+
+std::string format_camera(const Camera& c) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", c.eye[0], c.eye[1], c.eye[2], c.target[0],
+                c.target[1], c.target[2], c.up[0], c.up[1], c.up[2], c.fovy_degrees);
+  return buf;
+}
+
+CameraFrame camera_frame(const Camera& c) {
+  CameraFrame fr;
+  fr.forward = normalized(sub(c.target, c.eye));
+  fr.right = normalized(cross(fr.forward, c.up));
+  fr.up = cross(fr.right, fr.forward);
+  return fr;
+}
+
+std::array<double, 3> camera_ray(const Camera& c, int width, int height, double px, double py) {
+  const CameraFrame fr = camera_frame(c);
+  const double t = std::tan(0.5 * c.fovy_degrees * std::numbers::pi / 180.0);
+  const double aspect = double(width) / double(height);
+  const double sx = (2.0 * px / width - 1.0) * t * aspect;
+  const double sy = (1.0 - 2.0 * py / height) * t;
+  V3 d;
+  for (int i = 0; i < 3; ++i) d[i] = fr.forward[i] + sx * fr.right[i] + sy * fr.up[i];
+  return normalized(d);
+}
+
+}  // namespace shbake

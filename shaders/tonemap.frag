@@ -1,0 +1,19 @@
+// Exposure, tone mapping and the sRGB transfer function: linear radiance in, display bytes out.
+// The window and the PNG screenshots both go through this pass (the EXR keeps the linear values).
+layout(binding = 0) uniform sampler2D radiance;
+uniform float exposure;  // a multiplier, 2^stops
+uniform int tone;        // 0: clamp, 1: Reinhard x/(1+x), 2: ACES filmic (Narkowicz 2015 fit)
+in vec2 uv;
+out vec4 color;
+
+vec3 srgb_encode(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+
+void main() {
+  vec3 x = exposure * texelFetch(radiance, ivec2(gl_FragCoord.xy), 0).rgb;
+  if (tone == 1) x = x / (1.0 + x);
+  else if (tone == 2) x = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
+  color = vec4(srgb_encode(x), 1.0);
+}

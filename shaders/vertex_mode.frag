@@ -1,0 +1,53 @@
+// Vertex mode: the baked per-vertex SH interpolated across the triangle (barycentric) and evaluated
+// toward the camera; mirror vertices (sample_kind 1) in the reflected direction. The same
+// reconstruction as common/sh_mesh_query.cpp.
+layout(std430, binding = 2) readonly buffer Coeffs { float coeffs[]; };  // ((v * SH_COUNT) + k) * 3 + c
+layout(std430, binding = 3) readonly buffer Kinds { int kinds[]; };
+layout(std430, binding = 4) readonly buffer Errors { float rel_errors[]; };
+
+uniform vec3 eye;
+uniform int display;
+uniform float error_scale;  // rel_error shown as red at this value
+
+in vec3 world_pos;
+in vec3 bary;
+flat in ivec3 corners;
+flat in vec3 face_normal;
+flat in int face_id;
+out vec4 color;
+
+vec3 coefficient(int v, int k) {
+  int i = (v * SH_COUNT + k) * 3;
+  return vec3(coeffs[i], coeffs[i + 1], coeffs[i + 2]);
+}
+
+void main() {
+  if (display == DISPLAY_ERROR || display == DISPLAY_VALIDITY) {
+    float e = dot(bary, vec3(rel_errors[corners.x], rel_errors[corners.y], rel_errors[corners.z]));
+    color = vec4(heat(e / error_scale), 1.0);
+    return;
+  }
+  vec3 w = normalize(eye - world_pos);  // toward the camera
+  vec3 dir = w;
+  float band[SH_ORDER + 1];
+  for (int l = 0; l <= SH_ORDER; ++l) band[l] = sh_window[l];
+  if (display == DISPLAY_IRRADIANCE) {
+    // The cosine lobe about the normal over pi: the radiance of a Lambertian surface of the same exitance.
+    dir = face_normal;
+    for (int l = 0; l <= SH_ORDER; ++l) band[l] *= SH_COSINE[l] / PI;
+  } else if (kinds[corners.x] == 1) {
+    dir = reflect(-w, face_normal);  // a mirror stores incident radiance
+  }
+  float Y[SH_COUNT];
+  sh_eval(dir, Y);
+  vec3 L = vec3(0.0);
+  for (int l = 0; l <= SH_ORDER; ++l) {
+    vec3 band_sum = vec3(0.0);
+    for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
+      vec3 c = bary.x * coefficient(corners.x, k) + bary.y * coefficient(corners.y, k) + bary.z * coefficient(corners.z, k);
+      band_sum += c * Y[k];
+    }
+    L += band[l] * band_sum;
+  }
+  color = vec4(L, 1.0);
+}

@@ -1,0 +1,121 @@
+// Volume mode: the probes' incident-radiance SH interpolated at the fragment (trilinear weights, no
+// weight for invalid probes or probes behind the surface's plane, which are on the far side of the
+// wall) and shaded in SH by the material: the cosine lobe for diffuse, the Phong lobe about the
+// reflected direction, the reflected direction itself for mirrors; emission on the front side.
+struct Material {
+  vec4 kd;      // rgb, unused
+  vec4 ks;      // rgb, unused
+  vec4 ke;      // rgb, unused
+  vec4 params;  // x: Phong exponent, y: 1 for a perfect mirror
+};
+layout(std430, binding = 2) readonly buffer Materials { Material materials[]; };
+layout(std430, binding = 3) readonly buffer FaceMaterial { int face_material[]; };
+// Per material, the zonal factors of its Phong lobe (common/sh cosine_power_lobe_factors times (n+2)/(n+1)).
+layout(std430, binding = 4) readonly buffer PhongFactors { float phong_factors[]; };
+
+layout(binding = 0) uniform sampler3D probe_coeffs;  // tiled: coefficient k in tile (k % tiles.x, k / tiles.x)
+layout(binding = 1) uniform sampler3D probe_info;    // xyz: offset of a moved probe, w: rel_error, -1 if invalid
+
+uniform vec3 eye;
+uniform int display;
+uniform float voxel;
+uniform ivec3 grid_min;
+uniform ivec3 grid_size;
+uniform ivec2 tiles;
+
+in vec3 world_pos;
+in vec3 bary;
+flat in ivec3 corners;
+flat in vec3 face_normal;
+flat in int face_id;
+out vec4 color;
+
+vec3 probe_coefficient(ivec3 idx, int k) {
+  ivec3 t = ivec3((k % tiles.x) * grid_size.x + idx.x, (k / tiles.x) * grid_size.y + idx.y, idx.z);
+  return texelFetch(probe_coeffs, t, 0).rgb;
+}
+
+void main() {
+  vec3 w = normalize(eye - world_pos);
+  bool front = dot(face_normal, w) > 0.0;
+  vec3 n = front ? face_normal : -face_normal;  // reflectors are two-sided
+  Material mat = materials[face_material[face_id]];
+
+  // Interpolate the incident field from the eight probes around the fragment.
+  vec3 g = world_pos / voxel - vec3(grid_min);
+  ivec3 base = ivec3(floor(g));
+  vec3 f = g - vec3(base);
+  vec3 C[SH_COUNT];
+  for (int k = 0; k < SH_COUNT; ++k) C[k] = vec3(0.0);
+  float weight_sum = 0.0;
+  for (int corner = 0; corner < 8; ++corner) {
+    ivec3 o = ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
+    ivec3 idx = base + o;
+    if (any(lessThan(idx, ivec3(0))) || any(greaterThanEqual(idx, grid_size))) continue;
+    vec4 info = texelFetch(probe_info, idx, 0);
+    if (info.w < 0.0) continue;  // no valid probe here
+    vec3 probe = voxel * vec3(idx + grid_min) + info.xyz;
+    if (dot(probe - world_pos, n) <= 0.0) continue;  // behind the surface: do not reach through walls
+    vec3 tw = mix(vec3(1.0) - f, f, vec3(o));
+    float wt = tw.x * tw.y * tw.z;
+    if (wt <= 0.0) continue;
+    weight_sum += wt;
+    for (int k = 0; k < SH_COUNT; ++k) C[k] += wt * probe_coefficient(idx, k);
+  }
+  if (weight_sum <= 0.0) {
+    // None of the eight is usable (a corner beside a solid, where probes are left out): widen to
+    // the 4x4x4 probes around, with a tent of twice the width.
+    for (int corner = 0; corner < 64; ++corner) {
+      ivec3 o = ivec3(corner & 3, (corner >> 2) & 3, corner >> 4) - ivec3(1);
+      ivec3 idx = base + o;
+      if (any(lessThan(idx, ivec3(0))) || any(greaterThanEqual(idx, grid_size))) continue;
+      vec4 info = texelFetch(probe_info, idx, 0);
+      if (info.w < 0.0) continue;
+      vec3 probe = voxel * vec3(idx + grid_min) + info.xyz;
+      if (dot(probe - world_pos, n) <= 0.0) continue;
+      vec3 tw = max(vec3(0.0), vec3(1.0) - abs(vec3(o) - f) / 2.0);
+      float wt = tw.x * tw.y * tw.z;
+      if (wt <= 0.0) continue;
+      weight_sum += wt;
+      for (int k = 0; k < SH_COUNT; ++k) C[k] += wt * probe_coefficient(idx, k);
+    }
+  }
+  if (weight_sum <= 0.0) {
+    // No probe sees this point: magenta in the validity view, black otherwise.
+    color = display == DISPLAY_VALIDITY ? vec4(1.0, 0.0, 1.0, 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
+    return;
+  }
+  for (int k = 0; k < SH_COUNT; ++k) C[k] /= weight_sum;
+
+  float Y[SH_COUNT];
+  sh_eval(n, Y);
+  vec3 irradiance = vec3(0.0);  // E(n) = sum A_l C_k Y_k(n)
+  for (int l = 0; l <= SH_ORDER; ++l)
+    for (int k = l * l; k < (l + 1) * (l + 1); ++k) irradiance += sh_window[l] * SH_COSINE[l] * C[k] * Y[k];
+  if (display == DISPLAY_IRRADIANCE || display == DISPLAY_ERROR || display == DISPLAY_VALIDITY) {
+    color = vec4(irradiance / PI, 1.0);
+    return;
+  }
+  vec3 L = front ? mat.ke.rgb : vec3(0.0);
+  vec3 r = reflect(-w, n);
+  if (mat.params.y > 0.5) {
+    sh_eval(r, Y);
+    vec3 Li = vec3(0.0);
+    for (int l = 0; l <= SH_ORDER; ++l)
+      for (int k = l * l; k < (l + 1) * (l + 1); ++k) Li += sh_window[l] * C[k] * Y[k];
+    L += mat.ks.rgb * Li;
+  } else {
+    L += mat.kd.rgb / PI * irradiance;
+    if (any(greaterThan(mat.ks.rgb, vec3(0.0)))) {
+      // Outgoing = Ks (n+2)/(2 pi) integral of L_i cos^n(angle to r) cos(theta_i); cos(theta_i) is
+      // taken at the lobe's axis (a zonal lobe then convolves in closed form).
+      sh_eval(r, Y);
+      int m = face_material[face_id];
+      vec3 Ls = vec3(0.0);
+      for (int l = 0; l <= SH_ORDER; ++l)
+        for (int k = l * l; k < (l + 1) * (l + 1); ++k) Ls += sh_window[l] * phong_factors[m * (SH_ORDER + 1) + l] * C[k] * Y[k];
+      L += mat.ks.rgb * max(dot(n, r), 0.0) * Ls;
+    }
+  }
+  color = vec4(L, 1.0);
+}

@@ -1,0 +1,237 @@
+// The interactive loop, screenshots and the benchmark. See app.h.
+#include "app.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "error.h"
+#include "fly_camera.h"
+#include "image_file.h"
+#include "renderer.h"
+#include "scene_mesh.h"
+#include "sh_glsl.h"
+#include "sh_ply.h"
+#include "sh_vdb.h"
+#include "shader_library.h"
+#include "window.h"
+
+namespace shview {
+
+const char* key_help() {
+  return "Keys:\n"
+         "  mouse drag (left or right button)  look around\n"
+         "  W A S D                            fly forward, left, back, right\n"
+         "  Q E                                down, up\n"
+         "  Shift                              four times faster\n"
+         "  scroll wheel, - =                  flying speed down, up (x1.25)\n"
+         "  [ ]                                exposure down, up (half a stop)\n"
+         "  T                                  tone map: aces, clamp, reinhard\n"
+         "  Tab                                vertex or volume mode (when both files are given)\n"
+         "  I                                  radiance or irradiance\n"
+         "  P                                  probe spheres on or off\n"
+         "  V                                  probe validity (green valid, yellow moved, red invalid)\n"
+         "  X                                  estimated error (vertex mode: on the surface; volume: on the probes)\n"
+         "  N                                  ringing window: none, hann, lanczos\n"
+         "  H                                  print the current view as a --camera argument\n"
+         "  F12                                save shview-screenshot.png and .exr\n"
+         "  Esc                                quit\n"
+         "The title bar is the heads-up line: frames per second, mode, display, order, window, exposure.";
+}
+
+namespace {
+
+/// The default view: from the -z side of the bounds, looking along +z, the whole box in view.
+shbake::Camera default_camera(const std::array<float, 3>& lo, const std::array<float, 3>& hi) {
+  shbake::Camera c;
+  const double cx = 0.5 * (lo[0] + hi[0]), cy = 0.5 * (lo[1] + hi[1]);
+  const double half = 0.5 * std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  c.fovy_degrees = 40;
+  const double d = half / std::tan(0.5 * c.fovy_degrees * 3.14159265358979 / 180.0) * 1.05;
+  c.eye = {cx, cy, lo[2] - d};
+  c.target = {cx, cy, 0.5 * (lo[2] + hi[2])};
+  c.up = {0, 1, 0};
+  return c;
+}
+
+std::string hud_line(double fps, const ViewSettings& s, int order) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "shview  %.1f fps  %s  %s  order %d  window %s  exposure %+.1f  %s%s", fps, mode_name(s.mode),
+                display_name(s.display), order, window_name(s.window), s.exposure_stops, tone_name(s.tone), s.probes ? "  probes" : "");
+  return buf;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void save_screenshot(const Renderer& r, const gl::RenderTarget& linear, const ViewSettings& s, const std::string& path) {
+  if (ends_with(path, ".exr")) {
+    write_exr(path, linear.width(), linear.height(), linear.read_float());
+  } else {
+    gl::RenderTarget bytes(linear.width(), linear.height(), gl::RenderTarget::Format::Byte);
+    bytes.bind();
+    r.tone_map(linear, s);
+    write_png(path, linear.width(), linear.height(), bytes.read_bytes());
+  }
+}
+
+}  // namespace
+
+void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
+  // Files first: a bad file must fail before any window opens.
+  std::unique_ptr<shbake::ShMesh> mesh;
+  std::unique_ptr<shbake::ShVolume> volume;
+  std::unique_ptr<SceneMesh> scene;
+  auto check_order = [](const std::string& path, int order) {
+    if (order > kMaxViewerOrder)
+      throw shbake::InputError(path, "SH order " + std::to_string(order) + " is more than shview renders (up to " +
+                                         std::to_string(kMaxViewerOrder) + ")");
+  };
+  if (!o.ply_path.empty()) {
+    say("reading " + o.ply_path, true);
+    mesh = std::make_unique<shbake::ShMesh>(shbake::read_sh_ply(o.ply_path));
+    if (mesh->faces.empty()) throw shbake::InputError(o.ply_path, "the PLY has no faces to draw");
+    for (const auto& [k, v] : mesh->metadata)
+      if (k == "sh_function" && v != "outgoing radiance")
+        throw shbake::InputError(o.ply_path, "sh_function is '" + v + "', expected 'outgoing radiance'");
+    check_order(o.ply_path, mesh->order);
+    say(o.ply_path + ": " + std::to_string(mesh->vertex_count()) + " vertices, " + std::to_string(mesh->faces.size()) +
+            " faces, order " + std::to_string(mesh->order),
+        true);
+  }
+  if (!o.vdb_path.empty()) {
+    say("reading " + o.vdb_path, true);
+    volume = std::make_unique<shbake::ShVolume>(shbake::read_sh_vdb(o.vdb_path));
+    if (volume->probe_count() == 0) throw shbake::InputError(o.vdb_path, "the volume has no active (valid) probe");
+    if (!(volume->voxel > 0)) throw shbake::InputError(o.vdb_path, "the volume's voxel size is not positive");
+    check_order(o.vdb_path, volume->order);
+    say(o.vdb_path + ": " + std::to_string(volume->probe_count()) + " probes at voxel " + std::to_string(volume->voxel) +
+            ", order " + std::to_string(volume->order),
+        true);
+    say("reading " + o.scene_path, true);
+    scene = std::make_unique<SceneMesh>(load_scene_mesh(o.scene_path));
+    for (const auto& w : scene->warnings) say(o.scene_path + ": warning: " + w, true);
+  }
+
+  const bool headless = !o.screenshot.empty() || o.benchmark_frames > 0;
+  Window window(o.width, o.height, "shview", !headless);
+  const gl::ContextInfo info = gl::context_info();
+  say("OpenGL " + info.version + " on " + info.renderer, true);
+  const std::string shader_dir = find_shader_dir(o.argv0);
+  Renderer renderer(shader_dir, mesh.get(), volume.get(), scene.get());
+  ViewSettings settings = o.settings;
+  if (!renderer.has(settings.mode)) settings.mode = renderer.has(Mode::Vertex) ? Mode::Vertex : Mode::Volume;
+  const shbake::Camera start = o.camera ? *o.camera : default_camera(renderer.bounds_lo(), renderer.bounds_hi());
+
+  if (!o.screenshot.empty()) {
+    gl::RenderTarget linear(o.width, o.height, gl::RenderTarget::Format::Float);
+    renderer.render_linear(linear, start, settings);
+    save_screenshot(renderer, linear, settings, o.screenshot);
+    say("wrote " + o.screenshot, false);
+    return;
+  }
+  if (o.benchmark_frames > 0) {
+    gl::RenderTarget linear(o.width, o.height, gl::RenderTarget::Format::Float);
+    gl::RenderTarget bytes(o.width, o.height, gl::RenderTarget::Format::Byte);
+    auto frame = [&] {
+      renderer.render_linear(linear, start, settings);
+      bytes.bind();
+      renderer.tone_map(linear, settings);
+      gl::finish();
+    };
+    frame();  // warm-up: shader compilation and first uploads are not frames
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last = t0;
+    for (int i = 0; i < o.benchmark_frames; ++i) {
+      frame();
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last).count() > 1.0) {
+        say("benchmark: frame " + std::to_string(i + 1) + " of " + std::to_string(o.benchmark_frames), true);
+        last = now;
+      }
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "benchmark: %d frames at %dx%d, %s mode, order %d: %.3f s, %.2f frames per second", o.benchmark_frames,
+                  o.width, o.height, mode_name(settings.mode), renderer.order(settings.mode), seconds, o.benchmark_frames / seconds);
+    say(buf, false);
+    return;
+  }
+
+  // Interactive.
+  const auto& lo = renderer.bounds_lo();
+  const auto& hi = renderer.bounds_hi();
+  const double diag = std::sqrt(double(hi[0] - lo[0]) * (hi[0] - lo[0]) + double(hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                double(hi[2] - lo[2]) * (hi[2] - lo[2]));
+  FlyCamera fly(start, 0.25 * diag);
+  std::unique_ptr<gl::RenderTarget> linear;
+  double last_time = window.time_seconds(), fps_time = last_time, fps = 0;
+  int fps_frames = 0;
+  window.set_title(hud_line(0, settings, renderer.order(settings.mode)));
+  while (!window.should_close()) {
+    window.poll_events();
+    for (Key k : window.presses()) {
+      switch (k) {
+        case Key::Escape: window.request_close(); break;
+        case Key::Tab: {
+          const Mode other = settings.mode == Mode::Vertex ? Mode::Volume : Mode::Vertex;
+          if (renderer.has(other)) settings.mode = other;
+          break;
+        }
+        case Key::I: settings.display = settings.display == Display::Irradiance ? Display::Radiance : Display::Irradiance; break;
+        case Key::P: settings.probes = !settings.probes; break;
+        case Key::V:
+          settings.display = settings.display == Display::Validity ? Display::Radiance : Display::Validity;
+          if (settings.display == Display::Validity) settings.probes = true;
+          break;
+        case Key::X: settings.display = settings.display == Display::Error ? Display::Radiance : Display::Error; break;
+        case Key::N: settings.window = ShWindow((int(settings.window) + 1) % 3); break;
+        case Key::T: settings.tone = ToneMap((int(settings.tone) + 1) % 3); break;
+        case Key::LeftBracket: settings.exposure_stops -= 0.5; break;
+        case Key::RightBracket: settings.exposure_stops += 0.5; break;
+        case Key::Minus: fly.scale_speed(1 / 1.25); break;
+        case Key::Equal: fly.scale_speed(1.25); break;
+        case Key::H: say("--camera " + shbake::format_camera(fly.camera()), false); break;
+        case Key::F12:
+          if (linear) {
+            save_screenshot(renderer, *linear, settings, "shview-screenshot.png");
+            save_screenshot(renderer, *linear, settings, "shview-screenshot.exr");
+            say("wrote shview-screenshot.png and shview-screenshot.exr (--camera " + shbake::format_camera(fly.camera()) + ")", false);
+          }
+          break;
+        default: break;
+      }
+    }
+    const double scroll = window.take_scroll();
+    if (scroll != 0) fly.scale_speed(std::pow(1.25, scroll));
+    FlyInput in;
+    in.forward = (window.key_down(Key::W) ? 1 : 0) - (window.key_down(Key::S) ? 1 : 0);
+    in.right = (window.key_down(Key::D) ? 1 : 0) - (window.key_down(Key::A) ? 1 : 0);
+    in.up = (window.key_down(Key::E) ? 1 : 0) - (window.key_down(Key::Q) ? 1 : 0);
+    in.fast = window.key_down(Key::Shift);
+    window.take_mouse_drag(in.look_dx, in.look_dy);
+    const double now = window.time_seconds();
+    fly.update(in, now - last_time);
+    last_time = now;
+
+    int w = 0, h = 0;
+    window.framebuffer_size(w, h);
+    if (w <= 0 || h <= 0) continue;  // minimised
+    if (!linear || linear->width() != w || linear->height() != h) linear = std::make_unique<gl::RenderTarget>(w, h, gl::RenderTarget::Format::Float);
+    renderer.render_linear(*linear, fly.camera(), settings);
+    gl::bind_window_framebuffer(w, h);
+    renderer.tone_map(*linear, settings);
+    window.swap_buffers();
+    ++fps_frames;
+    if (now - fps_time > 0.5) {
+      fps = fps_frames / (now - fps_time);
+      fps_frames = 0;
+      fps_time = now;
+      window.set_title(hud_line(fps, settings, renderer.order(settings.mode)));
+    }
+  }
+}
+
+}  // namespace shview

@@ -1,0 +1,31 @@
+// shview's three ways to run: the interactive fly-through, one offscreen screenshot, and the benchmark.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "camera.h"
+#include "view_settings.h"
+
+namespace shview {
+
+struct AppOptions {
+  std::string argv0;
+  std::string ply_path, vdb_path, scene_path;
+  std::optional<shbake::Camera> camera;
+  int width = 1280, height = 720;
+  std::string screenshot;  // .exr or .png: render one frame offscreen and exit
+  int benchmark_frames = 0;
+  ViewSettings settings;
+  bool quiet = false;
+};
+
+/// The key list printed by --help.
+const char* key_help();
+
+/// Loads the files, opens the window (hidden for a screenshot or the benchmark) and runs. Progress
+/// and results go to the given callback (main prints them; --quiet drops the progress). Throws
+/// shbake::InputError for bad files, gl::GlError and std::runtime_error for GL or window failures.
+void run_app(const AppOptions& options, void (*say)(const std::string& line, bool is_progress));
+
+}  // namespace shview

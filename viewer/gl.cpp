@@ -1,0 +1,234 @@
+// The only file of shview that talks to OpenGL through the loader (libepoxy). See gl.h.
+#include "gl.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace shview::gl {
+
+namespace {
+
+void delete_program(uint32_t id) { glDeleteProgram(id); }
+void delete_buffer(uint32_t id) { glDeleteBuffers(1, &id); }
+void delete_texture(uint32_t id) { glDeleteTextures(1, &id); }
+void delete_framebuffer(uint32_t id) { glDeleteFramebuffers(1, &id); }
+void delete_renderbuffer(uint32_t id) { glDeleteRenderbuffers(1, &id); }
+
+std::string legend(const std::vector<ShaderPiece>& pieces) {
+  std::string s = "  (GLSL source-string numbers: ";
+  for (size_t i = 0; i < pieces.size(); ++i) s += (i ? ", " : "") + std::to_string(i) + " = " + pieces[i].name;
+  return s + ")";
+}
+
+GLuint compile(GLenum stage, const std::string& program_name, const std::vector<ShaderPiece>& pieces) {
+  // Every piece after the first starts with "#line 1 <index>" so that the log's "<index>:<line>"
+  // points into the right file.
+  std::vector<std::string> texts;
+  for (size_t i = 0; i < pieces.size(); ++i)
+    texts.push_back(i == 0 ? pieces[i].text : "#line 1 " + std::to_string(i) + "\n" + pieces[i].text + "\n");
+  std::vector<const char*> ptrs;
+  for (const auto& t : texts) ptrs.push_back(t.c_str());
+  const GLuint shader = glCreateShader(stage);
+  glShaderSource(shader, static_cast<GLsizei>(ptrs.size()), ptrs.data(), nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    GLint len = 0;
+    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &len);
+    std::string log(std::max(len, 1), '\0');
+    glGetShaderInfoLog(shader, len, nullptr, log.data());
+    glDeleteShader(shader);
+    const std::string last = pieces.empty() ? "?" : pieces.back().name;
+    throw GlError(last + ": " + (stage == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader of '" + program_name +
+                  "' does not compile:\n" + log.c_str() + legend(pieces));
+  }
+  return shader;
+}
+
+}  // namespace
+
+ContextInfo context_info() {
+  ContextInfo info;
+  info.vendor = reinterpret_cast<const char*>(glGetString(GL_VENDOR));
+  info.renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  info.version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &info.max_texture_3d);
+  if (epoxy_gl_version() < 45)
+    throw GlError("OpenGL 4.5 is needed, the context is " + info.version + " (" + info.renderer + ")");
+  return info;
+}
+
+Program::Program(const std::string& name, const std::vector<ShaderPiece>& vertex, const std::vector<ShaderPiece>& fragment) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, name, vertex);
+  GLuint fs = 0;
+  try {
+    fs = compile(GL_FRAGMENT_SHADER, name, fragment);
+  } catch (...) {
+    glDeleteShader(vs);
+    throw;
+  }
+  const GLuint p = glCreateProgram();
+  glAttachShader(p, vs);
+  glAttachShader(p, fs);
+  glLinkProgram(p);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    GLint len = 0;
+    glGetProgramiv(p, GL_INFO_LOG_LENGTH, &len);
+    std::string log(std::max(len, 1), '\0');
+    glGetProgramInfoLog(p, len, nullptr, log.data());
+    glDeleteProgram(p);
+    throw GlError("program '" + name + "' does not link:\n" + log.c_str());
+  }
+  program_ = Handle(p, delete_program);
+}
+
+void Program::use() const { glUseProgram(program_.id()); }
+void Program::set(const char* n, int v) const { glProgramUniform1i(program_.id(), glGetUniformLocation(program_.id(), n), v); }
+void Program::set(const char* n, float v) const { glProgramUniform1f(program_.id(), glGetUniformLocation(program_.id(), n), v); }
+void Program::set_vec2(const char* n, const float* v) const {
+  glProgramUniform2fv(program_.id(), glGetUniformLocation(program_.id(), n), 1, v);
+}
+void Program::set_vec3(const char* n, const float* v) const {
+  glProgramUniform3fv(program_.id(), glGetUniformLocation(program_.id(), n), 1, v);
+}
+void Program::set_ivec2(const char* n, const int* v) const {
+  glProgramUniform2iv(program_.id(), glGetUniformLocation(program_.id(), n), 1, v);
+}
+void Program::set_ivec3(const char* n, const int* v) const {
+  glProgramUniform3iv(program_.id(), glGetUniformLocation(program_.id(), n), 1, v);
+}
+void Program::set_mat4(const char* n, const float* m) const {
+  glProgramUniformMatrix4fv(program_.id(), glGetUniformLocation(program_.id(), n), 1, GL_FALSE, m);
+}
+void Program::set_floats(const char* n, const float* v, int count) const {
+  glProgramUniform1fv(program_.id(), glGetUniformLocation(program_.id(), n), count, v);
+}
+
+StorageBuffer::StorageBuffer(const void* data, size_t bytes) {
+  GLuint b = 0;
+  glCreateBuffers(1, &b);
+  // A zero-sized store is not allowed; keep one word so that binding works for empty arrays.
+  const uint32_t dummy = 0;
+  glNamedBufferStorage(b, static_cast<GLsizeiptr>(std::max<size_t>(bytes, 4)), bytes ? data : &dummy, 0);
+  buffer_ = Handle(b, delete_buffer);
+}
+
+void StorageBuffer::bind(int binding) const { glBindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, buffer_.id()); }
+
+Texture3D::Texture3D(int width, int height, int depth, int channels, const float* data) {
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_size);
+  if (width > max_size || height > max_size || depth > max_size)
+    throw GlError("a 3D texture of " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(depth) +
+                  " exceeds this GL's limit of " + std::to_string(max_size));
+  const GLenum internal = channels == 1 ? GL_R32F : channels == 3 ? GL_RGB32F : GL_RGBA32F;
+  const GLenum format = channels == 1 ? GL_RED : channels == 3 ? GL_RGB : GL_RGBA;
+  GLuint t = 0;
+  glCreateTextures(GL_TEXTURE_3D, 1, &t);
+  glTextureStorage3D(t, 1, internal, width, height, depth);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage3D(t, 0, 0, 0, 0, width, height, depth, format, GL_FLOAT, data);
+  glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  texture_ = Handle(t, delete_texture);
+}
+
+void Texture3D::bind(int unit) const { glBindTextureUnit(unit, texture_.id()); }
+
+RenderTarget::RenderTarget(int width, int height, Format format) : width_(width), height_(height), format_(format) {
+  GLuint color = 0, depth = 0, fbo = 0;
+  glCreateTextures(GL_TEXTURE_2D, 1, &color);
+  glTextureStorage2D(color, 1, format == Format::Float ? GL_RGBA32F : GL_RGBA8, width, height);
+  glTextureParameteri(color, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(color, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  color_ = Handle(color, delete_texture);
+  glCreateRenderbuffers(1, &depth);
+  glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT32F, width, height);
+  depth_ = Handle(depth, delete_renderbuffer);
+  glCreateFramebuffers(1, &fbo);
+  glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, color, 0);
+  glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  fbo_ = Handle(fbo, delete_framebuffer);
+  if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw GlError("the offscreen framebuffer of " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete");
+}
+
+void RenderTarget::bind() const {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_.id());
+  glViewport(0, 0, width_, height_);
+}
+
+void RenderTarget::bind_color_texture(int unit) const { glBindTextureUnit(unit, color_.id()); }
+
+std::vector<float> RenderTarget::read_float() const {
+  std::vector<float> raw(size_t(width_) * height_ * 4), out(raw.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glGetTextureImage(color_.id(), 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(raw.size() * sizeof(float)), raw.data());
+  const size_t row = size_t(width_) * 4;
+  for (int y = 0; y < height_; ++y) std::memcpy(&out[size_t(y) * row], &raw[size_t(height_ - 1 - y) * row], row * sizeof(float));
+  return out;
+}
+
+std::vector<uint8_t> RenderTarget::read_bytes() const {
+  std::vector<uint8_t> raw(size_t(width_) * height_ * 4), out(raw.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glGetTextureImage(color_.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(raw.size()), raw.data());
+  const size_t row = size_t(width_) * 4;
+  for (int y = 0; y < height_; ++y) std::memcpy(&out[size_t(y) * row], &raw[size_t(height_ - 1 - y) * row], row);
+  return out;
+}
+
+void bind_window_framebuffer(int width, int height) {
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, width, height);
+}
+
+void clear(float r, float g, float b, float a) {
+  glClearColor(r, g, b, a);
+  glClearDepth(0.0);  // reversed depth: 0 is infinitely far
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
+void set_state(bool depth_test, Cull cull, bool blend) {
+  // Reversed depth (1 at the near plane, 0 at infinity) in [0, 1] clip space: with a float depth
+  // buffer it keeps ~1e-7 relative precision at every distance, so an emitter 0.5 mm under a
+  // ceiling seen from 1 m does not fight with it.
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  if (depth_test) {
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_GREATER);
+  } else {
+    glDisable(GL_DEPTH_TEST);
+  }
+  if (cull == Cull::Back) {
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
+  if (blend) {
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  } else {
+    glDisable(GL_BLEND);
+  }
+}
+
+void draw_triangles(int vertex_count, int instances) {
+  static GLuint vao = 0;  // core profile needs a bound vertex array even with no attributes
+  if (!vao) glCreateVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glDrawArraysInstanced(GL_TRIANGLES, 0, vertex_count, instances);
+}
+
+void finish() { glFinish(); }
+
+}  // namespace shview::gl

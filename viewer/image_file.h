@@ -1,0 +1,24 @@
+// Screenshot files: linear float RGB OpenEXR and tone-mapped 8-bit sRGB PNG, written atomically; EXR reading for the tests.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace shview {
+
+/// An RGB float image, top row first: rgb[(y * width + x) * 3 + c].
+struct ImageRgb {
+  int width = 0, height = 0;
+  std::vector<float> rgb;
+};
+
+/// Writes RGB float channels (RGBA input, alpha dropped) through a temporary file and a rename.
+/// Throws shbake::InputError naming the file on failure.
+void write_exr(const std::string& path, int width, int height, const std::vector<float>& rgba);
+/// Writes 8-bit RGB (RGBA input, alpha dropped), top row first, atomically.
+void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
+/// Reads the R, G, B channels of an EXR (any pixel type) as float. Throws shbake::InputError.
+ImageRgb read_exr(const std::string& path);
+
+}  // namespace shview

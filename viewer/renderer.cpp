@@ -1,0 +1,55 @@
+// The frame. See renderer.h.
+#include "renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "shader_library.h"
+
+namespace shview {
+
+Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene) {
+  bool first = true;
+  auto extend = [&](const std::array<float, 3>& p) {
+    for (int i = 0; i < 3; ++i) {
+      lo_[i] = first ? p[i] : std::min(lo_[i], p[i]);
+      hi_[i] = first ? p[i] : std::max(hi_[i], p[i]);
+    }
+    first = false;
+  };
+  if (mesh) {
+    vertex_ = std::make_unique<VertexMode>(*mesh, shader_dir);
+    for (const auto& p : mesh->positions) extend(p);
+  }
+  if (volume && scene) {
+    volume_ = std::make_unique<VolumeMode>(*volume, *scene, shader_dir);
+    extend(scene->lo);
+    extend(scene->hi);
+  }
+  tone_program_ = load_program(shader_dir, "fullscreen.vert", "tonemap.frag", 0);
+}
+
+int Renderer::order(Mode m) const {
+  if (m == Mode::Vertex) return vertex_ ? vertex_->order() : -1;
+  return volume_ ? volume_->order() : -1;
+}
+
+void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const {
+  target.bind();
+  gl::clear(0, 0, 0, 1);
+  const FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
+  if (settings.mode == Mode::Vertex && vertex_) vertex_->draw(view);
+  if (settings.mode == Mode::Volume && volume_) volume_->draw(view);
+  if (settings.probes && volume_) volume_->draw_probes(view);
+}
+
+void Renderer::tone_map(const gl::RenderTarget& linear, const ViewSettings& settings) const {
+  gl::set_state(false, gl::Cull::None);
+  tone_program_.use();
+  tone_program_.set("exposure", static_cast<float>(std::exp2(settings.exposure_stops)));
+  tone_program_.set("tone", static_cast<int>(settings.tone));
+  linear.bind_color_texture(0);
+  gl::draw_triangles(3);
+}
+
+}  // namespace shview

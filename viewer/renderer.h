@@ -1,0 +1,35 @@
+// The frame: the current mode's radiance into a linear float target, probe spheres on top, then the tone-mapping pass.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "camera.h"
+#include "gl.h"
+#include "volume_mode.h"
+#include "vertex_mode.h"
+
+namespace shview {
+
+class Renderer {
+ public:
+  /// Either file may be absent (nullptr); a volume needs its scene. Throws gl::GlError.
+  Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene);
+  bool has(Mode m) const { return m == Mode::Vertex ? bool(vertex_) : bool(volume_); }
+  int order(Mode m) const;
+  const std::array<float, 3>& bounds_lo() const { return lo_; }
+  const std::array<float, 3>& bounds_hi() const { return hi_; }
+  /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target.
+  void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const;
+  /// Exposure, tone map and sRGB from linear into the bound framebuffer (width x height of linear).
+  void tone_map(const gl::RenderTarget& linear, const ViewSettings& settings) const;
+
+ private:
+  std::unique_ptr<VertexMode> vertex_;
+  std::unique_ptr<VolumeMode> volume_;
+  gl::Program tone_program_;
+  std::array<float, 3> lo_{}, hi_{};
+};
+
+}  // namespace shview

@@ -1,0 +1,56 @@
+// Shader files and program assembly. See shader_library.h.
+#include "shader_library.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "error.h"
+#include "sh_glsl.h"
+
+namespace shview {
+
+namespace fs = std::filesystem;
+
+std::string find_shader_dir(const std::string& argv0) {
+  std::vector<fs::path> candidates;
+  if (const char* env = std::getenv("SHVIEW_SHADER_DIR")) candidates.emplace_back(env);
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) exe = fs::absolute(argv0);
+  candidates.push_back(exe.parent_path() / ".." / "share" / "shbake" / "shaders");
+  candidates.emplace_back(SHVIEW_SOURCE_SHADER_DIR);
+  std::string tried;
+  for (const auto& c : candidates) {
+    if (fs::is_regular_file(c / "surface.vert")) return c.lexically_normal().string();
+    tried += "\n  " + c.lexically_normal().string();
+  }
+  throw std::runtime_error("cannot find the shaders (surface.vert); looked in:" + tried + "\n(set SHVIEW_SHADER_DIR)");
+}
+
+namespace {
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw shbake::InputError(path, "cannot read the shader");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order) {
+  const std::vector<gl::ShaderPiece> prelude = {
+      {"(prelude)", "#version 450 core\n"},
+      {"generated: sh_glsl.cpp, order " + std::to_string(order), generate_sh_glsl(order)},
+      {dir + "/common.glsl", read_text(dir + "/common.glsl")},
+  };
+  auto stage = [&](const std::string& file) {
+    std::vector<gl::ShaderPiece> pieces = prelude;
+    pieces.push_back({dir + "/" + file, read_text(dir + "/" + file)});
+    return pieces;
+  };
+  return gl::Program(vertex_file + " + " + fragment_file, stage(vertex_file), stage(fragment_file));
+}
+
+}  // namespace shview

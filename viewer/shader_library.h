@@ -1,0 +1,20 @@
+// Finds the GLSL files at run time (installed beside the program, or the source tree) and builds programs with the generated SH code prepended.
+#pragma once
+
+#include <string>
+
+#include "gl.h"
+
+namespace shview {
+
+/// The shader folder: $SHVIEW_SHADER_DIR if set, else <program dir>/../share/shbake/shaders (the
+/// install), else the source tree's shaders/ (a build tree). Throws std::runtime_error naming the
+/// places it looked when none holds surface.vert.
+std::string find_shader_dir(const std::string& argv0);
+
+/// Builds a program from two files of the folder, each stage prefixed with #version 450, the SH
+/// code generated for `order` (sh_glsl.h) and common.glsl. Throws gl::GlError (log naming the file)
+/// or shbake::InputError (a file that cannot be read).
+gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order);
+
+}  // namespace shview

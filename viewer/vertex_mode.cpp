@@ -1,0 +1,40 @@
+// Vertex mode upload and draw. See vertex_mode.h.
+#include "vertex_mode.h"
+
+#include <vector>
+
+#include "shader_library.h"
+
+namespace shview {
+
+VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir)
+    : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())) {
+  program_ = load_program(shader_dir, "surface.vert", "vertex_mode.frag", mesh.order);
+  positions_ = gl::StorageBuffer(mesh.positions.data(), mesh.positions.size() * sizeof(mesh.positions[0]));
+  faces_ = gl::StorageBuffer(mesh.faces.data(), mesh.faces.size() * sizeof(mesh.faces[0]));
+  coeffs_ = gl::StorageBuffer(mesh.coeffs.data(), mesh.coeffs.size() * sizeof(float));
+  const std::vector<int32_t> kinds(mesh.kinds.begin(), mesh.kinds.end());
+  kinds_ = gl::StorageBuffer(kinds.data(), kinds.size() * sizeof(int32_t));
+  std::vector<float> errors = mesh.rel_errors;
+  errors.resize(mesh.vertex_count(), 0.0f);
+  errors_ = gl::StorageBuffer(errors.data(), errors.size() * sizeof(float));
+}
+
+void VertexMode::draw(const FrameView& view) const {
+  gl::set_state(true, gl::Cull::Back);
+  program_.use();
+  program_.set_mat4("view_proj", view.view_proj.data());
+  program_.set_vec3("eye", view.eye.data());
+  program_.set("display", static_cast<int>(view.settings.display));
+  program_.set("error_scale", static_cast<float>(view.settings.error_scale));
+  const std::vector<float> window = window_factors(view.settings.window, order_);
+  program_.set_floats("sh_window", window.data(), static_cast<int>(window.size()));
+  positions_.bind(0);
+  faces_.bind(1);
+  coeffs_.bind(2);
+  kinds_.bind(3);
+  errors_.bind(4);
+  gl::draw_triangles(3 * face_count_);
+}
+
+}  // namespace shview

@@ -1,0 +1,27 @@
+// Vertex mode: a baked PLY (per-vertex SH) in storage buffers, drawn with the SH interpolated and evaluated per fragment.
+#pragma once
+
+#include <string>
+
+#include "frame_view.h"
+#include "gl.h"
+#include "sh_ply.h"
+
+namespace shview {
+
+class VertexMode {
+ public:
+  /// Uploads the mesh and compiles the shaders for its order. Throws gl::GlError.
+  VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir);
+  /// Draws into the bound target (depth tested, back faces culled: a vertex's stored radiance
+  /// leaves its front side; two-sided walls were written twice by the baker).
+  void draw(const FrameView& view) const;
+  int order() const { return order_; }
+
+ private:
+  int order_ = 0, face_count_ = 0;
+  gl::Program program_;
+  gl::StorageBuffer positions_, faces_, coeffs_, kinds_, errors_;
+};
+
+}  // namespace shview

@@ -1,0 +1,110 @@
+// Volume mode upload and draw. See volume_mode.h.
+#include "volume_mode.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "sh.h"
+#include "shader_library.h"
+
+namespace shview {
+
+VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const std::string& shader_dir)
+    : order_(v.order), face_count_(static_cast<int>(scene.faces.size())), voxel_(static_cast<float>(v.voxel)) {
+  surface_program_ = load_program(shader_dir, "surface.vert", "volume_mode.frag", v.order);
+  sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order);
+
+  // The probe grid: the bounding box of the active voxels.
+  std::array<int, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  for (size_t p = 0; p < v.probe_count(); ++p)
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = p ? std::min(lo[i], v.coords[p][i]) : v.coords[p][i];
+      hi[i] = p ? std::max(hi[i], v.coords[p][i]) : v.coords[p][i];
+    }
+  for (int i = 0; i < 3; ++i) {
+    grid_min_[i] = lo[i];
+    grid_size_[i] = v.probe_count() ? hi[i] - lo[i] + 1 : 1;
+  }
+  const int nk = v.coeff_count();
+  tiles_[0] = static_cast<int>(std::ceil(std::sqrt(double(nk))));
+  tiles_[1] = (nk + tiles_[0] - 1) / tiles_[0];
+  const int nx = grid_size_[0], ny = grid_size_[1], nz = grid_size_[2];
+  const size_t tw = size_t(tiles_[0]) * nx, th = size_t(tiles_[1]) * ny;
+  std::vector<float> coeffs(tw * th * nz * 3, 0.0f);
+  std::vector<float> info(size_t(nx) * ny * nz * 4, 0.0f);
+  for (size_t c = 0; c < info.size() / 4; ++c) info[4 * c + 3] = -1.0f;  // invalid unless a probe is there
+  for (size_t p = 0; p < v.probe_count(); ++p) {
+    const int x = v.coords[p][0] - lo[0], y = v.coords[p][1] - lo[1], z = v.coords[p][2] - lo[2];
+    float* in = &info[((size_t(z) * ny + y) * nx + x) * 4];
+    for (int i = 0; i < 3; ++i) in[i] = v.moved[p] ? v.offsets[p][i] : 0.0f;
+    in[3] = std::max(v.rel_errors[p], 0.0f);
+    for (int k = 0; k < nk; ++k) {
+      const size_t tx = size_t(k % tiles_[0]) * nx + x, ty = size_t(k / tiles_[0]) * ny + y;
+      for (int ch = 0; ch < 3; ++ch) coeffs[((size_t(z) * th + ty) * tw + tx) * 3 + ch] = v.coeff(p, k, ch);
+    }
+  }
+  coeffs_ = gl::Texture3D(static_cast<int>(tw), static_cast<int>(th), nz, 3, coeffs.data());
+  info_ = gl::Texture3D(nx, ny, nz, 4, info.data());
+
+  positions_ = gl::StorageBuffer(scene.positions.data(), scene.positions.size() * sizeof(scene.positions[0]));
+  faces_ = gl::StorageBuffer(scene.faces.data(), scene.faces.size() * sizeof(scene.faces[0]));
+  face_material_ = gl::StorageBuffer(scene.face_material.data(), scene.face_material.size() * sizeof(int32_t));
+  std::vector<float> mats, phong;
+  for (const SceneMaterial& m : scene.materials) {
+    for (const auto* c : {&m.kd, &m.ks, &m.ke}) mats.insert(mats.end(), {(*c)[0], (*c)[1], (*c)[2], 0.0f});
+    mats.insert(mats.end(), {m.ns, m.mirror ? 1.0f : 0.0f, 0.0f, 0.0f});
+    // The normalised lobe (n+1)/(2 pi) cos^n has zonal factors a_l; the modified Phong lobe
+    // (n+2)/(2 pi) cos^n is (n+2)/(n+1) times it.
+    const std::vector<double> a = shbake::cosine_power_lobe_factors(m.ns, order_);
+    for (double f : a) phong.push_back(static_cast<float>(f * (m.ns + 2.0) / (m.ns + 1.0)));
+  }
+  materials_ = gl::StorageBuffer(mats.data(), mats.size() * sizeof(float));
+  phong_factors_ = gl::StorageBuffer(phong.data(), phong.size() * sizeof(float));
+}
+
+void VolumeMode::draw(const FrameView& view) const {
+  gl::set_state(true, gl::Cull::None);
+  const gl::Program& p = surface_program_;
+  p.use();
+  p.set_mat4("view_proj", view.view_proj.data());
+  p.set_vec3("eye", view.eye.data());
+  p.set("display", static_cast<int>(view.settings.display));
+  p.set("voxel", voxel_);
+  p.set_ivec3("grid_min", grid_min_.data());
+  p.set_ivec3("grid_size", grid_size_.data());
+  p.set_ivec2("tiles", tiles_.data());
+  const std::vector<float> window = window_factors(view.settings.window, order_);
+  p.set_floats("sh_window", window.data(), static_cast<int>(window.size()));
+  positions_.bind(0);
+  faces_.bind(1);
+  materials_.bind(2);
+  face_material_.bind(3);
+  phong_factors_.bind(4);
+  coeffs_.bind(0);
+  info_.bind(1);
+  gl::draw_triangles(3 * face_count_);
+}
+
+void VolumeMode::draw_probes(const FrameView& view) const {
+  gl::set_state(true, gl::Cull::None);
+  const gl::Program& p = sphere_program_;
+  p.use();
+  p.set_mat4("view_proj", view.view_proj.data());
+  p.set("display", static_cast<int>(view.settings.display));
+  p.set("error_scale", static_cast<float>(view.settings.error_scale));
+  p.set("voxel", voxel_);
+  p.set("radius", 0.15f * voxel_);
+  p.set_ivec3("grid_min", grid_min_.data());
+  p.set_ivec3("grid_size", grid_size_.data());
+  p.set_ivec2("tiles", tiles_.data());
+  p.set("show_invalid", view.settings.display == Display::Validity ? 1 : 0);
+  const std::vector<float> window = window_factors(view.settings.window, order_);
+  p.set_floats("sh_window", window.data(), static_cast<int>(window.size()));
+  coeffs_.bind(0);
+  info_.bind(1);
+  constexpr int kRings = 8, kSegments = 16;  // as in probe_sphere.vert
+  gl::draw_triangles(6 * kRings * kSegments, grid_size_[0] * grid_size_[1] * grid_size_[2]);
+}
+
+}  // namespace shview

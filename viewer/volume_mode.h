@@ -1,0 +1,35 @@
+// Volume mode: probe SH in 3D textures, the scene's mesh shaded from them in SH by its materials, and the probe spheres.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "frame_view.h"
+#include "gl.h"
+#include "scene_mesh.h"
+#include "sh_vdb.h"
+
+namespace shview {
+
+class VolumeMode {
+ public:
+  /// Uploads the probes and the scene, compiles the shaders for the volume's order. Throws
+  /// gl::GlError (a grid too large for this GL's 3D textures among others).
+  VolumeMode(const shbake::ShVolume& volume, const SceneMesh& scene, const std::string& shader_dir);
+  /// Draws the scene into the bound target (depth tested; no culling, reflectors are two-sided).
+  void draw(const FrameView& view) const;
+  /// Draws a sphere at every probe (and at invalid grid cells in the validity display).
+  void draw_probes(const FrameView& view) const;
+  int order() const { return order_; }
+
+ private:
+  int order_ = 0, face_count_ = 0;
+  float voxel_ = 0;
+  std::array<int, 3> grid_min_{}, grid_size_{};
+  std::array<int, 2> tiles_{};
+  gl::Program surface_program_, sphere_program_;
+  gl::StorageBuffer positions_, faces_, materials_, face_material_, phong_factors_;
+  gl::Texture3D coeffs_, info_;
+};
+
+}  // namespace shview
