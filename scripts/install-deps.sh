@@ -10,6 +10,8 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev python3-openvdb
   libgtest-dev googletest
   python3 python3-numpy
+  libglfw3-dev libepoxy-dev libopenexr-dev libpng-dev
+  xvfb xauth libgl1-mesa-dri libglx-mesa0
 )
 
 missing=()

@@ -16,3 +16,22 @@ add_test(NAME pyopenvdb.ReadsTheProbeVolume
 add_test(NAME blender.ImportsTheProbeVolume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vdb_blender.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 77)
+
+# The viewer, end to end under xvfb-run (tests/viewer/run_under_xvfb.sh skips with code 77 where
+# it is missing). One CTest entry per test, each with its own X server.
+if(SHBAKE_BUILD_VIEWER)
+  add_executable(shview_tests test_viewer.cpp)
+  target_link_libraries(shview_tests PRIVATE shview_lib shbake_common OpenVDB::openvdb GTest::gtest_main shbake_warnings)
+  target_compile_definitions(shview_tests PRIVATE
+    SHBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHBAKE_BINARY="$<TARGET_FILE:shbake>"
+    SHVIEW_BINARY="$<TARGET_FILE:shview>")
+  add_dependencies(shview_tests shview shbake)
+  foreach(t HelpListsTheKeysAndOptions ExactFurnaceRendersUniformInBothModes BakedFurnaceRendersUniformAtTheExactRadiance
+            ScreenshotMatchesTheCpuReconstruction McGuireCornellBoxAgreesWithMitsuba BadFilesGetAClearMessageAndNonZeroExit
+            PngScreenshotAndBenchmark)
+    add_test(NAME viewer.${t}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_under_xvfb.sh $<TARGET_FILE:shview_tests> --gtest_filter=Viewer.${t})
+    set_tests_properties(viewer.${t} PROPERTIES SKIP_RETURN_CODE 77 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 300)
+  endforeach()
+endif()

@@ -1,0 +1,429 @@
+// shview end to end, as a user runs it under xvfb-run with Mesa's llvmpipe: furnace images, the
+// screenshot against the CPU reconstruction of common/, McGuire's Cornell box against Mitsuba's
+// front.exr, bad files. tests/viewer/run_under_xvfb.sh starts the X server (or skips, code 77).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <unistd.h>
+
+#include <openvdb/openvdb.h>
+
+#include "camera.h"
+#include "image_file.h"
+#include "scene_mesh.h"
+#include "sh.h"
+#include "sh_mesh_query.h"
+#include "sh_ply.h"
+#include "sh_vdb.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using shbake::Camera;
+
+// ---- Tolerances --------------------------------------------------------------------------------
+// A furnace file holding the exact coefficients renders the exact radiance but for float32
+// rounding in the shader's sums (a few ulps of 2.0, ~1e-7 each; the volume mode adds eight
+// weighted probes and a renormalisation): 1e-5 leaves room for that and for nothing else.
+constexpr double kExactFurnaceTolerance = 1e-5;
+// A baked furnace: kFurnacePaths paths with a fixed seed (so the verdict is the same every run and
+// for any thread count). The image's mean must be within 1% (measured: +0.25% vertex, +0.33%
+// volume). Single pixels carry the noise of the few vertices or probes they interpolate; measured
+// worst: 2.8% vertex, 3.6% volume, so 5% holds them, while a viewer that drops a factor (pi, the
+// albedo, the emission) or a band's normalisation is off by 25% or more.
+constexpr double kBakedFurnaceMeanTolerance = 0.01;
+constexpr double kBakedFurnacePixelTolerance = 0.05;
+constexpr uint64_t kFurnacePaths = 4000;
+// The bound for the GL screenshot against common/'s CPU reconstruction of the same file
+// and camera: both interpolate the same coefficients with perspective-correct barycentrics and
+// evaluate the same SH, the GPU in float32 (relative rounding ~1e-6), the CPU in double.
+constexpr double kCpuMeanRelativeTolerance = 1e-3;
+// Against Mitsuba (front.exr) the bake's own noise and the linear interpolation of the vertex
+// radiance across kMitsubaMaxEdge triangles dominate; the figure is printed and documented in
+// docs/VIEWER.md. The bound only catches a broken viewer (a wrong camera, a flipped axis or a
+// missing factor of pi moves it past 30%).
+constexpr double kMitsubaMeanRelativeTolerance = 0.10;
+constexpr double kMitsubaMaxEdge = 0.1;
+constexpr double kMitsubaBakeSeconds = 25;
+// The relative difference of a pixel is |a - b| / max(b, floor), floor a small fraction of the
+// image's mean, so that black pixels do not divide by zero.
+constexpr double kRelativeFloorFraction = 1e-3;
+
+struct CliRun {
+  int code;
+  std::string output;
+};
+
+CliRun run(const std::string& cmd) {
+  const std::string log = (fs::temp_directory_path() / ("shview-test-" + std::to_string(::getpid()) + ".log")).string();
+  const int status = std::system((cmd + " > " + log + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+fs::path work_dir() {
+  const fs::path d = fs::temp_directory_path() / ("shview-tests-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+/// Removes the work folder after a run in which every test passed (a failure keeps it to look at).
+struct RemoveWorkDirWhenAllPass : ::testing::Environment {
+  void TearDown() override {
+    if (::testing::UnitTest::GetInstance()->Passed()) fs::remove_all(work_dir());
+  }
+};
+::testing::Environment* const g_cleanup = ::testing::AddGlobalTestEnvironment(new RemoveWorkDirWhenAllPass);
+
+std::string source(const std::string& rel) { return std::string(SHBAKE_SOURCE_DIR) + "/" + rel; }
+
+CliRun run_shview(const std::string& args) { return run(std::string(SHVIEW_BINARY) + " " + args); }
+CliRun run_shbake(const std::string& args) { return run(std::string(SHBAKE_BINARY) + " " + args + " --quiet"); }
+
+std::string shared_dir() {
+  const fs::path p = fs::path(SHBAKE_SOURCE_DIR) / ".." / "shared";
+  return fs::exists(p) ? p.lexically_normal().string() : std::string();
+}
+
+std::string camera_arg(const Camera& c) { return " --camera " + shbake::format_camera(c); }
+
+/// Radiance of every pixel through common/'s CPU reconstruction (ray cast, barycentric
+/// interpolation, SH evaluation), and a mask of the pixels whose four neighbours hit the same plane
+/// (the rasteriser and the ray cast may pick different faces exactly at an edge).
+struct CpuImage {
+  std::vector<double> rgb;
+  std::vector<bool> interior;
+};
+
+CpuImage cpu_reconstruction(const shbake::ShMesh& mesh, const Camera& cam, int w, int h) {
+  CpuImage img;
+  img.rgb.assign(size_t(w) * h * 3, 0.0);
+  std::vector<std::array<double, 4>> plane(size_t(w) * h, {0, 0, 0, 1e300});  // unit normal, offset; 1e300: no hit
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const auto dir = shbake::camera_ray(cam, w, h, x + 0.5, y + 0.5);
+      const auto q = shbake::query_radiance(mesh, cam.eye, dir);
+      if (!q) continue;
+      for (int c = 0; c < 3; ++c) img.rgb[(size_t(y) * w + x) * 3 + c] = q->radiance[c];
+      const auto& f = mesh.faces[q->face];
+      const auto& a = mesh.positions[f[0]], &b = mesh.positions[f[1]], &c = mesh.positions[f[2]];
+      const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (double& v : n) v /= len;
+      plane[size_t(y) * w + x] = {n[0], n[1], n[2], n[0] * a[0] + n[1] * a[1] + n[2] * a[2]};
+    }
+  img.interior.assign(size_t(w) * h, false);
+  double extent = 0;
+  for (const auto& p : mesh.positions) extent = std::max({extent, double(std::abs(p[0])), double(std::abs(p[1])), double(std::abs(p[2]))});
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      const auto& p = plane[size_t(y) * w + x];
+      if (p[3] == 1e300) continue;
+      bool same = true;
+      // Same plane: normals within about 8 degrees (the measured Cornell walls are not quite flat,
+      // so the triangles of one wall differ a little) and offsets within 1% of the scene.
+      for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const auto& q = plane[size_t(y + dy) * w + x + dx];
+        same = same && q[3] != 1e300 && p[0] * q[0] + p[1] * q[1] + p[2] * q[2] > 0.99 && std::abs(p[3] - q[3]) < 1e-2 * extent;
+      }
+      img.interior[size_t(y) * w + x] = same;
+    }
+  return img;
+}
+
+struct Comparison {
+  double mean_relative = 0, rms_relative = 0;
+  size_t pixels = 0, masked = 0;
+};
+
+/// Mean (and RMS) over unmasked pixels of the channel-averaged |a - b| / max(b, floor).
+Comparison compare(const std::vector<float>& a, const std::vector<double>& b, const std::vector<bool>& use) {
+  double mean_b = 0;
+  for (double v : b) mean_b += v;
+  mean_b /= double(b.size());
+  const double floor = kRelativeFloorFraction * mean_b;
+  Comparison c;
+  for (size_t i = 0; i < use.size(); ++i) {
+    if (!use[i]) {
+      ++c.masked;
+      continue;
+    }
+    double d = 0;
+    for (int ch = 0; ch < 3; ++ch) d += std::abs(a[3 * i + ch] - b[3 * i + ch]) / std::max(b[3 * i + ch], floor) / 3.0;
+    c.mean_relative += d;
+    c.rms_relative += d * d;
+    ++c.pixels;
+  }
+  c.mean_relative /= double(std::max<size_t>(c.pixels, 1));
+  c.rms_relative = std::sqrt(c.rms_relative / double(std::max<size_t>(c.pixels, 1)));
+  return c;
+}
+
+/// The furnace's unit cube as an SH mesh or probe volume holding the exact field: radiance 2 in
+/// every direction (C_0 = 2 sqrt(pi) * 2), every higher coefficient 0, at the given order.
+shbake::ShMesh exact_furnace_mesh(int order) {
+  const shview::SceneMesh scene = shview::load_scene_mesh(source("scenes/furnace/furnace-050.obj"));
+  shbake::ShMesh m;
+  m.order = order;
+  m.positions = scene.positions;
+  m.faces = scene.faces;
+  const size_t nk = m.coeff_count();
+  for (size_t v = 0; v < m.positions.size(); ++v) {
+    m.normals.push_back({0, 0, 1});
+    for (size_t j = 0; j < nk * 3; ++j) m.coeffs.push_back(j < 3 ? float(4.0 * std::sqrt(std::numbers::pi)) : 0.0f);
+    m.kinds.push_back(0);
+    m.rel_errors.push_back(0);
+  }
+  m.metadata = {{"sh_function", "outgoing radiance"}};
+  return m;
+}
+
+Camera furnace_camera() { return shbake::parse_camera("0.5,0.45,0.1,0.55,0.5,1,0,1,0,100"); }
+
+void expect_uniform(const shview::ImageRgb& img, double truth, double mean_tol, double pixel_tol, const std::string& what) {
+  double mean = 0, worst = 0;
+  for (float v : img.rgb) {
+    mean += v;
+    worst = std::max(worst, std::abs(v / truth - 1));
+  }
+  mean /= double(img.rgb.size());
+  std::printf("  %s: mean %.6f (exact %.1f), worst pixel off by %.3g%%\n", what.c_str(), mean, truth, 100 * worst);
+  EXPECT_NEAR(mean / truth, 1.0, mean_tol) << what;
+  EXPECT_LE(worst, pixel_tol) << what;
+}
+
+}  // namespace
+
+TEST(Viewer, HelpListsTheKeysAndOptions) {
+  const CliRun r = run_shview("--help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"W A S D", "--screenshot", "--camera", "--size", "--benchmark", "--scene", "Tab", "irradiance", "--quiet"})
+    EXPECT_NE(r.output.find(s), std::string::npos) << s << " missing from --help:\n" << r.output;
+}
+
+TEST(Viewer, ExactFurnaceRendersUniformInBothModes) {
+  const fs::path dir = work_dir();
+  const int order = 4;  // higher bands present (as zeros), so the whole evaluation runs
+  shbake::write_sh_ply((dir / "exact.ply").string(), exact_furnace_mesh(order));
+  shbake::ShVolume vol;
+  vol.order = order;
+  vol.voxel = 0.125;
+  for (int i = 1; i < 8; ++i)
+    for (int j = 1; j < 8; ++j)
+      for (int k = 1; k < 8; ++k) {
+        vol.coords.push_back({i, j, k});
+        for (int c = 0; c < vol.coeff_count() * 3; ++c) vol.coeffs.push_back(c < 3 ? float(4.0 * std::sqrt(std::numbers::pi)) : 0.0f);
+        vol.rel_errors.push_back(0);
+        vol.offsets.push_back({0, 0, 0});
+        vol.moved.push_back(0);
+      }
+  vol.metadata = {{"sh_function", "incident radiance"}};
+  shbake::write_sh_vdb((dir / "exact.vdb").string(), vol);
+  const std::string common = camera_arg(furnace_camera()) + " --size 64x48 --quiet";
+  CliRun r = run_shview((dir / "exact.ply").string() + common + " --screenshot " + (dir / "exact-vertex.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run_shview((dir / "exact.vdb").string() + " --scene " + source("scenes/furnace/furnace-050.obj") + common + " --screenshot " +
+             (dir / "exact-volume.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* mode : {"vertex", "volume"}) {
+    const shview::ImageRgb img = shview::read_exr((dir / ("exact-" + std::string(mode) + ".exr")).string());
+    ASSERT_EQ(img.width, 64);
+    ASSERT_EQ(img.height, 48);
+    expect_uniform(img, 2.0, kExactFurnaceTolerance, kExactFurnaceTolerance, std::string("exact furnace, ") + mode + " mode");
+  }
+}
+
+TEST(Viewer, BakedFurnaceRendersUniformAtTheExactRadiance) {
+  const fs::path dir = work_dir();
+  const std::string scene = source("scenes/furnace/furnace-050.obj");
+  CliRun r = run_shbake(scene + " --out " + (dir / "f.ply").string() + " --out " + (dir / "f.vdb").string() +
+                 " --voxel 0.125 --max-edge 0.25 --paths " + std::to_string(kFurnacePaths) + " --seed 3");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string common = camera_arg(furnace_camera()) + " --size 64x48 --quiet";
+  r = run_shview((dir / "f.ply").string() + common + " --screenshot " + (dir / "f-vertex.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run_shview((dir / "f.vdb").string() + " --scene " + scene + common + " --screenshot " + (dir / "f-volume.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* mode : {"vertex", "volume"})
+    expect_uniform(shview::read_exr((dir / ("f-" + std::string(mode) + ".exr")).string()), 2.0, kBakedFurnaceMeanTolerance,
+                   kBakedFurnacePixelTolerance, std::string("baked furnace, ") + mode + " mode");
+}
+
+TEST(Viewer, ScreenshotMatchesTheCpuReconstruction) {
+  const fs::path dir = work_dir();
+  CliRun r = run_shbake(source("scenes/cornell-box/cornell-box.obj") + " --out " + (dir / "box.ply").string() +
+                 " --max-edge 100 --paths 300 --seed 5");
+  ASSERT_EQ(r.code, 0) << r.output;
+  shbake::ShMesh baked = shbake::read_sh_ply((dir / "box.ply").string());
+  // A Lambertian bake has band 0 only; the second file puts random higher bands (order 6) on the
+  // same mesh, and makes the back wall a mirror, so that every band and the reflected lookup are
+  // compared. Each higher coefficient is at most 0.5 / sqrt(K) of band 0 over its band's peak, so
+  // the random sum is typically a few tens of percent of band 0.
+  shbake::ShMesh rich = baked;
+  rich.order = 6;
+  const int nk = rich.coeff_count(), nk0 = baked.coeff_count();
+  rich.coeffs.assign(rich.vertex_count() * nk * 3, 0.0f);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (size_t v = 0; v < rich.vertex_count(); ++v)
+    for (int c = 0; c < 3; ++c) {
+      const float c0 = baked.coeffs[(v * nk0) * 3 + c];
+      rich.coeffs[(v * nk) * 3 + c] = c0;
+      for (int k = 1; k < nk; ++k) {
+        const int l = shbake::sh_band(k);
+        const double ymax = std::sqrt((2 * l + 1) / (4 * std::numbers::pi));
+        rich.coeffs[(v * nk + k) * 3 + c] = float(u(rng) * 0.5 * c0 * shbake::kY00 / (std::sqrt(double(nk)) * ymax));
+      }
+      if (rich.positions[v][2] > 559.0f && rich.normals[v][2] < -0.5f) rich.kinds[v] = uint8_t(shbake::SampleKind::Mirror);
+    }
+  shbake::write_sh_ply((dir / "rich.ply").string(), rich);
+  const Camera cam = shbake::parse_camera("278,273,-800,278,273,0,0,1,0,39.3");
+  const int w = 160, h = 120;
+  std::vector<std::vector<float>> images;
+  for (const auto& [name, mesh] : {std::pair<std::string, const shbake::ShMesh*>{"box", &baked}, {"rich", &rich}}) {
+    const fs::path exr = dir / (name + ".exr");
+    r = run_shview((dir / (name + ".ply")).string() + camera_arg(cam) + " --size " + std::to_string(w) + "x" + std::to_string(h) +
+               " --quiet --screenshot " + exr.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    const shview::ImageRgb gl = shview::read_exr(exr.string());
+    const CpuImage cpu = cpu_reconstruction(*mesh, cam, w, h);
+    const Comparison c = compare(gl.rgb, cpu.rgb, cpu.interior);
+    std::printf("  %s (order %d): mean relative difference GL vs CPU %.3g (RMS %.3g) over %zu pixels, %zu edge pixels masked\n",
+                name.c_str(), mesh->order, c.mean_relative, c.rms_relative, c.pixels, c.masked);
+    EXPECT_GT(c.pixels, size_t(w * h) / 2) << "the mask took most of the image: the camera misses the box?";
+    EXPECT_LT(c.mean_relative, kCpuMeanRelativeTolerance) << name;
+    images.push_back(gl.rgb);
+  }
+  // The comparison can fail: the two files' images differ by far more than the tolerance.
+  const Comparison between = compare(images[1], std::vector<double>(images[0].begin(), images[0].end()), std::vector<bool>(w * h, true));
+  std::printf("  the order-6 file's image differs from the baked one's by %.3g on average\n", between.mean_relative);
+  EXPECT_GT(between.mean_relative, 10 * kCpuMeanRelativeTolerance);
+}
+
+TEST(Viewer, McGuireCornellBoxAgreesWithMitsuba) {
+  const std::string shared = shared_dir();
+  if (shared.empty()) GTEST_SKIP() << "../shared is absent; this test needs McGuire's Cornell box and Mitsuba's front.exr";
+  const fs::path dir = work_dir();
+  const std::string scene = shared + "/scenes/cornell-box/CornellBox-Original.obj";
+  char secs[32];
+  std::snprintf(secs, sizeof secs, "%g", kMitsubaBakeSeconds);
+  CliRun r = run_shbake(scene + " --out " + (dir / "mcguire.ply").string() + " --max-edge " + std::to_string(kMitsubaMaxEdge) + " --time " +
+                 secs + " --seed 7 --threads 0");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shview::ImageRgb ref = shview::read_exr(shared + "/reference/cornell-box/front.exr");
+  const Camera cam = shbake::parse_camera("0,1,3.5,0,1,0,0,1,0,40");  // the README's camera
+  const std::string size = std::to_string(ref.width) + "x" + std::to_string(ref.height);
+  r = run_shview((dir / "mcguire.ply").string() + camera_arg(cam) + " --size " + size + " --quiet --screenshot " + (dir / "mcguire.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shview::ImageRgb gl = shview::read_exr((dir / "mcguire.exr").string());
+  ASSERT_EQ(gl.width, ref.width);
+  ASSERT_EQ(gl.height, ref.height);
+  const shbake::ShMesh mesh = shbake::read_sh_ply((dir / "mcguire.ply").string());
+  // Mask: geometric edges (the reference's box filter blends across them) and the light (Ke, not
+  // baked light; and its pixels are 20x the rest).
+  CpuImage cpu = cpu_reconstruction(mesh, cam, ref.width, ref.height);
+  std::vector<double> refd(ref.rgb.begin(), ref.rgb.end());
+  std::vector<bool> use = cpu.interior;
+  for (size_t i = 0; i < use.size(); ++i)
+    if (ref.rgb[3 * i] + ref.rgb[3 * i + 1] + ref.rgb[3 * i + 2] > 3.0) use[i] = false;
+  const Comparison c = compare(gl.rgb, refd, use);
+  std::printf("  McGuire's box, vertex mode, --max-edge %g, %s paths in %g s: mean relative difference to front.exr %.4f (RMS %.4f) "
+              "over %zu pixels (%zu masked: edges and the light)\n",
+              kMitsubaMaxEdge, mesh.meta("paths").c_str(), kMitsubaBakeSeconds, c.mean_relative, c.rms_relative, c.pixels, c.masked);
+  EXPECT_LT(c.mean_relative, kMitsubaMeanRelativeTolerance);
+}
+
+TEST(Viewer, BadFilesGetAClearMessageAndNonZeroExit) {
+  const fs::path dir = work_dir();
+  const fs::path shot = dir / "never.exr";
+  const std::string tail = " --size 32x32 --quiet --screenshot " + shot.string();
+  const shbake::ShMesh good = exact_furnace_mesh(2);
+  shbake::write_sh_ply((dir / "good.ply").string(), good);
+  // Truncated: the first half of a good file.
+  {
+    std::ifstream in(dir / "good.ply", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(dir / "truncated.ply", std::ios::binary).write(bytes.data(), std::streamsize(bytes.size() / 2));
+  }
+  // Wrong order: the header says 3, the properties are those of order 2.
+  {
+    std::ifstream in(dir / "good.ply", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    bytes.replace(bytes.find("sh_order 2"), 10, "sh_order 3");
+    std::ofstream(dir / "wrong-order.ply", std::ios::binary) << bytes;
+  }
+  // An order past what the viewer renders.
+  shbake::write_sh_ply((dir / "order-17.ply").string(), exact_furnace_mesh(17));
+  // A plain mesh.
+  std::ofstream(dir / "plain.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  std::ofstream(dir / "plain-binary.ply") << "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\nend_header\n";
+  // A VDB without sh_* grids.
+  {
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("density");
+    grid->tree().setValue(openvdb::Coord(1, 2, 3), 1.0f);
+    openvdb::io::File((dir / "density.vdb").string()).write({grid});
+  }
+  std::ofstream(dir / "garbage.vdb") << "not a vdb";
+  const std::string scene = " --scene " + source("scenes/furnace/furnace-050.obj");
+  struct Case {
+    std::string args, file, expect;
+  };
+  const std::vector<Case> cases = {
+      {(dir / "missing.ply").string(), "missing.ply", "cannot open"},
+      {(dir / "truncated.ply").string(), "truncated.ply", "truncated"},
+      {(dir / "wrong-order.ply").string(), "wrong-order.ply", "sh_order"},
+      {(dir / "order-17.ply").string(), "order-17.ply", "up to 16"},
+      {(dir / "plain.ply").string(), "plain.ply", "binary_little_endian"},
+      {(dir / "plain-binary.ply").string(), "plain-binary.ply", "not an SH file"},
+      {(dir / "density.vdb").string() + scene, "density.vdb", "sh_0"},
+      {(dir / "garbage.vdb").string() + scene, "garbage.vdb", "OpenVDB"},
+      {(dir / "missing.vdb").string() + scene, "missing.vdb", "cannot open"},
+      {(dir / "density.vdb").string(), "density.vdb", "--scene"},
+      {(dir / "good.ply").string() + " --scene-typo x", "scene-typo", "scene-typo"},
+      {(dir / "good.ply").string() + " --camera 1,2,3", "--camera", "10 numbers"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = run_shview(c.args + tail);
+    EXPECT_NE(r.code, 0) << c.args << " exited 0:\n" << r.output;
+    EXPECT_NE(r.output.find(c.file), std::string::npos) << "the message does not name " << c.file << ":\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << "the message does not say '" << c.expect << "':\n" << r.output;
+    EXPECT_EQ(r.output.find("Segmentation"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(shot)) << "a failed run left " << shot;
+  }
+  const CliRun r = run_shview((dir / "good.ply").string() + " --size 0x5 --screenshot " + shot.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("expected WxH"), std::string::npos) << r.output;
+}
+
+TEST(Viewer, PngScreenshotAndBenchmark) {
+  const fs::path dir = work_dir();
+  shbake::write_sh_ply((dir / "exact.ply").string(), exact_furnace_mesh(2));
+  const fs::path png = dir / "shot.png";
+  // Exposure -1 stop and the clamp tone map: radiance 2 becomes 1.0, sRGB byte 255.
+  CliRun r = run_shview((dir / "exact.ply").string() + camera_arg(furnace_camera()) + " --size 40x30 --quiet --tone clamp --exposure -1 --screenshot " +
+                 png.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(png, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 8u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary file left: " << e.path();
+  r = run_shview((dir / "exact.ply").string() + camera_arg(furnace_camera()) + " --size 64x64 --quiet --benchmark 3");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("frames per second"), std::string::npos) << r.output;
+}
