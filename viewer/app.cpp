@@ -8,6 +8,7 @@
 
 #include "error.h"
 #include "fly_camera.h"
+#include "hud.h"
 #include "image_file.h"
 #include "renderer.h"
 #include "scene_mesh.h"
@@ -35,9 +36,11 @@ const char* key_help() {
          "  X                                  estimated error (vertex mode: on the surface; volume: on the probes)\n"
          "  N                                  ringing window: none, hann, lanczos\n"
          "  H                                  print the current view as a --camera argument\n"
+         "  F1                                 heads-up line on or off\n"
          "  F12                                save shview-screenshot.png and .exr\n"
          "  Esc                                quit\n"
-         "The title bar is the heads-up line: frames per second, mode, display, order, window, exposure.";
+         "The heads-up line (top left, and the title bar): frames per second, mode, display, order, window,\n"
+         "exposure, tone map.";
 }
 
 namespace {
@@ -57,7 +60,7 @@ shbake::Camera default_camera(const std::array<float, 3>& lo, const std::array<f
 
 std::string hud_line(double fps, const ViewSettings& s, int order) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "shview  %.1f fps  %s  %s  order %d  window %s  exposure %+.1f  %s%s", fps, mode_name(s.mode),
+  std::snprintf(buf, sizeof buf, "%.1f fps  %s  %s  order %d  window %s  exposure %+.1f  %s%s", fps, mode_name(s.mode),
                 display_name(s.display), order, window_name(s.window), s.exposure_stops, tone_name(s.tone), s.probes ? "  probes" : "");
   return buf;
 }
@@ -66,13 +69,15 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-void save_screenshot(const Renderer& r, const gl::RenderTarget& linear, const ViewSettings& s, const std::string& path) {
+void save_screenshot(const Renderer& r, const gl::RenderTarget& linear, const ViewSettings& s, const std::string& path,
+                     const Hud* hud = nullptr, const std::string& hud_text = "") {
   if (ends_with(path, ".exr")) {
     write_exr(path, linear.width(), linear.height(), linear.read_float());
   } else {
     gl::RenderTarget bytes(linear.width(), linear.height(), gl::RenderTarget::Format::Byte);
     bytes.bind();
     r.tone_map(linear, s);
+    if (hud) hud->draw(hud_text, linear.width(), linear.height());
     write_png(path, linear.width(), linear.height(), bytes.read_bytes());
   }
 }
@@ -128,7 +133,9 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
   if (!o.screenshot.empty()) {
     gl::RenderTarget linear(o.width, o.height, gl::RenderTarget::Format::Float);
     renderer.render_linear(linear, start, settings);
-    save_screenshot(renderer, linear, settings, o.screenshot);
+    std::unique_ptr<Hud> hud;
+    if (o.hud_in_screenshot) hud = std::make_unique<Hud>(shader_dir);
+    save_screenshot(renderer, linear, settings, o.screenshot, hud.get(), hud_line(0, settings, renderer.order(settings.mode)));
     say("wrote " + o.screenshot, false);
     return;
   }
@@ -166,6 +173,8 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
   const double diag = std::sqrt(double(hi[0] - lo[0]) * (hi[0] - lo[0]) + double(hi[1] - lo[1]) * (hi[1] - lo[1]) +
                                 double(hi[2] - lo[2]) * (hi[2] - lo[2]));
   FlyCamera fly(start, 0.25 * diag);
+  const Hud hud(shader_dir);
+  bool show_hud = true;
   std::unique_ptr<gl::RenderTarget> linear;
   double last_time = window.time_seconds(), fps_time = last_time, fps = 0;
   int fps_frames = 0;
@@ -193,6 +202,7 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
         case Key::RightBracket: settings.exposure_stops += 0.5; break;
         case Key::Minus: fly.scale_speed(1 / 1.25); break;
         case Key::Equal: fly.scale_speed(1.25); break;
+        case Key::F1: show_hud = !show_hud; break;
         case Key::H: say("--camera " + shbake::format_camera(fly.camera()), false); break;
         case Key::F12:
           if (linear) {
@@ -223,6 +233,7 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
     renderer.render_linear(*linear, fly.camera(), settings);
     gl::bind_window_framebuffer(w, h);
     renderer.tone_map(*linear, settings);
+    if (show_hud) hud.draw(hud_line(fps, settings, renderer.order(settings.mode)), w, h);
     window.swap_buffers();
     ++fps_frames;
     if (now - fps_time > 0.5) {

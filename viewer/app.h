@@ -17,6 +17,7 @@ struct AppOptions {
   std::string screenshot;  // .exr or .png: render one frame offscreen and exit
   int benchmark_frames = 0;
   ViewSettings settings;
+  bool hud_in_screenshot = false;  // draw the heads-up line into a PNG screenshot too
   bool quiet = false;
 };
 

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   app.add_option("--exposure", o.settings.exposure_stops, "Exposure in stops (radiance times 2^stops)")->capture_default_str();
   app.add_flag("--probes", o.settings.probes, "Draw the probe spheres");
   app.add_option("--error-scale", o.settings.error_scale, "Relative error shown as full red in the error display")->capture_default_str();
+  app.add_flag("--hud", o.hud_in_screenshot, "Draw the heads-up line into a PNG screenshot too (fps shows as 0)");
   app.add_flag("--quiet,-q", o.quiet, "No progress messages");
   app.footer(key_help());
   try {

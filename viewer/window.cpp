@@ -26,6 +26,7 @@ int glfw_key(Key k) {
     case Key::N: return GLFW_KEY_N;
     case Key::T: return GLFW_KEY_T;
     case Key::H: return GLFW_KEY_H;
+    case Key::F1: return GLFW_KEY_F1;
     case Key::F12: return GLFW_KEY_F12;
     case Key::LeftBracket: return GLFW_KEY_LEFT_BRACKET;
     case Key::RightBracket: return GLFW_KEY_RIGHT_BRACKET;

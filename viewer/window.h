@@ -11,7 +11,7 @@ namespace shview {
 
 /// Keys shview reacts to (window.cpp maps them to GLFW's codes).
 enum class Key {
-  W, A, S, D, Q, E, Shift, Escape, Tab, I, P, V, X, N, T, H, F12, LeftBracket, RightBracket, Minus, Equal, Count
+  W, A, S, D, Q, E, Shift, Escape, Tab, I, P, V, X, N, T, H, F1, F12, LeftBracket, RightBracket, Minus, Equal, Count
 };
 
 /// Throws std::runtime_error when no context can be made (no display, no 4.5 core).
