@@ -4,6 +4,9 @@
 layout(std430, binding = 2) readonly buffer Coeffs { float coeffs[]; };  // ((v * SH_COUNT) + k) * 3 + c
 layout(std430, binding = 3) readonly buffer Kinds { int kinds[]; };
 layout(std430, binding = 4) readonly buffer Errors { float rel_errors[]; };
+// Per vertex, the highest band holding a non-zero coefficient (a Lambertian vertex: 0). Bands above
+// it are exactly zero at all three corners, so skipping them changes nothing but the time.
+layout(std430, binding = 5) readonly buffer Bands { int top_band[]; };
 
 uniform vec3 eye;
 uniform int display;
@@ -41,7 +44,8 @@ void main() {
   float Y[SH_COUNT];
   sh_eval(dir, Y);
   vec3 L = vec3(0.0);
-  for (int l = 0; l <= SH_ORDER; ++l) {
+  int lmax = max(top_band[corners.x], max(top_band[corners.y], top_band[corners.z]));
+  for (int l = 0; l <= lmax; ++l) {
     vec3 band_sum = vec3(0.0);
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
       vec3 c = bary.x * coefficient(corners.x, k) + bary.y * coefficient(corners.y, k) + bary.z * coefficient(corners.z, k);

@@ -1,7 +1,10 @@
 // Vertex mode upload and draw. See vertex_mode.h.
 #include "vertex_mode.h"
 
+#include <algorithm>
 #include <vector>
+
+#include "sh.h"
 
 #include "shader_library.h"
 
@@ -18,6 +21,13 @@ VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir
   std::vector<float> errors = mesh.rel_errors;
   errors.resize(mesh.vertex_count(), 0.0f);
   errors_ = gl::StorageBuffer(errors.data(), errors.size() * sizeof(float));
+  const int nk = mesh.coeff_count();
+  std::vector<int32_t> top(mesh.vertex_count(), 0);
+  for (size_t v = 0; v < mesh.vertex_count(); ++v)
+    for (int k = 1; k < nk; ++k)
+      for (int c = 0; c < 3; ++c)
+        if (mesh.coeff(v, k, c) != 0.0f) top[v] = std::max(top[v], shbake::sh_band(k));
+  top_band_ = gl::StorageBuffer(top.data(), top.size() * sizeof(int32_t));
 }
 
 void VertexMode::draw(const FrameView& view) const {
@@ -34,6 +44,7 @@ void VertexMode::draw(const FrameView& view) const {
   coeffs_.bind(2);
   kinds_.bind(3);
   errors_.bind(4);
+  top_band_.bind(5);
   gl::draw_triangles(3 * face_count_);
 }
 
