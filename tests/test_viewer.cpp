@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -141,6 +142,97 @@ CpuImage cpu_reconstruction(const shbake::ShMesh& mesh, const Camera& cam, int w
     }
   return img;
 }
+
+
+/// The volume mode on the CPU, as shaders/volume_mode.frag states it, in double and with
+/// common/'s SH: the nearest face along the ray (either side), the eight probes around the hit
+/// (invalid ones and those behind the surface's plane get no weight; none left: the 4x4x4 around
+/// with a tent twice as wide), renormalised trilinear weights, then the Lambertian cosine lobe
+/// and the front side's emission. (The Cornell boxes are diffuse; Phong and mirrors are not here.)
+struct VolumeCpu {
+  const shbake::ShVolume& v;
+  const shview::SceneMesh& scene;
+  std::map<std::array<int, 3>, size_t> index;
+  VolumeCpu(const shbake::ShVolume& vol, const shview::SceneMesh& sc) : v(vol), scene(sc) {
+    for (size_t p = 0; p < v.probe_count(); ++p) index[{v.coords[p][0], v.coords[p][1], v.coords[p][2]}] = p;
+  }
+  // Returns false where the ray meets nothing; plane gets the hit face's plane for the edge mask.
+  bool radiance(const std::array<double, 3>& org, const std::array<double, 3>& dir, double out[3], std::array<double, 4>& plane) const {
+    double best_t = 1e300;
+    size_t best = 0;
+    std::array<double, 3> bn{};
+    for (size_t f = 0; f < scene.faces.size(); ++f) {
+      const auto& a = scene.positions[scene.faces[f][0]];
+      const auto& b = scene.positions[scene.faces[f][1]];
+      const auto& c = scene.positions[scene.faces[f][2]];
+      const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+      const double pv[3] = {dir[1] * e2[2] - dir[2] * e2[1], dir[2] * e2[0] - dir[0] * e2[2], dir[0] * e2[1] - dir[1] * e2[0]};
+      const double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
+      if (std::abs(det) < 1e-300) continue;
+      const double tv[3] = {org[0] - a[0], org[1] - a[1], org[2] - a[2]};
+      const double uu = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) / det;
+      if (uu < 0 || uu > 1) continue;
+      const double qv[3] = {tv[1] * e1[2] - tv[2] * e1[1], tv[2] * e1[0] - tv[0] * e1[2], tv[0] * e1[1] - tv[1] * e1[0]};
+      const double vv = (dir[0] * qv[0] + dir[1] * qv[1] + dir[2] * qv[2]) / det;
+      if (vv < 0 || uu + vv > 1) continue;
+      const double t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) / det;
+      if (t <= 0 || t >= best_t) continue;
+      best_t = t;
+      best = f;
+      double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      bn = {n[0] / len, n[1] / len, n[2] / len};
+    }
+    if (best_t == 1e300) return false;
+    const double p[3] = {org[0] + best_t * dir[0], org[1] + best_t * dir[1], org[2] + best_t * dir[2]};
+    const auto& a = scene.positions[scene.faces[best][0]];
+    plane = {bn[0], bn[1], bn[2], bn[0] * a[0] + bn[1] * a[1] + bn[2] * a[2]};
+    const bool front = -(bn[0] * dir[0] + bn[1] * dir[1] + bn[2] * dir[2]) > 0;
+    const double n[3] = {front ? bn[0] : -bn[0], front ? bn[1] : -bn[1], front ? bn[2] : -bn[2]};
+    const int nk = v.coeff_count();
+    std::vector<double> C(size_t(nk) * 3, 0.0);
+    double weight_sum = 0;
+    int base[3];
+    double fr[3];
+    for (int i = 0; i < 3; ++i) {
+      const double g = p[i] / v.voxel;
+      base[i] = int(std::floor(g));
+      fr[i] = g - base[i];
+    }
+    auto gather = [&](int lo, int hi, double width) {
+      for (int dz = lo; dz <= hi; ++dz)
+        for (int dy = lo; dy <= hi; ++dy)
+          for (int dx = lo; dx <= hi; ++dx) {
+            const std::array<int, 3> idx = {base[0] + dx, base[1] + dy, base[2] + dz};
+            const auto it = index.find(idx);
+            if (it == index.end()) continue;
+            const size_t q = it->second;
+            double d = 0;
+            for (int i = 0; i < 3; ++i) d += (v.voxel * idx[i] + (v.moved[q] ? v.offsets[q][i] : 0.0) - p[i]) * n[i];
+            if (d <= 0) continue;
+            const int o[3] = {dx, dy, dz};
+            double wt = 1;
+            for (int i = 0; i < 3; ++i) wt *= std::max(0.0, 1.0 - std::abs(o[i] - fr[i]) / width);
+            if (wt <= 0) continue;
+            weight_sum += wt;
+            for (int j = 0; j < nk * 3; ++j) C[j] += wt * v.coeffs[q * nk * 3 + j];
+          }
+    };
+    gather(0, 1, 1.0);
+    if (weight_sum <= 0) gather(-1, 2, 2.0);
+    out[0] = out[1] = out[2] = 0;
+    if (weight_sum <= 0) return true;  // black, as the shader
+    const auto Y = shbake::sh_eval(v.order, n[0], n[1], n[2]);
+    const auto A = shbake::clamped_cosine_factors(v.order);
+    const auto& m = scene.materials[scene.face_material[best]];
+    for (int c = 0; c < 3; ++c) {
+      double e = 0;
+      for (int k = 0; k < nk; ++k) e += A[shbake::sh_band(k)] * C[3 * k + c] / weight_sum * Y[k];
+      out[c] = (front ? m.ke[c] : 0.0) + m.kd[c] / std::numbers::pi * e;
+    }
+    return true;
+  }
+};
 
 struct Comparison {
   double mean_relative = 0, rms_relative = 0;
@@ -309,6 +401,48 @@ TEST(Viewer, ScreenshotMatchesTheCpuReconstruction) {
   const Comparison between = compare(images[1], std::vector<double>(images[0].begin(), images[0].end()), std::vector<bool>(w * h, true));
   std::printf("  the order-6 file's image differs from the baked one's by %.3g on average\n", between.mean_relative);
   EXPECT_GT(between.mean_relative, 10 * kCpuMeanRelativeTolerance);
+}
+
+
+TEST(Viewer, VolumeScreenshotMatchesTheCpuReconstruction) {
+  const fs::path dir = work_dir();
+  const std::string scene_path = source("scenes/cornell-box/cornell-box.obj");
+  // A coarse grid (35 mm) keeps the bake short; order 3 so that bands past the cosine's reach
+  // (A_3 = 0) are in the file too.
+  CliRun r = run_shbake(scene_path + " --out " + (dir / "box.vdb").string() + " --voxel 35 --order 3 --paths 200 --seed 5");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shbake::ShVolume vol = shbake::read_sh_vdb((dir / "box.vdb").string());
+  const shview::SceneMesh scene = shview::load_scene_mesh(scene_path);
+  const Camera cam = shbake::parse_camera("278,273,-800,278,273,0,0,1,0,39.3");
+  const int w = 120, h = 90;
+  r = run_shview((dir / "box.vdb").string() + " --scene " + scene_path + camera_arg(cam) + " --size " + std::to_string(w) + "x" +
+                 std::to_string(h) + " --quiet --screenshot " + (dir / "box-volume.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shview::ImageRgb gl = shview::read_exr((dir / "box-volume.exr").string());
+  const VolumeCpu cpu(vol, scene);
+  std::vector<double> rgb(size_t(w) * h * 3, 0.0);
+  std::vector<std::array<double, 4>> plane(size_t(w) * h, {0, 0, 0, 1e300});
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const auto d = shbake::camera_ray(cam, w, h, x + 0.5, y + 0.5);
+      cpu.radiance(cam.eye, d, &rgb[(size_t(y) * w + x) * 3], plane[size_t(y) * w + x]);
+    }
+  std::vector<bool> use(size_t(w) * h, false);
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      const auto& p = plane[size_t(y) * w + x];
+      bool same = p[3] != 1e300;
+      for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const auto& q = plane[size_t(y + dy) * w + x + dx];
+        same = same && q[3] != 1e300 && p[0] * q[0] + p[1] * q[1] + p[2] * q[2] > 0.99 && std::abs(p[3] - q[3]) < 5.0;
+      }
+      use[size_t(y) * w + x] = same;
+    }
+  const Comparison c = compare(gl.rgb, rgb, use);
+  std::printf("  volume mode (order %d, %zu probes): mean relative difference GL vs CPU %.3g (RMS %.3g) over %zu pixels, %zu masked\n",
+              vol.order, vol.probe_count(), c.mean_relative, c.rms_relative, c.pixels, c.masked);
+  EXPECT_GT(c.pixels, size_t(w * h) / 2);
+  EXPECT_LT(c.mean_relative, kCpuMeanRelativeTolerance);
 }
 
 TEST(Viewer, McGuireCornellBoxAgreesWithMitsuba) {
