@@ -12,7 +12,7 @@ trap 'rm -rf "$work"' EXIT
 scene=scenes/cornell-box/cornell-box.obj
 camera=278,273,-800,278,273,0,0,1,0,39.3
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
-echo "renderer: $(xvfb-run -a glxinfo -B 2>/dev/null | grep -E 'OpenGL renderer|core profile version' | cut -d: -f2 | paste -sd ';' | sed 's/^ //')"
+echo "renderer: $(xvfb-run -a glxinfo -B 2>/dev/null | grep -E '^OpenGL renderer string|^OpenGL core profile version string' | cut -d: -f2 | paste -sd ';' | sed 's/^ //')"
 echo
 echo "| order | mode | vertices / probes | frames | seconds | frames per second |"
 echo "|---|---|---|---|---|---|"
