@@ -4,6 +4,9 @@ layout(std430, binding = 0) readonly buffer Positions { float positions[]; };
 layout(std430, binding = 1) readonly buffer Faces { int faces[]; };
 
 uniform mat4 view_proj;
+// The depth pre-pass and the shading pass link this shader into different programs; invariant
+// makes their depths bit-identical, as the shading pass's depth test (EQUAL) needs.
+invariant gl_Position;
 
 out vec3 world_pos;
 out vec3 bary;

@@ -28,7 +28,8 @@ if(SHBAKE_BUILD_VIEWER)
     SHVIEW_BINARY="$<TARGET_FILE:shview>")
   add_dependencies(shview_tests shview shbake)
   foreach(t HelpListsTheKeysAndOptions ExactFurnaceRendersUniformInBothModes BakedFurnaceRendersUniformAtTheExactRadiance
-            ScreenshotMatchesTheCpuReconstruction VolumeScreenshotMatchesTheCpuReconstruction McGuireCornellBoxAgreesWithMitsuba BadFilesGetAClearMessageAndNonZeroExit
+            ScreenshotMatchesTheCpuReconstruction VolumeScreenshotMatchesTheCpuReconstruction McGuireCornellBoxAgreesWithMitsuba McGuireCornellBoxVolumeAgreesWithMitsuba
+            BadFilesGetAClearMessageAndNonZeroExit
             PngScreenshotAndBenchmark)
     add_test(NAME viewer.${t}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_under_xvfb.sh $<TARGET_FILE:shview_tests> --gtest_filter=Viewer.${t})

@@ -53,6 +53,12 @@ constexpr double kCpuMeanRelativeTolerance = 1e-3;
 constexpr double kMitsubaMeanRelativeTolerance = 0.10;
 constexpr double kMitsubaMaxEdge = 0.1;
 constexpr double kMitsubaBakeSeconds = 25;
+// Volume mode: probes every kMitsubaVoxel (the box is 2 wide), and the probe interpolation across
+// a voxel adds its own error at contact shadows and near walls; the bound again only catches a
+// broken viewer.
+constexpr double kMitsubaVoxel = 0.1;
+constexpr double kMitsubaVolumeBakeSeconds = 20;
+constexpr double kMitsubaVolumeMeanRelativeTolerance = 0.15;
 // The relative difference of a pixel is |a - b| / max(b, floor), floor a small fraction of the
 // image's mean, so that black pixels do not divide by zero.
 constexpr double kRelativeFloorFraction = 1e-3;
@@ -472,10 +478,58 @@ TEST(Viewer, McGuireCornellBoxAgreesWithMitsuba) {
   for (size_t i = 0; i < use.size(); ++i)
     if (ref.rgb[3 * i] + ref.rgb[3 * i + 1] + ref.rgb[3 * i + 2] > 3.0) use[i] = false;
   const Comparison c = compare(gl.rgb, refd, use);
-  std::printf("  McGuire's box, vertex mode, --max-edge %g, %s paths in %g s: mean relative difference to front.exr %.4f (RMS %.4f) "
-              "over %zu pixels (%zu masked: edges and the light)\n",
-              kMitsubaMaxEdge, mesh.meta("paths").c_str(), kMitsubaBakeSeconds, c.mean_relative, c.rms_relative, c.pixels, c.masked);
+  std::printf("  McGuire's box, vertex mode, --max-edge %g, %s paths in %g s (estimated error %s): mean relative difference to "
+              "front.exr %.4f (RMS %.4f) over %zu pixels (%zu masked: edges and the light)\n",
+              kMitsubaMaxEdge, mesh.meta("paths").c_str(), kMitsubaBakeSeconds, mesh.meta("estimated_relative_error").c_str(),
+              c.mean_relative, c.rms_relative, c.pixels, c.masked);
   EXPECT_LT(c.mean_relative, kMitsubaMeanRelativeTolerance);
+}
+
+TEST(Viewer, McGuireCornellBoxVolumeAgreesWithMitsuba) {
+  const std::string shared = shared_dir();
+  if (shared.empty()) GTEST_SKIP() << "../shared is absent; this test needs McGuire's Cornell box and Mitsuba's front.exr";
+  const fs::path dir = work_dir();
+  const std::string scene = shared + "/scenes/cornell-box/CornellBox-Original.obj";
+  char args[128];
+  std::snprintf(args, sizeof args, " --voxel %g --time %g --seed 7 --threads 0", kMitsubaVoxel, kMitsubaVolumeBakeSeconds);
+  CliRun r = run_shbake(scene + " --out " + (dir / "mcguire.vdb").string() + args);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shview::ImageRgb ref = shview::read_exr(shared + "/reference/cornell-box/front.exr");
+  const Camera cam = shbake::parse_camera("0,1,3.5,0,1,0,0,1,0,40");
+  const std::string size = std::to_string(ref.width) + "x" + std::to_string(ref.height);
+  r = run_shview((dir / "mcguire.vdb").string() + " --scene " + scene + camera_arg(cam) + " --size " + size + " --quiet --screenshot " +
+                 (dir / "mcguire-volume.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shview::ImageRgb gl = shview::read_exr((dir / "mcguire-volume.exr").string());
+  ASSERT_EQ(gl.width, ref.width);
+  const shbake::ShVolume vol = shbake::read_sh_vdb((dir / "mcguire.vdb").string());
+  const shview::SceneMesh mesh = shview::load_scene_mesh(scene);
+  const VolumeCpu cpu(vol, mesh);
+  const int w = ref.width, h = ref.height;
+  std::vector<std::array<double, 4>> plane(size_t(w) * h, {0, 0, 0, 1e300});
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double unused[3];
+      cpu.radiance(cam.eye, shbake::camera_ray(cam, w, h, x + 0.5, y + 0.5), unused, plane[size_t(y) * w + x]);
+    }
+  std::vector<bool> use(size_t(w) * h, false);
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      const auto& p = plane[size_t(y) * w + x];
+      bool same = p[3] != 1e300;
+      for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const auto& q = plane[size_t(y + dy) * w + x + dx];
+        same = same && q[3] != 1e300 && p[0] * q[0] + p[1] * q[1] + p[2] * q[2] > 0.99 && std::abs(p[3] - q[3]) < 0.02;
+      }
+      const size_t i = size_t(y) * w + x;
+      use[i] = same && ref.rgb[3 * i] + ref.rgb[3 * i + 1] + ref.rgb[3 * i + 2] <= 3.0;
+    }
+  const Comparison c = compare(gl.rgb, std::vector<double>(ref.rgb.begin(), ref.rgb.end()), use);
+  std::printf("  McGuire's box, volume mode, --voxel %g, %zu probes, %s paths in %g s (estimated error %s): mean relative difference "
+              "to front.exr %.4f (RMS %.4f) over %zu pixels (%zu masked: edges and the light)\n",
+              kMitsubaVoxel, vol.probe_count(), vol.meta("paths").c_str(), kMitsubaVolumeBakeSeconds,
+              vol.meta("estimated_relative_error").c_str(), c.mean_relative, c.rms_relative, c.pixels, c.masked);
+  EXPECT_LT(c.mean_relative, kMitsubaVolumeMeanRelativeTolerance);
 }
 
 TEST(Viewer, BadFilesGetAClearMessageAndNonZeroExit) {

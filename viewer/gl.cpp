@@ -193,20 +193,25 @@ void bind_window_framebuffer(int width, int height) {
 void clear(float r, float g, float b, float a) {
   glClearColor(r, g, b, a);
   glClearDepth(0.0);  // reversed depth: 0 is infinitely far
+  glDepthMask(GL_TRUE);  // glClear obeys the write masks
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
-void set_state(bool depth_test, Cull cull, bool blend) {
+void set_state(Depth depth, Cull cull, bool blend) {
   // Reversed depth (1 at the near plane, 0 at infinity) in [0, 1] clip space: with a float depth
   // buffer it keeps ~1e-7 relative precision at every distance, so an emitter 0.5 mm under a
   // ceiling seen from 1 m does not fight with it.
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-  if (depth_test) {
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_GREATER);
-  } else {
+  if (depth == Depth::Off) {
     glDisable(GL_DEPTH_TEST);
+  } else {
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(depth == Depth::Equal ? GL_EQUAL : GL_GREATER);
   }
+  glDepthMask(depth == Depth::Equal ? GL_FALSE : GL_TRUE);
+  const GLboolean colour = depth == Depth::DepthOnly ? GL_FALSE : GL_TRUE;
+  glColorMask(colour, colour, colour, colour);
   if (cull == Cull::Back) {
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);

@@ -137,8 +137,12 @@ class RenderTarget {
 void bind_window_framebuffer(int width, int height);
 void clear(float r, float g, float b, float a);
 enum class Cull { None, Back };
-/// Depth test on or off, face culling, and alpha blending for overlays.
-void set_state(bool depth_test, Cull cull, bool blend = false);
+/// Off: no depth test (full-screen passes). Test: the nearest fragment wins. DepthOnly: the same,
+/// writing depth but no colour (a pre-pass). Equal: colour only where the pre-pass left this very
+/// depth, so that an expensive fragment shader runs once per pixel.
+enum class Depth { Off, Test, DepthOnly, Equal };
+/// Depth mode, face culling, and alpha blending for overlays.
+void set_state(Depth depth, Cull cull, bool blend = false);
 /// glDrawArraysInstanced(GL_TRIANGLES, 0, vertex_count, instances) with an empty vertex array.
 void draw_triangles(int vertex_count, int instances = 1);
 /// Waits until the GPU (or llvmpipe) has finished every command: for timing.

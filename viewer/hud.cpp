@@ -86,7 +86,7 @@ Hud::Hud(const std::string& shader_dir) {
 void Hud::draw(const std::string& text, int width, int height) const {
   std::vector<int> glyphs;
   for (char c : text.substr(0, kMaxChars)) glyphs.push_back(glyph_index(c));
-  gl::set_state(false, gl::Cull::None, true);
+  gl::set_state(gl::Depth::Off, gl::Cull::None, true);
   program_.use();
   const int scale = width >= 1600 ? 3 : width >= 900 ? 2 : 1;
   const int size[2] = {width, height};

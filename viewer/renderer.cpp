@@ -44,7 +44,7 @@ void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camer
 }
 
 void Renderer::tone_map(const gl::RenderTarget& linear, const ViewSettings& settings) const {
-  gl::set_state(false, gl::Cull::None);
+  gl::set_state(gl::Depth::Off, gl::Cull::None);
   tone_program_.use();
   tone_program_.set("exposure", static_cast<float>(std::exp2(settings.exposure_stops)));
   tone_program_.set("tone", static_cast<int>(settings.tone));

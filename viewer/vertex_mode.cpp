@@ -13,6 +13,7 @@ namespace shview {
 VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir)
     : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())) {
   program_ = load_program(shader_dir, "surface.vert", "vertex_mode.frag", mesh.order);
+  depth_program_ = load_program(shader_dir, "surface.vert", "depth_only.frag", mesh.order);
   positions_ = gl::StorageBuffer(mesh.positions.data(), mesh.positions.size() * sizeof(mesh.positions[0]));
   faces_ = gl::StorageBuffer(mesh.faces.data(), mesh.faces.size() * sizeof(mesh.faces[0]));
   coeffs_ = gl::StorageBuffer(mesh.coeffs.data(), mesh.coeffs.size() * sizeof(float));
@@ -31,7 +32,14 @@ VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir
 }
 
 void VertexMode::draw(const FrameView& view) const {
-  gl::set_state(true, gl::Cull::Back);
+  positions_.bind(0);
+  faces_.bind(1);
+  // Depth first, then the SH only at the visible fragment of each pixel.
+  gl::set_state(gl::Depth::DepthOnly, gl::Cull::Back);
+  depth_program_.use();
+  depth_program_.set_mat4("view_proj", view.view_proj.data());
+  gl::draw_triangles(3 * face_count_);
+  gl::set_state(gl::Depth::Equal, gl::Cull::Back);
   program_.use();
   program_.set_mat4("view_proj", view.view_proj.data());
   program_.set_vec3("eye", view.eye.data());

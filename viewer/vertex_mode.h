@@ -20,7 +20,7 @@ class VertexMode {
 
  private:
   int order_ = 0, face_count_ = 0;
-  gl::Program program_;
+  gl::Program program_, depth_program_;
   gl::StorageBuffer positions_, faces_, coeffs_, kinds_, errors_, top_band_;
 };
 

@@ -13,6 +13,7 @@ namespace shview {
 VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const std::string& shader_dir)
     : order_(v.order), face_count_(static_cast<int>(scene.faces.size())), voxel_(static_cast<float>(v.voxel)) {
   surface_program_ = load_program(shader_dir, "surface.vert", "volume_mode.frag", v.order);
+  depth_program_ = load_program(shader_dir, "surface.vert", "depth_only.frag", v.order);
   sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order);
 
   // The probe grid: the bounding box of the active voxels.
@@ -64,7 +65,14 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
 }
 
 void VolumeMode::draw(const FrameView& view) const {
-  gl::set_state(true, gl::Cull::None);
+  positions_.bind(0);
+  faces_.bind(1);
+  // Depth first, then the probe gathering only at the visible fragment of each pixel.
+  gl::set_state(gl::Depth::DepthOnly, gl::Cull::None);
+  depth_program_.use();
+  depth_program_.set_mat4("view_proj", view.view_proj.data());
+  gl::draw_triangles(3 * face_count_);
+  gl::set_state(gl::Depth::Equal, gl::Cull::None);
   const gl::Program& p = surface_program_;
   p.use();
   p.set_mat4("view_proj", view.view_proj.data());
@@ -87,7 +95,7 @@ void VolumeMode::draw(const FrameView& view) const {
 }
 
 void VolumeMode::draw_probes(const FrameView& view) const {
-  gl::set_state(true, gl::Cull::None);
+  gl::set_state(gl::Depth::Test, gl::Cull::None);
   const gl::Program& p = sphere_program_;
   p.use();
   p.set_mat4("view_proj", view.view_proj.data());

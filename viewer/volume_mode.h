@@ -27,7 +27,7 @@ class VolumeMode {
   float voxel_ = 0;
   std::array<int, 3> grid_min_{}, grid_size_{};
   std::array<int, 2> tiles_{};
-  gl::Program surface_program_, sphere_program_;
+  gl::Program surface_program_, depth_program_, sphere_program_;
   gl::StorageBuffer positions_, faces_, materials_, face_material_, phong_factors_;
   gl::Texture3D coeffs_, info_;
 };
