@@ -58,6 +58,7 @@ constexpr double kMitsubaBakeSeconds = 25;
 // broken viewer.
 constexpr double kMitsubaVoxel = 0.1;
 constexpr double kMitsubaVolumeBakeSeconds = 20;
+constexpr int kMitsubaVolumeOrder = 4;
 constexpr double kMitsubaVolumeMeanRelativeTolerance = 0.15;
 // The relative difference of a pixel is |a - b| / max(b, floor), floor a small fraction of the
 // image's mean, so that black pixels do not divide by zero.
@@ -491,7 +492,8 @@ TEST(Viewer, McGuireCornellBoxVolumeAgreesWithMitsuba) {
   const fs::path dir = work_dir();
   const std::string scene = shared + "/scenes/cornell-box/CornellBox-Original.obj";
   char args[128];
-  std::snprintf(args, sizeof args, " --voxel %g --time %g --seed 7 --threads 0", kMitsubaVoxel, kMitsubaVolumeBakeSeconds);
+  std::snprintf(args, sizeof args, " --voxel %g --time %g --order %d --seed 7 --threads 0", kMitsubaVoxel, kMitsubaVolumeBakeSeconds,
+                kMitsubaVolumeOrder);
   CliRun r = run_shbake(scene + " --out " + (dir / "mcguire.vdb").string() + args);
   ASSERT_EQ(r.code, 0) << r.output;
   const shview::ImageRgb ref = shview::read_exr(shared + "/reference/cornell-box/front.exr");
@@ -525,9 +527,9 @@ TEST(Viewer, McGuireCornellBoxVolumeAgreesWithMitsuba) {
       use[i] = same && ref.rgb[3 * i] + ref.rgb[3 * i + 1] + ref.rgb[3 * i + 2] <= 3.0;
     }
   const Comparison c = compare(gl.rgb, std::vector<double>(ref.rgb.begin(), ref.rgb.end()), use);
-  std::printf("  McGuire's box, volume mode, --voxel %g, %zu probes, %s paths in %g s (estimated error %s): mean relative difference "
-              "to front.exr %.4f (RMS %.4f) over %zu pixels (%zu masked: edges and the light)\n",
-              kMitsubaVoxel, vol.probe_count(), vol.meta("paths").c_str(), kMitsubaVolumeBakeSeconds,
+  std::printf("  McGuire's box, volume mode, order %d, --voxel %g, %zu probes, %s paths in %g s (estimated error %s): mean relative "
+              "difference to front.exr %.4f (RMS %.4f) over %zu pixels (%zu masked: edges and the light)\n",
+              vol.order, kMitsubaVoxel, vol.probe_count(), vol.meta("paths").c_str(), kMitsubaVolumeBakeSeconds,
               vol.meta("estimated_relative_error").c_str(), c.mean_relative, c.rms_relative, c.pixels, c.masked);
   EXPECT_LT(c.mean_relative, kMitsubaVolumeMeanRelativeTolerance);
 }
