@@ -567,6 +567,19 @@ TEST(Viewer, BadFilesGetAClearMessageAndNonZeroExit) {
     grid->tree().setValue(openvdb::Coord(1, 2, 3), 1.0f);
     openvdb::io::File((dir / "density.vdb").string()).write({grid});
   }
+  // A VDB whose sh_order (2: nine grids) does not match its grids (four).
+  {
+    openvdb::GridPtrVec grids;
+    for (int k = 0; k < 4; ++k) {
+      auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+      grid->setName("sh_" + std::to_string(k));
+      grid->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1.0f));
+      grids.push_back(grid);
+    }
+    openvdb::MetaMap meta;
+    meta.insertMeta("sh_order", openvdb::Int32Metadata(2));
+    openvdb::io::File((dir / "wrong-order.vdb").string()).write(grids, meta);
+  }
   std::ofstream(dir / "garbage.vdb") << "not a vdb";
   const std::string scene = " --scene " + source("scenes/furnace/furnace-050.obj");
   struct Case {
@@ -581,6 +594,7 @@ TEST(Viewer, BadFilesGetAClearMessageAndNonZeroExit) {
       {(dir / "plain-binary.ply").string(), "plain-binary.ply", "not an SH file"},
       {(dir / "density.vdb").string() + scene, "density.vdb", "sh_0"},
       {(dir / "garbage.vdb").string() + scene, "garbage.vdb", "OpenVDB"},
+      {(dir / "wrong-order.vdb").string() + scene, "wrong-order.vdb", "sh_4 is missing"},
       {(dir / "missing.vdb").string() + scene, "missing.vdb", "cannot open"},
       {(dir / "density.vdb").string(), "density.vdb", "--scene"},
       {(dir / "good.ply").string() + " --scene-typo x", "scene-typo", "scene-typo"},
@@ -599,7 +613,7 @@ TEST(Viewer, BadFilesGetAClearMessageAndNonZeroExit) {
   EXPECT_NE(r.output.find("expected WxH"), std::string::npos) << r.output;
 }
 
-TEST(Viewer, PngScreenshotAndBenchmark) {
+TEST(Viewer, PngScreenshotWindowAndBenchmark) {
   const fs::path dir = work_dir();
   shbake::write_sh_ply((dir / "exact.ply").string(), exact_furnace_mesh(2));
   const fs::path png = dir / "shot.png";
@@ -613,6 +627,10 @@ TEST(Viewer, PngScreenshotAndBenchmark) {
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary file left: " << e.path();
+  // The interactive window: a few frames of the loop (window, tone map to its back buffer, the
+  // heads-up line), then it closes itself.
+  r = run_shview((dir / "exact.ply").string() + " --size 64x64 --quiet --frames 3");
+  EXPECT_EQ(r.code, 0) << r.output;
   r = run_shview((dir / "exact.ply").string() + camera_arg(furnace_camera()) + " --size 64x64 --quiet --benchmark 3");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("frames per second"), std::string::npos) << r.output;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "error.h"
@@ -118,6 +119,9 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
     say("reading " + o.scene_path, true);
     scene = std::make_unique<SceneMesh>(load_scene_mesh(o.scene_path));
     for (const auto& w : scene->warnings) say(o.scene_path + ": warning: " + w, true);
+    const std::string baked = std::filesystem::path(volume->meta("scene")).filename().string();
+    if (!baked.empty() && baked != std::filesystem::path(o.scene_path).filename().string())
+      say(o.vdb_path + ": warning: baked from " + volume->meta("scene") + ", drawn with " + o.scene_path, true);
   }
 
   const bool headless = !o.screenshot.empty() || o.benchmark_frames > 0;
@@ -177,7 +181,7 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
   bool show_hud = true;
   std::unique_ptr<gl::RenderTarget> linear;
   double last_time = window.time_seconds(), fps_time = last_time, fps = 0;
-  int fps_frames = 0;
+  int fps_frames = 0, frames = 0;
   window.set_title(hud_line(0, settings, renderer.order(settings.mode)));
   while (!window.should_close()) {
     window.poll_events();
@@ -195,7 +199,10 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
           settings.display = settings.display == Display::Validity ? Display::Radiance : Display::Validity;
           if (settings.display == Display::Validity) settings.probes = true;
           break;
-        case Key::X: settings.display = settings.display == Display::Error ? Display::Radiance : Display::Error; break;
+        case Key::X:
+          settings.display = settings.display == Display::Error ? Display::Radiance : Display::Error;
+          if (settings.display == Display::Error && settings.mode == Mode::Volume) settings.probes = true;  // the error lives on the probes
+          break;
         case Key::N: settings.window = ShWindow((int(settings.window) + 1) % 3); break;
         case Key::T: settings.tone = ToneMap((int(settings.tone) + 1) % 3); break;
         case Key::LeftBracket: settings.exposure_stops -= 0.5; break;
@@ -236,6 +243,7 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
     if (show_hud) hud.draw(hud_line(fps, settings, renderer.order(settings.mode)), w, h);
     window.swap_buffers();
     ++fps_frames;
+    if (o.quit_after_frames > 0 && ++frames >= o.quit_after_frames) window.request_close();
     if (now - fps_time > 0.5) {
       fps = fps_frames / (now - fps_time);
       fps_frames = 0;

@@ -16,6 +16,7 @@ struct AppOptions {
   int width = 1280, height = 720;
   std::string screenshot;  // .exr or .png: render one frame offscreen and exit
   int benchmark_frames = 0;
+  int quit_after_frames = 0;  // interactive: close the window after this many frames (0: never)
   ViewSettings settings;
   bool hud_in_screenshot = false;  // draw the heads-up line into a PNG screenshot too
   bool quiet = false;

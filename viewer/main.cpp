@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
   app.add_option("--exposure", o.settings.exposure_stops, "Exposure in stops (radiance times 2^stops)")->capture_default_str();
   app.add_flag("--probes", o.settings.probes, "Draw the probe spheres");
   app.add_option("--error-scale", o.settings.error_scale, "Relative error shown as full red in the error display")->capture_default_str();
+  app.add_option("--frames", o.quit_after_frames, "Interactive: quit after N frames (for scripted checks of the window)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--hud", o.hud_in_screenshot, "Draw the heads-up line into a PNG screenshot too (fps shows as 0)");
   app.add_flag("--quiet,-q", o.quiet, "No progress messages");
   app.footer(key_help());
@@ -55,8 +57,9 @@ int main(int argc, char** argv) {
   g_quiet = o.quiet;
   try {
     for (const std::string& f : files) {
-      std::string& slot = ends_with(f, ".ply") ? o.ply_path : ends_with(f, ".vdb") ? o.vdb_path : o.argv0;
-      if (&slot == &o.argv0) throw std::invalid_argument(f + ": expected a .ply (vertices) or .vdb (probes) file");
+      if (!ends_with(f, ".ply") && !ends_with(f, ".vdb"))
+        throw std::invalid_argument(f + ": expected a .ply (vertices) or .vdb (probes) file");
+      std::string& slot = ends_with(f, ".ply") ? o.ply_path : o.vdb_path;
       if (!slot.empty()) throw std::invalid_argument(f + ": at most one .ply and one .vdb");
       slot = f;
     }
