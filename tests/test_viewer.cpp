@@ -154,8 +154,9 @@ CpuImage cpu_reconstruction(const shbake::ShMesh& mesh, const Camera& cam, int w
 /// The volume mode on the CPU, as shaders/volume_mode.frag states it, in double and with
 /// common/'s SH: the nearest face along the ray (either side), the eight probes around the hit
 /// (invalid ones and those behind the surface's plane get no weight; none left: the 4x4x4 around
-/// with a tent twice as wide), renormalised trilinear weights, then the Lambertian cosine lobe
-/// and the front side's emission. (The Cornell boxes are diffuse; Phong and mirrors are not here.)
+/// with a tent twice as wide), renormalised trilinear weights, then the material: the cosine lobe
+/// for Kd, the Phong lobe about the reflected view direction for Ks/Ns (cos theta_i at its axis),
+/// the reflected direction for a mirror, and the front side's emission.
 struct VolumeCpu {
   const shbake::ShVolume& v;
   const shview::SceneMesh& scene;
@@ -232,10 +233,23 @@ struct VolumeCpu {
     const auto Y = shbake::sh_eval(v.order, n[0], n[1], n[2]);
     const auto A = shbake::clamped_cosine_factors(v.order);
     const auto& m = scene.materials[scene.face_material[best]];
+    // The reflected view direction r = dir - 2 (dir . n) n, and the lobes about it.
+    const double dn = dir[0] * n[0] + dir[1] * n[1] + dir[2] * n[2];
+    const double r[3] = {dir[0] - 2 * dn * n[0], dir[1] - 2 * dn * n[1], dir[2] - 2 * dn * n[2]};
+    const auto Yr = shbake::sh_eval(v.order, r[0], r[1], r[2]);
+    const auto phong = shbake::cosine_power_lobe_factors(m.ns, v.order);
+    const double cos_r = std::max(0.0, r[0] * n[0] + r[1] * n[1] + r[2] * n[2]);
     for (int c = 0; c < 3; ++c) {
-      double e = 0;
-      for (int k = 0; k < nk; ++k) e += A[shbake::sh_band(k)] * C[3 * k + c] / weight_sum * Y[k];
-      out[c] = (front ? m.ke[c] : 0.0) + m.kd[c] / std::numbers::pi * e;
+      double e = 0, li = 0, ls = 0;
+      for (int k = 0; k < nk; ++k) {
+        const double ck = C[3 * k + c] / weight_sum;
+        e += A[shbake::sh_band(k)] * ck * Y[k];
+        li += ck * Yr[k];
+        ls += phong[shbake::sh_band(k)] * (m.ns + 2) / (m.ns + 1) * ck * Yr[k];
+      }
+      out[c] = front ? m.ke[c] : 0.0;
+      if (m.mirror) out[c] += m.ks[c] * li;
+      else out[c] += m.kd[c] / std::numbers::pi * e + m.ks[c] * cos_r * ls;
     }
     return true;
   }
@@ -411,21 +425,24 @@ TEST(Viewer, ScreenshotMatchesTheCpuReconstruction) {
 }
 
 
-TEST(Viewer, VolumeScreenshotMatchesTheCpuReconstruction) {
+namespace {
+/// Bakes a probe volume of the scene (coarse, short), renders it in volume mode and compares with
+/// VolumeCpu over the pixels away from geometric edges.
+void compare_volume_with_cpu(const std::string& scene_path, const std::string& tag, const std::string& name) {
   const fs::path dir = work_dir();
-  const std::string scene_path = source("scenes/cornell-box/cornell-box.obj");
+  const fs::path vdb = dir / (tag + ".vdb"), exr = dir / (tag + ".exr");
   // A coarse grid (35 mm) keeps the bake short; order 3 so that bands past the cosine's reach
   // (A_3 = 0) are in the file too.
-  CliRun r = run_shbake(scene_path + " --out " + (dir / "box.vdb").string() + " --voxel 35 --order 3 --paths 200 --seed 5");
+  CliRun r = run_shbake(scene_path + " --out " + vdb.string() + " --voxel 35 --order 3 --paths 200 --seed 5");
   ASSERT_EQ(r.code, 0) << r.output;
-  const shbake::ShVolume vol = shbake::read_sh_vdb((dir / "box.vdb").string());
+  const shbake::ShVolume vol = shbake::read_sh_vdb(vdb.string());
   const shview::SceneMesh scene = shview::load_scene_mesh(scene_path);
   const Camera cam = shbake::parse_camera("278,273,-800,278,273,0,0,1,0,39.3");
   const int w = 120, h = 90;
-  r = run_shview((dir / "box.vdb").string() + " --scene " + scene_path + camera_arg(cam) + " --size " + std::to_string(w) + "x" +
-                 std::to_string(h) + " --quiet --screenshot " + (dir / "box-volume.exr").string());
+  r = run_shview(vdb.string() + " --scene " + scene_path + camera_arg(cam) + " --size " + std::to_string(w) + "x" + std::to_string(h) +
+                 " --quiet --screenshot " + exr.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const shview::ImageRgb gl = shview::read_exr((dir / "box-volume.exr").string());
+  const shview::ImageRgb gl = shview::read_exr(exr.string());
   const VolumeCpu cpu(vol, scene);
   std::vector<double> rgb(size_t(w) * h * 3, 0.0);
   std::vector<std::array<double, 4>> plane(size_t(w) * h, {0, 0, 0, 1e300});
@@ -446,10 +463,27 @@ TEST(Viewer, VolumeScreenshotMatchesTheCpuReconstruction) {
       use[size_t(y) * w + x] = same;
     }
   const Comparison c = compare(gl.rgb, rgb, use);
-  std::printf("  volume mode (order %d, %zu probes): mean relative difference GL vs CPU %.3g (RMS %.3g) over %zu pixels, %zu masked\n",
-              vol.order, vol.probe_count(), c.mean_relative, c.rms_relative, c.pixels, c.masked);
+  std::printf("  volume mode, %s (order %d, %zu probes): mean relative difference GL vs CPU %.3g (RMS %.3g) over %zu pixels, %zu masked\n",
+              name.c_str(), vol.order, vol.probe_count(), c.mean_relative, c.rms_relative, c.pixels, c.masked);
   EXPECT_GT(c.pixels, size_t(w * h) / 2);
-  EXPECT_LT(c.mean_relative, kCpuMeanRelativeTolerance);
+  EXPECT_LT(c.mean_relative, kCpuMeanRelativeTolerance) << name;
+}
+}  // namespace
+
+TEST(Viewer, VolumeScreenshotMatchesTheCpuReconstruction) {
+  compare_volume_with_cpu(source("scenes/cornell-box/cornell-box.obj"), "diffuse", "diffuse box");
+  // The same box with glossy white walls (Kd 0.45, Ks 0.25, Ns 20) and a mirror for the green
+  // wall (illum 3, Ks 0.8-0.9): the Phong lobe and the mirror lookup against the CPU.
+  const fs::path dir = work_dir();
+  std::ifstream in(source("scenes/cornell-box/cornell-box.obj"));
+  std::string obj((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  obj.replace(obj.find("mtllib cornell-box.mtl"), 22, "mtllib glossy.mtl");
+  std::ofstream(dir / "glossy.obj") << obj;
+  std::ofstream(dir / "glossy.mtl") << "newmtl white\nKd 0.45 0.45 0.45\nKs 0.25 0.25 0.25\nNs 20\n"
+                                      "newmtl green\nKd 0 0 0\nKs 0.8 0.9 0.8\nillum 3\n"
+                                      "newmtl red\nKd 0.63 0.065 0.05\n"
+                                      "newmtl light\nKd 0.78 0.78 0.78\nKe 17 12 4\n";
+  compare_volume_with_cpu((dir / "glossy.obj").string(), "glossy", "glossy box with a mirror");
 }
 
 TEST(Viewer, McGuireCornellBoxAgreesWithMitsuba) {
