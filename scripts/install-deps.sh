@@ -12,6 +12,8 @@ packages=(
   python3 python3-numpy python3-matplotlib
   libceres-dev
   clang libclang-rt-dev
+  libglfw3-dev libepoxy-dev libopenexr-dev libpng-dev
+  xvfb xauth libgl1-mesa-dri libglx-mesa0
 )
 
 missing=()

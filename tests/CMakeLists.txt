@@ -23,3 +23,23 @@ set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 7
 # regressions replayed, then 15 s of fuzzing from the seed corpus. Skipped (77) without clang/libFuzzer.
 add_test(NAME fuzz.SceneLoader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_BINARY_DIR} 15)
 set_tests_properties(fuzz.SceneLoader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The viewer, end to end under xvfb-run (tests/viewer/run_under_xvfb.sh skips with code 77 where
+# it is missing). One CTest entry per test, each with its own X server.
+if(SHBAKE_BUILD_VIEWER)
+  add_executable(shview_tests test_viewer.cpp)
+  target_link_libraries(shview_tests PRIVATE shview_lib shbake_common OpenVDB::openvdb GTest::gtest_main shbake_warnings)
+  target_compile_definitions(shview_tests PRIVATE
+    SHBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHBAKE_BINARY="$<TARGET_FILE:shbake>"
+    SHVIEW_BINARY="$<TARGET_FILE:shview>")
+  add_dependencies(shview_tests shview shbake)
+  foreach(t HelpListsTheKeysAndOptions ExactFurnaceRendersUniformInBothModes BakedFurnaceRendersUniformAtTheExactRadiance
+            ScreenshotMatchesTheCpuReconstruction VolumeScreenshotMatchesTheCpuReconstruction McGuireCornellBoxAgreesWithMitsuba McGuireCornellBoxVolumeAgreesWithMitsuba
+            BadFilesGetAClearMessageAndNonZeroExit
+            PngScreenshotWindowAndBenchmark)
+    add_test(NAME viewer.${t}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_under_xvfb.sh $<TARGET_FILE:shview_tests> --gtest_filter=Viewer.${t})
+    set_tests_properties(viewer.${t} PROPERTIES SKIP_RETURN_CODE 77 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 300)
+  endforeach()
+endif()
