@@ -214,7 +214,10 @@ ShMesh read_sh_ply(const std::string& path) {
   for (const Element& e : elements) {
     if (e.name == "vertex") {
       // Map property index to a destination slot.
-      std::vector<int> slot(e.props.size(), -1);  // 0..5 position/normal, 6.. SH, 1000 kind
+      // Destination of each property: 0..5 position and normal, 6 + 3k + c the SH, and two negative
+      // markers that no SH slot can reach (order 64 has 12,681 SH slots).
+      constexpr int kKindSlot = -2, kRelErrorSlot = -3;
+      std::vector<int> slot(e.props.size(), -1);
       size_t row = 0;
       for (size_t i = 0; i < e.props.size(); ++i) {
         const Property& p = e.props[i];
@@ -223,8 +226,8 @@ ShMesh read_sh_ply(const std::string& path) {
         static const char* base[] = {"x", "y", "z", "nx", "ny", "nz"};
         for (int j = 0; j < 6; ++j)
           if (p.name == base[j]) slot[i] = j;
-        if (p.name == "sample_kind") slot[i] = 1000;
-        if (p.name == "rel_error") slot[i] = 1001;
+        if (p.name == "sample_kind") slot[i] = kKindSlot;
+        if (p.name == "rel_error") slot[i] = kRelErrorSlot;
         for (int c = 0; c < 3; ++c) {
           const std::string prefix = std::string("sh_") + "rgb"[c] + "_";
           if (p.name.rfind(prefix, 0) == 0) {
@@ -241,7 +244,7 @@ ShMesh read_sh_ply(const std::string& path) {
       }
       std::vector<bool> seen(6 + 3 * nk, false);
       for (int s : slot)
-        if (s >= 0 && s < 1000) seen[s] = true;
+        if (s >= 0) seen[s] = true;
       for (size_t s = 0; s < seen.size(); ++s)
         if (!seen[s])
           throw InputError(path, s < 6 ? "vertex lacks position or normal properties"
@@ -272,22 +275,25 @@ ShMesh read_sh_ply(const std::string& path) {
           const double val = decode(e.props[i].type, buf.data() + off);
           off += type_size(e.props[i].type);
           const int s = slot[i];
-          if (s < 0) continue;
+          if (s == -1) continue;
           if (!std::isfinite(val))
             throw InputError(path, "vertex " + std::to_string(v) + ": property '" + e.props[i].name + "' is not finite");
-          if (s < 3) mesh.positions[v][s] = static_cast<float>(val);
-          else if (s < 6) mesh.normals[v][s - 3] = static_cast<float>(val);
-          else if (s == 1000) {
-            if (!(val == 0 || val == 1 || val == 2))
-            {
+          if (s == kKindSlot) {
+            if (!(val == 0 || val == 1 || val == 2)) {
               std::ostringstream msg;
               msg << "vertex " << v << ": sample_kind " << val << " (expected 0 outgoing, 1 mirror or 2 probe)";
               throw InputError(path, msg.str());
             }
             mesh.kinds[v] = static_cast<uint8_t>(val);
+          } else if (s == kRelErrorSlot) {
+            mesh.rel_errors[v] = static_cast<float>(val);
+          } else if (s < 3) {
+            mesh.positions[v][s] = static_cast<float>(val);
+          } else if (s < 6) {
+            mesh.normals[v][s - 3] = static_cast<float>(val);
+          } else {
+            mesh.coeffs[v * nk * 3 + (s - 6)] = static_cast<float>(val);
           }
-          else if (s == 1001) mesh.rel_errors[v] = static_cast<float>(val);
-          else mesh.coeffs[v * nk * 3 + (s - 6)] = static_cast<float>(val);
         }
       }
     } else if (e.name == "face") {

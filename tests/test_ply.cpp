@@ -47,8 +47,10 @@ std::string error_of(const std::string& path) {
 
 }  // namespace
 
+// Orders 18 and up once collided with the reader's markers for sample_kind and rel_error; 64 is
+// the largest order the library evaluates.
 TEST(Ply, RoundTripIsExact) {
-  for (int order : {0, 2, 5}) {
+  for (int order : {0, 2, 5, 18, 64}) {
     const ShMesh m = sample_mesh(order);
     const std::string path = temp_path("roundtrip.ply");
     write_sh_ply(path, m);
