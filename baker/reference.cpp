@@ -69,6 +69,7 @@ void finish_sides(Reference& r, const SamplePoints& points, size_t begin, size_t
 
 std::string format_point(const Vec3& p) {
   std::ostringstream s;
+  s.precision(9);
   s << "(" << p.x << ", " << p.y << ", " << p.z << ")";
   return s.str();
 }
@@ -94,11 +95,18 @@ void from_ply(Reference& r, const std::string& path, const SamplePoints& points,
   // The front copies come first, in the bake's point order (bake.cpp, make_sh_mesh).
   using Key = std::array<float, 6>;
   std::multimap<Key, size_t> by_position_normal;
+  // Positions match to a millionth of the scene's extent: a float written by another build of the
+  // same subdivision may differ in its last bit.
+  Vec3 lo(1e300), hi(-1e300);
+  for (size_t i = 0; i < n; ++i) {
+    lo = glm::min(lo, points.position[i]);
+    hi = glm::max(hi, points.position[i]);
+  }
+  const double tolerance = 1e-6 * glm::length(hi - lo);
   for (size_t i = 0; i < n; ++i) {
     const Vec3 p = points.position[i];
     const auto& q = mesh.positions[i];
-    if (float(p.x) != q[0] || float(p.y) != q[1] || float(p.z) != q[2] ||
-        mesh.kinds[i] != static_cast<uint8_t>(points.kind[i]))
+    if (glm::length(p - Vec3(q[0], q[1], q[2])) > tolerance || mesh.kinds[i] != static_cast<uint8_t>(points.kind[i]))
       throw InputError(path, "reference vertex " + std::to_string(i) + " lies at " + format_point(Vec3(q[0], q[1], q[2])) +
                                  ", the bake's at " + format_point(p) +
                                  ": bake the reference from the same scene with the same --max-edge");

@@ -21,6 +21,7 @@ BOX_POINTS=(--max-edge 100 --voxel 100 --order 2)
 FURNACE=scenes/furnace/furnace-090.obj
 FURNACE_POINTS=(--max-edge 0.25 --voxel 0.1 --order 2)
 REF_DIR=${REF_DIR:-$(mktemp -d)}
+PY=/usr/bin/python3
 
 if [ ! -f "$REF_DIR/ref.ply" ] || [ ! -f "$REF_DIR/ref.vdb" ]; then
   echo "reference: $REF_T s, all threads"
@@ -39,18 +40,19 @@ pair() {  # name scene points... -- reference args...
   done
   wait
 }
-pair cornell $BOX "${BOX_POINTS[@]}" --reference "$REF_DIR/ref.ply" --reference "$REF_DIR/ref.vdb"
-pair furnace $FURNACE "${FURNACE_POINTS[@]}" --reference uniform:10
+# ONLY="cornell" or ONLY="furnace" reruns one pair (the tables are rebuilt from both reports).
+ONLY=${ONLY:-cornell furnace}
+[[ " $ONLY " == *" cornell "* ]] && pair cornell $BOX "${BOX_POINTS[@]}" --reference "$REF_DIR/ref.ply" --reference "$REF_DIR/ref.vdb"
+[[ " $ONLY " == *" furnace "* ]] && pair furnace $FURNACE "${FURNACE_POINTS[@]}" --reference uniform:10
 
-PY=/usr/bin/python3
 {
   echo "# Local against forward estimates: measured tables"
   echo
   echo "Written by \`bash bench/compare_estimators.sh $T $REF_T\` on $(date -u +%Y-%m-%d), $(nproc) cores,"
   echo "$(lscpu | sed -n 's/^Model name: *//p'). Each estimator ran with one thread while the other ran."
   echo
-  echo "## McGuire's Cornell box, $(grep -o '"sample_vertices": [0-9]*' "$OUT/cornell-local.json" | grep -o '[0-9]*$') vertices and"
-  echo "$(grep -A4 '"probes"' "$OUT/cornell-local.json" | grep -o '"valid": [0-9]*' | grep -o '[0-9]*$') probes (max-edge 100 mm, voxel 100 mm, order 2),"
+  counts=$($PY -c "import json,sys; r=json.load(open(sys.argv[1])); print(r['sample_vertices'], r['probes']['valid'])" "$OUT/cornell-local.json")
+  echo "## McGuire's Cornell box, ${counts% *} vertices and ${counts#* } probes (max-edge 100 mm, voxel 100 mm, order 2),"
   echo "against a $REF_T s local bake (seed 1000): 'relMSE less reference' removes the reference's own estimated share."
   echo
   $PY scripts/error_plot.py local="$OUT/cornell-local.json" forward="$OUT/cornell-forward.json" --table -
