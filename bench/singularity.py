@@ -6,7 +6,7 @@
 Crease vertices: within RADIUS (default 30 scene units) of a vertex whose normal differs by more than
 60 degrees (the box's edges and corners, the blocks' edges, the floor at the blocks' feet). For each
 bake: the mean relative difference of their band-0 luminance from the reference (the bias, with its
-standard error), the RMS relative standard error the bake itself estimates, the relative MSE against
+standard error; relative to max(reference, 1% of the median vertex), as in docs/ERROR.md), the RMS relative standard error the bake itself estimates, the relative MSE against
 the reference less the reference's own share, and the figure of merit 1/(relMSE T).
 """
 import json
@@ -50,13 +50,18 @@ def main():
             rep = json.load(f)
         n = rep["sample_vertices"]
         if crease is None:
-            crease = [i for i in crease_indices(ref, n) if lum(ref[i]) > 0]
+            crease = crease_indices(ref, n)
+            # As in docs/ERROR.md: a vertex darker than 1% of the median is judged against that 1%
+            # (the floor under the blocks is dark; a leak of 1e-5 there is no 100% error).
+            lums = sorted(lum(ref[i]) for i in range(n))
+            floor = 0.01 * lums[len(lums) // 2]
         diffs, rel2, mse = [], [], []
         for i in crease:
             r, x = lum(ref[i]), lum(bake[i])
-            diffs.append((x - r) / r)
+            scale = math.sqrt(r * r + floor * floor)
+            diffs.append((x - r) / scale)
             rel2.append(bake[i]["rel_error"] ** 2)
-            mse.append(((x - r) / r) ** 2 - ref[i]["rel_error"] ** 2)
+            mse.append(((x - r) / scale) ** 2 - (ref[i]["rel_error"] * r / scale) ** 2)
         k = len(diffs)
         mean = sum(diffs) / k
         sd = math.sqrt(sum((d - mean) ** 2 for d in diffs) / (k - 1) / k)

@@ -12,7 +12,7 @@ REF_T=${1:-300}
 [ -x build/baker/shbake ] || bash scripts/build.sh
 B=./build/baker/shbake
 BOX=scenes/cornell-box/cornell-box.obj
-W=${WORK_DIR:-$(mktemp -d)}
+W=${WORK_DIR:-$(mktemp -d)}  # WORK_DIR=DIR reuses the bakes already there
 POINTS=(--max-edge 100 --order 2)
 [ -f "$W/ref.ply" ] || $B $BOX --out "$W/ref.ply" "${POINTS[@]}" --estimator forward --time "$REF_T" --seed 500 --report "$W/ref.json" --quiet
 runs=()
@@ -21,9 +21,15 @@ for n in 5000 20000 80000; do
     name=${cfg%%:*}
     args=${cfg#*:}
     # shellcheck disable=SC2086
-    $B $BOX --out "$W/$name-$n.ply" "${POINTS[@]}" --paths $n --seed 7 $args --report "$W/$name-$n.json" --quiet
+    [ -f "$W/$name-$n.json" ] || $B $BOX --out "$W/$name-$n.ply" "${POINTS[@]}" --paths $n --seed 7 $args --report "$W/$name-$n.json" --quiet
     runs+=("$name $n=$W/$name-$n.ply:$W/$name-$n.json")
   done
+done
+# The clamp radius (fraction of the diagonal), at one budget.
+for r in 0.02 0.05 0.1 0.2; do
+  [ -f "$W/radius-$r.json" ] || $B $BOX --out "$W/radius-$r.ply" "${POINTS[@]}" --paths 40000 --seed 7 --clamp-radius $r \
+     --report "$W/radius-$r.json" --quiet
+  runs+=("radius $r, 40000=$W/radius-$r.ply:$W/radius-$r.json")
 done
 {
   echo "# The corner singularity: remedies compared on the Cornell box's crease vertices"
