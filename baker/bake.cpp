@@ -189,7 +189,12 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     const double now = seconds_since(t0);
     const std::vector<double> side_errors = point_side_errors(stats, emission, points);
     const double rel = relative_error(side_errors);
-    const bool reached = params.target_error > 0 && stats.n >= kMinBatchesForTarget && rel > 0 && rel <= params.target_error;
+    // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value from
+    // n batches: stop once the error is below the target by that margin, so that the true error
+    // is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
+    const double margin = stats.n >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * double(stats.n - 1)) : 2.0;
+    const bool reached =
+        params.target_error > 0 && stats.n >= kMinBatchesForTarget && rel > 0 && rel * margin <= params.target_error;
     const bool last = batch >= total_batches || reached || (params.seconds > 0 && now >= params.seconds);
     const bool at_checkpoint = now >= next_checkpoint || last;
     double truth = -1;

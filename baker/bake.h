@@ -21,8 +21,9 @@ struct BakeParams {
   int order = 2;
   uint64_t paths = 0;     // stop after this many paths (0: no limit); forward: paths per point
   double seconds = 0;     // stop after this much time (0: no limit)
-  /// Stop once the estimated relative error (docs/ERROR.md) is at most this (0: off), judged only
-  /// after kMinBatchesForTarget batches, so that the spread of batch means is itself trustworthy.
+  /// Stop once the estimated relative error (docs/ERROR.md), raised by its own uncertainty
+  /// 1 / sqrt(2 (batches - 1)), is at most this (0: off), judged only after kMinBatchesForTarget
+  /// batches, so that the spread of batch means is itself trustworthy.
   double target_error = 0;
   /// When set, the true error against it is measured at every checkpoint (not owned).
   const Reference* reference = nullptr;

@@ -85,9 +85,14 @@ TEST(ErrorReport, TargetErrorStopsAtOrBelowTrueTarget) {
   EXPECT_LE(st.relative_error, kTarget);
   ASSERT_TRUE(st.has_true_error);
   EXPECT_LE(st.truth.relative_error, kTarget);
-  // Not trivially early: the checkpoint before the stop was still above the target.
+  // The rule's doing: at the checkpoint before the stop it did not hold yet (too few batches, or
+  // the estimated error with its margin still above the target).
   ASSERT_GE(st.history.size(), 2u);
-  EXPECT_GT(st.history[st.history.size() - 2].relative_error, kTarget);
+  const Checkpoint& before = st.history[st.history.size() - 2];
+  const double margin = 1.0 + 1.0 / std::sqrt(2.0 * double(before.batches - 1));
+  EXPECT_TRUE(before.batches < kMinBatchesForTarget || before.relative_error * margin > kTarget)
+      << before.batches << " batches, estimated " << before.relative_error;
+  EXPECT_LE(st.relative_error * (1.0 + 1.0 / std::sqrt(2.0 * double(st.batches - 1))), kTarget);
   std::printf("  stopped after %llu batches, %.1f s: estimated %.3f%%, true %.3f%% (target %.1f%%)\n",
               static_cast<unsigned long long>(st.batches), st.seconds, 100 * st.relative_error, 100 * st.truth.relative_error,
               100 * kTarget);
