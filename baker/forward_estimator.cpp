@@ -20,10 +20,6 @@
 namespace shbake {
 
 namespace {
-double power_heuristic(double a, double b) {
-  const double a2 = a * a, b2 = b * b;
-  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
-}
 constexpr double kUniformSpherePdf = 1.0 / (4.0 * std::numbers::pi);
 }  // namespace
 

@@ -22,10 +22,6 @@ namespace shbake {
 
 namespace {
 constexpr size_t kRayChunk = 512;
-double power_heuristic(double a, double b) {
-  const double a2 = a * a, b2 = b * b;
-  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
-}
 }  // namespace
 
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)

@@ -8,13 +8,6 @@
 
 namespace shbake {
 
-namespace {
-double power_heuristic(double a, double b) {
-  const double a2 = a * a, b2 = b * b;
-  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
-}
-}  // namespace
-
 RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const SurfaceHit& start, const Vec3& wo_start, Pcg32& rng) {
   RadianceEstimate out;
   const double eps = ctx.tracer.epsilon();

@@ -46,6 +46,13 @@ inline double cosine_power_pdf(double n, double cos_alpha) {
 }
 
 /// Uniform point on a triangle by barycentrics (Turk 1990): returns (b1, b2), b0 = 1 - b1 - b2.
+/// The power heuristic (exponent 2) weight of a strategy of density a against one of density b for
+/// the same sample (Veach 1997, section 9.2): a^2 / (a^2 + b^2), 0 where both are 0.
+inline double power_heuristic(double a, double b) {
+  const double a2 = a * a, b2 = b * b;
+  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
+}
+
 inline glm::dvec2 sample_triangle(double u1, double u2) {
   const double su = std::sqrt(u1);
   return {1.0 - su, u2 * su};
