@@ -44,11 +44,6 @@ struct BatchStatistics {
   }
 };
 
-/// A point side counts as lit when its squared coefficient norm exceeds this fraction of the
-/// largest one in the scene. Float round-off at the seams of a mesh lets ~1e-38 through to the
-/// outer sides of a closed box; such sides are dark, not "lit with 100% error".
-constexpr double kLitFraction = 1e-14;  // in squared norm: 1e-7 in radiance
-constexpr double kErrorFloor = 1e-2;
 
 /// Relative standard error of every point side, sqrt(sum_k,c se^2 / (sum_k,c mean^2 + eps)) (by
 /// Parseval, the relative RMS standard error of its radiance over directions); index 2 i + side;

@@ -43,6 +43,15 @@ class Estimator {
   virtual BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const = 0;
 };
 
+/// The floors of the error figures (docs/ERROR.md), shared by the estimated error (bake.cpp) and
+/// the true one (reference.cpp) so that the two measure the same quantity.
+/// A point side counts as lit when the squared norm of what it received exceeds this fraction of
+/// the largest in the scene: float round-off at the seams of a mesh lets ~1e-38 through to the
+/// outer sides of a closed box; such sides are dark, not "lit with 100% error".
+inline constexpr double kLitFraction = 1e-14;  // in squared norm: 1e-7 in radiance
+/// A side darker than this share of the median lit side is judged against that share.
+inline constexpr double kErrorFloor = 1e-2;
+
 /// Adds every emitter point's own Le (C_0 = 2 sqrt(pi) Le on its front side); exact, no sampling.
 void add_point_emission(const Scene& scene, const SamplePoints& points, std::vector<double>& coeffs);
 

@@ -24,8 +24,6 @@ namespace shbake {
 
 namespace {
 
-constexpr double kErrorFloor = 1e-2;     // as in bake.cpp
-constexpr double kLitFraction = 1e-14;   // as in bake.cpp
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
