@@ -47,14 +47,8 @@ void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vecto
       const Vec3 w = to / std::sqrt(d2);
       const double cos_e = -glm::dot(e.normal, w), c = point_factor(w);
       if (cos_e > 0 && c > 0) {
-        ShadowRay ray;
-        ray.org = origin_toward(w);
-        ray.dir = (e.position + e.normal * eps) - ray.org;
-        ray.tnear = 0;
-        ray.tfar = 1.0 - 1e-4;
-        ctx_.tracer.occluded({&ray, 1});
         ++counts.shadow_rays;
-        if (!ray.blocked) {
+        if (emitter_point_visible(ctx_, origin_toward(w), e)) {
           const double p_light = e.pdf_area * d2 / cos_e;
           const double weight = power_heuristic(p_light, dir_pdf(w));
           lobes_.deposit(i, side, e.radiance * (c / p_light * weight), w, accum, sh);
@@ -65,9 +59,8 @@ void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vecto
   // Direction strategy.
   Vec3 w;
   if (incident) {
-    const double z = 1.0 - 2.0 * rng.uniform(), phi = 2.0 * std::numbers::pi * rng.uniform();
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    w = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+    const double u1 = rng.uniform(), u2 = rng.uniform();  // in this order
+    w = sample_uniform_sphere(u1, u2);
   } else {
     w = Frame(n).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
   }

@@ -134,13 +134,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
       const double cos_e = -glm::dot(e.normal, w), c = point_factor(w);
       const double g = cos_e * c / d2;
       if (cos_e > 0 && c > 0 && g > b) {
-        ShadowRay ray;
-        ray.org = origin_toward(w);
-        ray.dir = (e.position + e.normal * eps) - ray.org;
-        ray.tnear = 0;
-        ray.tfar = 1.0 - 1e-4;
-        ctx_.tracer.occluded({&ray, 1});
-        if (!ray.blocked) {
+        if (emitter_point_visible(ctx_, origin_toward(w), e)) {
           const double p_light = e.pdf_area * d2 / cos_e;
           const double weight = power_heuristic(p_light, dir_pdf(w));
           counts.compensated_c0 +=
@@ -152,9 +146,8 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   // Direction strategy.
   Vec3 dir;
   if (mirror) {
-    const double z = 1.0 - 2.0 * rng.uniform(), phi = 2.0 * std::numbers::pi * rng.uniform();
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    dir = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+    const double u1 = rng.uniform(), u2 = rng.uniform();  // in this order
+    dir = sample_uniform_sphere(u1, u2);
   } else {
     dir = Frame(n_side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
   }

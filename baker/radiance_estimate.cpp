@@ -29,14 +29,8 @@ RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const Surf
         if (cos_s > 0 && cos_e > 0) {
           const Vec3 f = bsdf_eval(m, n, wo, w);
           if (f.x > 0 || f.y > 0 || f.z > 0) {
-            ShadowRay ray;
-            ray.org = s.position + n * eps;
-            ray.dir = (e.position + e.normal * eps) - ray.org;
-            ray.tnear = 0;
-            ray.tfar = 1.0 - 1e-4;
-            ctx.tracer.occluded({&ray, 1});
             ++out.rays;
-            if (!ray.blocked) {
+            if (emitter_point_visible(ctx, s.position + n * eps, e)) {
               const double p_light = e.pdf_area * d2 / cos_e;
               const double mis = power_heuristic(p_light, bsdf_pdf(m, n, wo, w));
               out.radiance += throughput * f * e.radiance * (cos_s / p_light * mis);

@@ -37,6 +37,18 @@ inline SurfaceHit make_surface_hit(const Scene& scene, const Hit& hit, const Vec
   return s;
 }
 
+/// Whether the emitter point e is visible from `org` (already offset off its surface): one shadow
+/// ray to just in front of e, stopping short of it.
+inline bool emitter_point_visible(const TraceContext& ctx, const Vec3& org, const EmitterSample& e) {
+  ShadowRay ray;
+  ray.org = org;
+  ray.dir = (e.position + e.normal * ctx.tracer.epsilon()) - org;
+  ray.tnear = 0;
+  ray.tfar = 1.0 - 1e-4;
+  ctx.tracer.occluded({&ray, 1});
+  return !ray.blocked;
+}
+
 /// Russian roulette on the path throughput t (the product of the f cos / pdf factors): survive with
 /// q = min(1, max channel of t / threshold) and divide t by q, so that an ended path's expected
 /// contribution is carried by the survivors (unbiased). At threshold 1 every node carries the same

@@ -46,6 +46,13 @@ inline double cosine_power_pdf(double n, double cos_alpha) {
 }
 
 /// Uniform point on a triangle by barycentrics (Turk 1990): returns (b1, b2), b0 = 1 - b1 - b2.
+/// A direction uniform over the unit sphere (pdf 1 / (4 pi)) from two uniform numbers in [0, 1).
+inline Vec3 sample_uniform_sphere(double u1, double u2) {
+  const double z = 1.0 - 2.0 * u1, phi = 2.0 * std::numbers::pi * u2;
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return Vec3(r * std::cos(phi), r * std::sin(phi), z);
+}
+
 /// The power heuristic (exponent 2) weight of a strategy of density a against one of density b for
 /// the same sample (Veach 1997, section 9.2): a^2 / (a^2 + b^2), 0 where both are 0.
 inline double power_heuristic(double a, double b) {
