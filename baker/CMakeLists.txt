@@ -7,7 +7,7 @@ target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree ti
 
 # shbake: the command line.
 add_executable(shbake main.cpp progress_bar.cpp)
-target_link_libraries(shbake PRIVATE shbake_lib CLI11::CLI11 nlohmann_json::nlohmann_json shbake_warnings)
+target_link_libraries(shbake PRIVATE shbake_lib shbake_dering CLI11::CLI11 nlohmann_json::nlohmann_json shbake_warnings)
 install(TARGETS shbake RUNTIME DESTINATION bin)
 
 # shbake_dering: the non-negative SH reconstruction (Ceres); a library of its own so that only what

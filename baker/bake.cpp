@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "forward_estimator.h"
+#include "rng.h"
 #include "sh.h"
 
 namespace shbake {
@@ -112,7 +113,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     owned = std::make_unique<ForwardEstimator>(ctx, points);
   else
     owned = std::make_unique<LocalEstimator>(ctx, points, params.kernel);
-  const Estimator& estimator = *owned;
+  Estimator& estimator = *owned;
   const size_t slots = points.slot_count;
   std::vector<double> emission(slots, 0.0);
   add_point_emission(ctx.scene, points, emission);
@@ -162,6 +163,34 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   const size_t window = static_cast<size_t>(threads) * 2;
   std::vector<std::vector<double>> buffers(window, std::vector<double>(slots));
   std::vector<BatchCounts> counts(window);
+
+  // Pilot of an adaptive estimator: kPilotRounds rounds of kPilotBatches batches of half the size
+  // (each round 1/16 of a 64-batch bake), from their own random streams. Only the per-point errors
+  // they measure are used: the first round's under the plain allocation, the second's under the
+  // first's (which corrects the first's noise and its model of what more effort buys). Their
+  // estimates are thrown away, so that every kept batch has the same distribution (a pilot's
+  // weight depending on its own values would bias the mean).
+  if (params.adaptive && estimator.adapts()) {
+    constexpr uint64_t kPilotBatches = 8;
+    constexpr int kPilotRounds = 2;
+    const uint32_t pilot_paths = std::max<uint32_t>(1, batch_paths / 2);
+    const uint64_t pilot_seed = splitmix64(params.seed ^ 0x0D1CE5EEDULL);
+    for (int round = 0; round < kPilotRounds; ++round) {
+      BatchStatistics pilot(slots);
+      for (uint64_t b = 0; b < kPilotBatches; b += window) {
+        const size_t w = static_cast<size_t>(std::min<uint64_t>(window, kPilotBatches - b));
+        tbb::parallel_for(size_t(0), w, [&](size_t j) {
+          std::fill(buffers[j].begin(), buffers[j].end(), 0.0);
+          counts[j] = estimator.run_batch(pilot_seed, round * kPilotBatches + b + j, pilot_paths, buffers[j]);
+        });
+        for (size_t j = 0; j < w; ++j) {
+          pilot.add(buffers[j]);
+          result.stats.pilot += counts[j];
+        }
+      }
+      result.stats.adaptation = estimator.adapt(point_side_errors(pilot, emission, points));
+    }
+  }
   double next_checkpoint = 0;  // the first window gives the first checkpoint
   uint64_t batch = 0;
   result.stats.stopped_by = "paths";

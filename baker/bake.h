@@ -35,6 +35,8 @@ struct BakeParams {
   KernelParams kernel;
   int max_depth = 100000;   // safety net only (trace_context.h)
   double rr_threshold = 1.0;  // trace_context.h, russian_roulette
+  /// Let the estimator adapt its effort per point after a pilot (Estimator::adapt), if it can.
+  bool adaptive = true;
 };
 
 /// What the library tells its caller while it runs; the caller draws the progress bar.
@@ -83,6 +85,10 @@ struct BakeStats {
   std::vector<Checkpoint> history;
   bool has_true_error = false;
   TrueError truth;  // at the end, against the reference
+  /// The pilot that decides an adaptive estimator's allocation (bake.cpp): its paths and rays,
+  /// counted apart from `counts` (its estimates are thrown away), and what it changed.
+  BatchCounts pilot;
+  Adaptation adaptation;
 };
 
 struct BakeResult {

@@ -18,12 +18,6 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-std::string dering_note(const DeringStats& s) {
-  return "non-negative on " + std::to_string(s.directions) +
-         " Fibonacci directions, smallest L2 change (Sloan 2017, Deringing Spherical Harmonics); " +
-         std::to_string(s.points_changed) + " points changed";
-}
-
 void print_stats(const DeringStats& s, double total_seconds) {
   std::printf("shdering: %zu points, %zu changed (%zu channels), %zu not converged\n", s.points, s.points_changed, s.channels_changed,
               s.not_converged);
@@ -75,13 +69,15 @@ int main(int argc, char** argv) {
     DeringStats stats;
     if (ply) {
       ShMesh mesh = read_sh_ply(in_path);
-      if (mesh.order > 32) throw InputError(in_path, "sh_order " + std::to_string(mesh.order) + ": deringing supports orders up to 32");
+      if (mesh.order > kMaxDeringOrder)
+        throw InputError(in_path, "sh_order " + std::to_string(mesh.order) + ": deringing supports orders up to " + std::to_string(kMaxDeringOrder));
       stats = dering_points(mesh.order, mesh.coeffs, mesh.vertex_count(), params);
       mesh.metadata.emplace_back("sh_dering", dering_note(stats));
       write_sh_ply(out_path, mesh);
     } else {
       ShVolume volume = read_sh_vdb(in_path);
-      if (volume.order > 32) throw InputError(in_path, "sh_order " + std::to_string(volume.order) + ": deringing supports orders up to 32");
+      if (volume.order > kMaxDeringOrder)
+        throw InputError(in_path, "sh_order " + std::to_string(volume.order) + ": deringing supports orders up to " + std::to_string(kMaxDeringOrder));
       stats = dering_points(volume.order, volume.coeffs, volume.probe_count(), params);
       volume.metadata.emplace_back("sh_dering", dering_note(stats));
       write_sh_vdb(out_path, volume);

@@ -34,6 +34,13 @@ struct BatchCounts {
   }
 };
 
+/// What Estimator::adapt changed: how many points get more effort, how many of those are
+/// estimated from their own side alone, and the mean multiplier of the effort over all points.
+struct Adaptation {
+  size_t boosted = 0, gathers_only = 0;
+  double mean_boost = 1.0;
+};
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
@@ -41,6 +48,13 @@ class Estimator {
   /// alone). Adds into `accum` (size points.slot_count, zeroed by the caller) the batch's estimate
   /// of every coefficient, without the points' own emission.
   virtual BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const = 0;
+  /// Told, before the bake proper, each point side's relative standard error after a pilot (index
+  /// 2 i + side, -1 where dark; bake.cpp): an estimator may spend its effort unevenly on that basis.
+  /// The pilot's paths are not used in the estimate, so every batch after it has the same
+  /// distribution and the mean and its standard error stay as for a fixed allocation.
+  virtual Adaptation adapt(const std::vector<double>& /*point_side_error*/) { return {}; }
+  /// Whether adapt() would use a pilot at all.
+  virtual bool adapts() const { return false; }
 };
 
 /// The floors of the error figures (docs/ERROR.md), shared by the estimated error (bake.cpp) and

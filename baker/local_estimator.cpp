@@ -51,6 +51,7 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
   for (uint32_t i = first; i < pts_.size(); i += stride_) {
     const bool probe = pts_.is_probe(i);
     if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
+    if (gathers_only(i)) continue;  // its gathers estimate all of it (adapt)
     const Vec3 p = pts_.sample_position[i];
     Vec3 w = node.position - p;
     const double d2 = glm::dot(w, w);
@@ -76,7 +77,7 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
     } else {
       if (cos_p == 0) continue;
       side = cos_p > 0 ? 0 : 1;
-      g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b_);
+      g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b(i));
     }
     const Vec3 side_normal = (cos_p >= 0 ? 1.0 : -1.0) * pts_.normal[i];
     ShadowRay ray;
@@ -175,6 +176,58 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   counts.compensated_c0 += lobes_.deposit(i, side, radiance * (scale * c / pdf * (1.0 - b / g)), dir, accum, sh);
 }
 
+// Adaptive compensation, for probes. After each pilot (bake.cpp runs two), probe i's relative
+// error e_i is compared with the median e_med over lit probes, and its gathers are multiplied by
+//     m_i <- clamp(m_i (e_i / e_med)^2, 1, max_gather_boost)     (m_i = 1 before the first pilot),
+// which would bring e_i down to e_med if the gathers carried all of its variance (relative
+// variance ~ 1 / samples). The second pilot, run under the first's allocation, corrects the
+// first's noise, and gives a probe that went over to gathers alone (below), whose variance per
+// gather differs from the mixed estimate's, the effort it actually needs.
+// That spends the effort where the light paths are weak: a probe in deep shadow, behind an
+// occluder or in a near field sees few light-path nodes, each with a large weight, while a gather
+// from the probe itself finds what lights it (next-event estimation, the emitter sampled too).
+// From m_i >= kForwardBoost on, the probe's connections are dropped (clamp b = 0, so that
+// min(G, b) = 0 and the gathers' factor (1 - b/G)^+ = 1): it is estimated by its gathers alone, as
+// a per-probe path tracer would, and costs no more shadow rays.
+// The rule equalises relative error rather than minimising its mean: a demanding user looks at the
+// worst probe, not at the average. Vertices are left alone: there the connections are the
+// efficient strategy (on the built-in Cornell box's 568 vertices, 60 s, the rule with one pilot gave 0.65 to
+// 0.75 times the plain allocation's figure of merit; docs/ERROR.md).
+// Unbiased for any m_i: the allocation is fixed before the batches that are kept (bake.cpp throws
+// the pilots' estimates away).
+Adaptation LocalEstimator::adapt(const std::vector<double>& point_side_error) {
+  Adaptation a;
+  if (!adapts()) return a;
+  const size_t n = pts_.size();
+  std::vector<double> e(n, -1.0), lit;
+  for (size_t i = pts_.surface_count; i < n; ++i) {
+    e[i] = point_side_error[2 * i];
+    if (e[i] > 0) lit.push_back(e[i]);
+  }
+  if (lit.size() < 2) return a;
+  std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
+  const double median = lit[lit.size() / 2];
+  if (!(median > 0)) return a;
+  std::vector<float> boost(n, 1.0f);
+  double sum = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (e[i] > 0) {
+      const double r = e[i] / median;
+      boost[i] = static_cast<float>(std::clamp(gather_boost(i) * r * r, 1.0, kernel_.max_gather_boost));
+    }
+    sum += boost[i];
+  }
+  boost_ = std::move(boost);
+  for (size_t i = 0; i < n; ++i)
+    if (boost_[i] > 1) {
+      ++a.boosted;
+      if (gathers_only(i)) ++a.gathers_only;
+    }
+  a.mean_boost = sum / double(n);
+  if (a.boosted == 0) boost_.clear();
+  return a;
+}
+
 BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {
   BatchCounts counts;
   Pcg32 rng(splitmix64(seed * 0x9E3779B97F4A7C15ULL + batch), batch);
@@ -194,11 +247,11 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   flush(rays, pending, accum, sh, counts);
   // Gathers are averaged over their count; the caller divides the whole batch by `paths`.
   if (kernel_.gathers_per_path > 0) {
-    const int gathers = std::max(1, static_cast<int>(std::lround(kernel_.gathers_per_path * paths)));
-    const double scale = double(paths) / gathers;
     for (uint32_t i = 0; i < pts_.size(); ++i) {
       if (!std::isfinite(clamp_b(i))) continue;  // no clamp, nothing to compensate
       if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
+      const int gathers = std::max(1, static_cast<int>(std::lround(kernel_.gathers_per_path * gather_boost(i) * paths)));
+      const double scale = double(paths) / gathers;
       for (int side = 0; side < pts_.sides[i]; ++side)
         for (int g = 0; g < gathers; ++g) gather(i, side, rng, scale, accum, sh, counts);
     }

@@ -32,6 +32,10 @@ struct KernelParams {
   /// carries nearly all of its information at a fraction of the cost. m = 1 (all) for short paths.
   /// 0 turns it off.
   double connected_nodes_per_path = 32;
+  /// Adaptive compensation of probes (LocalEstimator::adapt): a probe whose relative error after
+  /// the pilot is e times the median gets min(e^2, this) times the gathers, and from kForwardBoost
+  /// on it is estimated by its gathers alone. 1 turns it off.
+  double max_gather_boost = 64;
 };
 
 
@@ -43,6 +47,18 @@ class LocalEstimator final : public Estimator {
   /// Adds into `accum` (size points.slot_count, zeroed by the caller) the batch's estimate of every
   /// coefficient, the mean over its paths, without the points' own emission.
   BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const override;
+
+  /// Spends more gathers on the probes that the light paths reach poorly (dark, occluded, or in a
+  /// near field): see KernelParams::max_gather_boost and the .cpp.
+  Adaptation adapt(const std::vector<double>& point_side_error) override;
+  bool adapts() const override {
+    return kernel_.max_gather_boost > 1 && kernel_.gathers_per_path > 0 && pts_.size() > pts_.surface_count;
+  }
+  /// The boost of a point's gathers (1 before adapt), and whether it is estimated by gathers alone.
+  double gather_boost(uint32_t i) const { return boost_.empty() ? 1.0 : boost_[i]; }
+  bool gathers_only(uint32_t i) const { return !boost_.empty() && boost_[i] >= kForwardBoost; }
+  /// From this boost on a point's connections are dropped (its clamp radius becomes infinite).
+  static constexpr double kForwardBoost = 4.0;
 
   /// m of KernelParams::connected_nodes_per_path, from a pilot of light paths.
   uint32_t connection_stride() const { return stride_; }
@@ -68,7 +84,8 @@ class LocalEstimator final : public Estimator {
   double clamp_b_, probe_clamp_b_;  // b = 1 / radius^2, or +inf
   uint32_t stride_ = 1;
   double mean_nodes_ = 0;
-  double clamp_b(uint32_t i) const { return pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
+  std::vector<float> boost_;        // per point; empty: 1 everywhere
+  double clamp_b(uint32_t i) const { return gathers_only(i) ? 0.0 : pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
   LobeProjector lobes_;
 };
 

@@ -16,6 +16,7 @@
 #include "probe_grid.h"
 #include "reference.h"
 #include "sh.h"
+#include "sh_dering.h"
 #include "sh_vdb.h"
 
 using namespace shbake;
@@ -45,7 +46,8 @@ int main(int argc, char** argv) {
   BakeParams params;
   ProbeParams probe_params;
   double max_edge = 0, clamp_radius_rel = 0.05, probe_clamp_radius_rel = 0.2;
-  bool quiet = false, no_compress = false;
+  bool quiet = false, no_compress = false, dering = false;
+  DeringParams dering_params;
   app.add_option("scene", scene_path, "Scene to bake (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
   app.add_option("--out", outs,
                  "Output file: .ply bakes the mesh vertices (outgoing radiance), .vdb probes in free space (incident "
@@ -91,9 +93,25 @@ int main(int argc, char** argv) {
                  "Russian roulette starts once a path's throughput falls below this (1: from the first bounce)")
       ->check(CLI::Range(1e-6, 1.0))
       ->capture_default_str();
+  app.add_option("--max-depth", params.max_depth,
+                 "Safety cap on bounces per path (at albedo rho a cap of K loses rho^(K+1) of the light; docs/STABILITY.md)")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
   app.add_option("--connected-nodes", params.kernel.connected_nodes_per_path,
                  "Long light paths connect only every m-th point per node, m = nodes per path / this (0: all)")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--max-gather-boost", params.kernel.max_gather_boost,
+                 "After a pilot, probes whose error is e times the median get min(e^2, this) times the gathers, and from 4 on "
+                 "are estimated by their gathers alone (1: off)")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  app.add_flag("--dering", dering,
+               "Make every point's radiance non-negative with the smallest L2 change of its coefficients before writing "
+               "(Sloan 2017; docs/DERINGING.md; orders up to 32)");
+  app.add_option("--dering-directions", dering_params.directions_per_coefficient,
+                 "Deringing constraint directions per coefficient (more: smaller dips between them, slower)")
+      ->check(CLI::Range(1.0, 64.0))
       ->capture_default_str();
   app.add_flag("--no-compress", no_compress, "Write the .vdb without Blosc compression");
   app.add_flag("--quiet,-q", quiet, "No progress bar or summary");
@@ -101,6 +119,11 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  }
+  dering_params.threads = params.threads;
+  if (dering && params.order > kMaxDeringOrder) {
+    std::fprintf(stderr, "shbake: --dering supports orders up to %d (--order %d)\n", kMaxDeringOrder, params.order);
+    return 2;
   }
   if (params.paths == 0 && params.seconds == 0 && params.target_error == 0) params.seconds = 10.0;
   params.estimator = estimator_name == "forward" ? EstimatorKind::Forward : EstimatorKind::Local;
@@ -188,12 +211,17 @@ int main(int argc, char** argv) {
         {"estimator", estimator_name},
         {"paths", std::to_string(st.counts.paths)}};
     size_t output_vertices = 0;
+    std::vector<DeringStats> dering_stats;  // per output, in the order written (.ply first)
     if (!ply_path.empty()) {
       ShMesh mesh = make_sh_mesh(points, result);
       mesh.metadata = common_meta;
       mesh.metadata.insert(mesh.metadata.begin() + 1, {"sh_function", "outgoing radiance"});
       mesh.metadata.push_back({"estimated_relative_error", std::to_string(st.vertex_error)});
       mesh.metadata.push_back({"max_edge", std::to_string(max_edge)});
+      if (dering) {
+        dering_stats.push_back(dering_points(mesh.order, mesh.coeffs, mesh.vertex_count(), dering_params));
+        mesh.metadata.emplace_back("sh_dering", dering_note(dering_stats.back()));
+      }
       write_sh_ply(ply_path, mesh);
       output_vertices = mesh.vertex_count();
     }
@@ -205,6 +233,10 @@ int main(int argc, char** argv) {
       volume.metadata.push_back({"estimated_relative_error", std::to_string(st.probe_error)});
       volume.metadata.push_back({"voxel_size", std::to_string(probe_params.voxel)});
       volume.metadata.push_back({"probe_clearance", std::to_string(probes.clearance)});
+      if (dering) {
+        dering_stats.push_back(dering_points(volume.order, volume.coeffs, volume.probe_count(), dering_params));
+        volume.metadata.emplace_back("sh_dering", dering_note(dering_stats.back()));
+      }
       vdb_stats = write_sh_vdb(vdb_path, volume, !no_compress);
     }
 
@@ -256,7 +288,16 @@ int main(int argc, char** argv) {
           "share of the band-0 energy of all points that came through the Kollig-Keller compensation gathers rather "
           "than the clamped connections (local estimator; 0 for forward)";
       r["rr_threshold"] = params.rr_threshold;
+      r["max_depth"] = params.max_depth;
       r["probe_clamp_radius"] = params.kernel.probe_clamp_radius;
+      r["pilot"] = {{"paths", st.pilot.paths},
+                    {"rays", st.pilot.rays()},
+                    {"boosted_points", st.adaptation.boosted},
+                    {"gathers_only_points", st.adaptation.gathers_only},
+                    {"mean_gather_boost", st.adaptation.mean_boost},
+                    {"definition",
+                     "a pilot of light paths, thrown away, measures each probe's error; probes above the median get up to "
+                     "--max-gather-boost times the gathers, and the worst are estimated by their gathers alone"}};
       r["estimated_relative_error"] = st.relative_error;
       if (!ply_path.empty()) r["vertex_estimated_relative_error"] = st.vertex_error;
       r["estimated_relative_error_definition"] =
@@ -281,6 +322,26 @@ int main(int argc, char** argv) {
         hist.push_back(j);
       }
       r["checkpoints"] = hist;
+      if (dering) {
+        nlohmann::json d = nlohmann::json::array();
+        for (const DeringStats& ds : dering_stats)
+          d.push_back({{"points", ds.points},
+                       {"points_changed", ds.points_changed},
+                       {"channels_changed", ds.channels_changed},
+                       {"not_converged", ds.not_converged},
+                       {"directions", ds.directions},
+                       {"worst_before", ds.worst_before},
+                       {"worst_after", ds.worst_after},
+                       {"worst_relative_before_check", ds.worst_relative_before_check},
+                       {"worst_relative_after_check", ds.worst_relative_after_check},
+                       {"mean_relative_l2_change_changed", ds.mean_relative_l2_change_changed},
+                       {"seconds", ds.seconds}});
+        r["dering"] = d;
+        r["dering_definition"] =
+            "per output (.ply first): radiance made non-negative on the constraint directions with the smallest L2 change; "
+            "worst_* are the most negative radiance before and after, *_relative_*_check the worst dip relative to the "
+            "point's peak on an independent random set; the estimated and true errors are of the bake before it";
+      }
       if (st.has_true_error) {
         r["reference"] = reference.description;
         r["reference_unmatched_probes"] = reference.unmatched;
@@ -294,6 +355,13 @@ int main(int argc, char** argv) {
     }
     if (!quiet && params.estimator == EstimatorKind::Local)
       std::fprintf(stderr, "shbake: %.1f%% of the energy came through the near-field compensation\n", 100 * st.counts.compensation_share());
+    if (!quiet)
+      for (const DeringStats& ds : dering_stats)
+        std::fprintf(stderr,
+                     "shbake: deringing: %zu of %zu points changed, worst radiance %.4g before, %.4g after; L2 change %.3g%% "
+                     "of the changed points' norm; %.1f s\n",
+                     ds.points_changed, ds.points, ds.worst_before, ds.worst_after, 100 * ds.mean_relative_l2_change_changed,
+                     ds.seconds);
     if (!quiet && st.has_true_error)
       std::fprintf(stderr, "shbake: true error against %s: %.3f%% (relative MSE %.3g, reference's own %.3g)\n",
                    reference.description.c_str(), 100 * st.truth.relative_error, st.truth.rel_mse, st.truth.reference_rel_mse);

@@ -55,9 +55,8 @@ namespace {
 
 /// Fewest constraint directions at any order: order 0 or 1 would otherwise get 4 or 16.
 constexpr size_t kMinDeringDirections = 64;
-/// Highest order deringed: the inner problems are dense n x n (n = 1089 at 32), and the basis
-/// tables grow as n N = 4 n^2 doubles.
-constexpr int kMaxDeringOrder = 32;
+// kMaxDeringOrder (sh_dering.h): the inner problems are dense n x n (n = 1089 at 32), and the
+// basis tables grow as n N = 4 n^2 doubles.
 /// Feasibility and complementarity at which the multiplier iteration stops, relative to the
 /// function's scale (its largest |value| on the directions). 1e-9 is far below float precision
 /// (6e-8), which is what the files store, and still well above the ~1e-13 to which Ceres solves
@@ -398,6 +397,12 @@ DeringStats dering_points(int order, std::span<float> coeffs, size_t point_count
   }
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
+}
+
+std::string dering_note(const DeringStats& s) {
+  return "non-negative on " + std::to_string(s.directions) +
+         " Fibonacci directions, smallest L2 change (Sloan 2017, Deringing Spherical Harmonics); " +
+         std::to_string(s.points_changed) + " points changed";
 }
 
 }  // namespace shbake

@@ -21,6 +21,7 @@
 
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace shbake {
@@ -103,5 +104,11 @@ struct DeringStats {
 /// Deringes every point of an interleaved array, in place: coeffs[(p * (L+1)^2 + k) * 3 + c],
 /// the layout of ShMesh::coeffs and ShVolume::coeffs. Each colour channel is its own function.
 DeringStats dering_points(int order, std::span<float> coeffs, size_t point_count, const DeringParams& params = {});
+
+/// The highest order dering_points accepts (its cost grows as L^6; docs/DERINGING.md, sh_dering.cpp).
+inline constexpr int kMaxDeringOrder = 32;
+
+/// The `sh_dering` metadata line of a deringed file: the method and how many points it changed.
+std::string dering_note(const DeringStats& stats);
 
 }  // namespace shbake

@@ -8,7 +8,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "rng.h"
+#include "sh.h"
 #include "sh_ply.h"
+#include "sh_vdb.h"
 #include "test_util.h"
 
 namespace shbake {
@@ -146,6 +149,79 @@ TEST(Cli, ForwardBakeAgainstAReferenceFile) {
   const CliRun bad_spec = run_shbake(box + " --out " + out.string() + " --paths 100 --quiet --reference uniform:abc");
   EXPECT_EQ(bad_spec.code, 1);
   EXPECT_NE(bad_spec.output.find("uniform:L"), std::string::npos) << bad_spec.output;
+}
+
+namespace {
+// Worst radiance over many random directions, relative to the function's peak there, over every
+// point and channel of an interleaved array (coeffs[(p * count + k) * 3 + c]).
+double worst_relative_dip(int order, const std::vector<float>& coeffs, size_t points) {
+  const int nk = sh_count(order);
+  constexpr int kDirections = 2000;  // independent of the deringing's Fibonacci set
+  Pcg32 rng(99, 3);
+  std::vector<std::vector<double>> basis;
+  for (int d = 0; d < kDirections; ++d) {
+    const double z = 1 - 2 * rng.uniform(), phi = 2 * std::numbers::pi * rng.uniform(), r = std::sqrt(std::max(0.0, 1 - z * z));
+    basis.push_back(sh_eval(order, r * std::cos(phi), r * std::sin(phi), z));
+  }
+  double worst = 0;
+  for (size_t p = 0; p < points; ++p)
+    for (int c = 0; c < 3; ++c) {
+      double lo = 1e300, hi = -1e300;
+      for (const auto& y : basis) {
+        double f = 0;
+        for (int k = 0; k < nk; ++k) f += coeffs[(p * nk + k) * 3 + c] * y[k];
+        lo = std::min(lo, f);
+        hi = std::max(hi, f);
+      }
+      if (hi > 0) worst = std::min(worst, lo / hi);
+    }
+  return worst;
+}
+}  // namespace
+
+// --dering makes every written point non-negative on its constraint directions and says what it
+// did; the same bake without it rings (the light, seen from the probes at order 4). Between the
+// directions a function can still dip: on the Cornell box's probes, whose light is far sharper than
+// the band limit, by up to 5.7% of the probe's peak at order 4 with the default 8 directions per
+// coefficient (docs/DERINGING.md), hence kBetweenDirections. The box's vertices are Lambertian
+// (band 0 only): they never ring and must come back bit-identical.
+TEST(Cli, DeringAtBakeTime) {
+  constexpr double kBetweenDirections = 0.06;
+  const fs::path dir = temp_dir();
+  const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
+  const std::string common = box + " --order 4 --max-edge 150 --voxel 150 --paths 2000 --seed 3 --quiet";
+  const fs::path ply = dir / "ring.ply", vdb = dir / "ring.vdb", dply = dir / "dering.ply", dvdb = dir / "dering.vdb",
+                 report = dir / "dering.json";
+  ASSERT_EQ(run_shbake(common + " --out " + ply.string() + " --out " + vdb.string()).code, 0);
+  const CliRun r = run_shbake(common + " --dering --out " + dply.string() + " --out " + dvdb.string() + " --report " + report.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const ShMesh ring_mesh = read_sh_ply(ply.string()), mesh = read_sh_ply(dply.string());
+  const ShVolume ring_volume = read_sh_vdb(vdb.string()), volume = read_sh_vdb(dvdb.string());
+  const double before_v = worst_relative_dip(4, ring_volume.coeffs, ring_volume.probe_count());
+  const double after_v = worst_relative_dip(4, volume.coeffs, volume.probe_count());
+  const double before_m = worst_relative_dip(4, ring_mesh.coeffs, ring_mesh.vertex_count());
+  const double after_m = worst_relative_dip(4, mesh.coeffs, mesh.vertex_count());
+  std::printf("  worst dip relative to the peak: probes %.4f -> %.4f, vertices %.4f -> %.4f\n", before_v, after_v, before_m, after_m);
+  EXPECT_LT(before_v, -0.1) << "the probes did not ring: the test would not test anything";
+  EXPECT_GE(after_v, -kBetweenDirections);
+  EXPECT_EQ(before_m, 0.0);
+  EXPECT_TRUE(mesh.coeffs == ring_mesh.coeffs) << "a non-negative vertex was changed";
+  EXPECT_NE(mesh.meta("sh_dering").find("points changed"), std::string::npos);
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["dering"].size(), 2u);  // .ply first, then .vdb
+  EXPECT_EQ(j["dering"][1]["points"].get<size_t>(), volume.probe_count());
+  EXPECT_GT(j["dering"][1]["points_changed"].get<size_t>(), 0u);
+  EXPECT_LT(j["dering"][1]["worst_before"].get<double>(), 0.0);
+  // On the constraint directions themselves the stored floats are non-negative to round-off.
+  EXPECT_GE(j["dering"][1]["worst_after"].get<double>(), -1e-5);
+  EXPECT_EQ(j["dering"][0]["points_changed"].get<size_t>(), 0u);
+  // Orders above the deringing's limit are refused before any work, with nothing written.
+  fs::remove(dply);
+  const CliRun bad = run_shbake(box + " --order 40 --dering --paths 10 --quiet --out " + dply.string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("orders up to 32"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dply));
 }
 
 }  // namespace shbake

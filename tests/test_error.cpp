@@ -23,7 +23,7 @@ constexpr double kMaxEdge = 0.25, kVoxel = 0.2;
 // to 1.09 (local) and 0.97 to 1.08 (forward) at every checkpoint); the issue allows a factor 1.5.
 constexpr double kTrueOverEstimatedBound = 1.5;
 
-void check_estimated_against_true(EstimatorKind kind, uint64_t paths) {
+void check_estimated_against_true(EstimatorKind kind, uint64_t paths, double max_gather_boost = 1.0) {
   BakeParams params;
   params.estimator = kind;
   params.order = 2;
@@ -33,7 +33,14 @@ void check_estimated_against_true(EstimatorKind kind, uint64_t paths) {
   spec.max_edge = kMaxEdge;
   spec.voxel = kVoxel;
   spec.references = {kFurnace090Radiance};
+  spec.max_gather_boost = max_gather_boost;
   const test::BakedScene b = test::bake_file(test::source_dir() + kFurnace090, spec, params);
+  if (max_gather_boost > 1) {
+    const Adaptation& a = b.result.stats.adaptation;
+    EXPECT_GT(a.boosted, 0u) << "the pilot changed nothing: the test would not test the adaptive allocation";
+    std::printf("  adaptive: %zu of %zu probes boosted, %zu by gathers alone, mean boost %.2f\n", a.boosted,
+                b.probes.position.size(), a.gathers_only, a.mean_boost);
+  }
   const auto& history = b.result.stats.history;
   ASSERT_GE(history.size(), 3u) << "too few checkpoints to say anything";
   double lo = 1e300, hi = 0;
@@ -52,7 +59,7 @@ void check_estimated_against_true(EstimatorKind kind, uint64_t paths) {
   // inner side of every wall, and every probe).
   EXPECT_EQ(history.back().truth.sides, b.probes.position.size() + b.points->surface_count);
   std::printf("  %s: %zu checkpoints, %.1f s, final estimated %.3f%%, true %.3f%%, true/estimated in [%.3f, %.3f]\n",
-              kind == EstimatorKind::Local ? "local" : "forward", history.size(), b.result.stats.seconds,
+              kind == EstimatorKind::Local ? (max_gather_boost > 1 ? "local, adaptive" : "local") : "forward", history.size(), b.result.stats.seconds,
               100 * b.result.stats.relative_error, 100 * b.result.stats.truth.relative_error, lo, hi);
 }
 
@@ -60,6 +67,12 @@ void check_estimated_against_true(EstimatorKind kind, uint64_t paths) {
 
 TEST(ErrorReport, LocalEstimateMatchesTrueErrorOnFurnace) { check_estimated_against_true(EstimatorKind::Local, 30000); }
 TEST(ErrorReport, ForwardEstimateMatchesTrueErrorOnFurnace) { check_estimated_against_true(EstimatorKind::Forward, 4000); }
+// The adaptive allocation of probes' gathers (LocalEstimator::adapt) keeps the estimate unbiased and
+// its error figure honest: the batches after the pilot are identically distributed, so the same
+// bound holds. A bias would show as a true error above the estimated one.
+TEST(ErrorReport, AdaptiveLocalEstimateMatchesTrueErrorOnFurnace) {
+  check_estimated_against_true(EstimatorKind::Local, 30000, KernelParams{}.max_gather_boost);
+}
 
 }  // namespace shbake
 

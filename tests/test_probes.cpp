@@ -18,12 +18,15 @@ namespace {
 // Overall false-alarm rate of each family of z-tests (Sidak-corrected over its comparisons).
 constexpr double kFamilyAlpha = 1e-3;
 // The probe at (0.6, 0.5, 0.6) sits 0.0251 from the short block's side, just outside the default
-// clearance (0.025): its estimated error is 12% at 20k paths and 5.7% at 80k (finite variance, as
-// 1/sqrt(paths)). Its bands 1-2 measured 7-8% from Mitsuba at 80k paths, short of the issue's 5%:
-// kNearWallBandTolerance records that shortfall, which stays open (issue 3) until the near-wall
-// variance is brought down. Every other probe is held to the issue's bounds.
-constexpr uint64_t kCornellProbePaths = 40000;
-constexpr double kNearWallBandTolerance = 0.15;
+// clearance (0.025), in its shadow: C_0 is 6% of the other probes'. Under the plain allocation its
+// estimated error was 12% at 20k paths and 5.6% at 40k (finite variance, as 1/sqrt(paths)), and its
+// band 2 was 11% from Mitsuba's at 40k (a long forward bake of it agrees with Mitsuba: 0.8% and
+// 1.3% in bands 1-2 at 2M directions, so it is variance, not bias). The adaptive allocation
+// (LocalEstimator::adapt) gives such probes the gathers they need: at 20k paths its estimated error
+// is 1.6%, near the median probe's 1.4%, and its band 2 is 2.5% from Mitsuba's (measured). So
+// every probe is held to the issue's bounds, at 20k paths with the adaptive allocation (about four
+// minutes on 2 cores: the pilots give half the grid's probes 8 times the gathers on average).
+constexpr uint64_t kCornellProbePaths = 20000;
 
 Vec3 probe_world(const ShVolume& v, size_t p) {
   return v.voxel * Vec3(v.coords[p][0], v.coords[p][1], v.coords[p][2]) + Vec3(v.offsets[p][0], v.offsets[p][1], v.offsets[p][2]);
@@ -198,6 +201,7 @@ TEST(Probes, CornellBoxMatchesMitsuba) {
   test::BakeSpec spec;
   spec.vertices = false;
   spec.voxel = 0.1;
+  spec.max_gather_boost = KernelParams{}.max_gather_boost;  // the default: adaptive
   test::BakedScene b = test::bake_file(shared + "/scenes/cornell-box/CornellBox-Original.obj", spec, params);
   const ShVolume& v = b.volume;
   for (const auto& item : ref.at("probes").at("items")) {
@@ -220,8 +224,7 @@ TEST(Probes, CornellBoxMatchesMitsuba) {
           d2 += (v.coeff(p, k, ch) - want) * (v.coeff(p, k, ch) - want);
           r2 += want * want;
         }
-      const bool near_wall = c == std::array<int32_t, 3>{6, 5, 6};
-      EXPECT_LT(std::sqrt(d2 / r2), near_wall ? kNearWallBandTolerance : 0.05) << "band " << l << " at " << item["position"];
+      EXPECT_LT(std::sqrt(d2 / r2), 0.05) << "band " << l << " at " << item["position"];
       std::printf("  %s band %d: relative L2 difference %.2f%%\n", item["position"].dump().c_str(), l, 100 * std::sqrt(d2 / r2));
     }
     std::printf("  %s band 0: %.2f%% %.2f%% %.2f%%, estimated error of the probe %.2f%%\n", item["position"].dump().c_str(),

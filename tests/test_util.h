@@ -32,6 +32,10 @@ struct BakeSpec {
   double clamp_fraction = 0.05;
   double probe_clamp_fraction = 0.2;
   double clearance_fraction = 0.25;
+  /// The plain allocation of gathers unless a test asks for the adaptive one (KernelParams's
+  /// default, 64): most tests check the physics at a fixed cost, and the adaptive pilots spend more
+  /// per path on probes; the tests of adaptivity set it.
+  double max_gather_boost = 1.0;
   /// References to measure the true error against (reference.h), e.g. "uniform:2".
   std::vector<std::string> references;
 };
@@ -60,6 +64,7 @@ inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const
   }
   p.kernel.clamp_radius = spec.clamp_fraction * b.scene->bounds.diagonal();
   p.kernel.probe_clamp_radius = spec.probe_clamp_fraction * b.scene->bounds.diagonal();
+  p.kernel.max_gather_boost = spec.max_gather_boost;
   b.result = bake(*b.ctx, *b.points, p);
   if (spec.vertices) b.mesh = make_sh_mesh(*b.points, b.result);
   if (spec.voxel > 0) b.volume = make_sh_volume(*b.points, b.probes, b.result);
