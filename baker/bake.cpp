@@ -187,6 +187,18 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
           pilot.add(buffers[j]);
           result.stats.pilot += counts[j];
         }
+        if (progress) {
+          BakeProgress p;
+          p.paths = result.stats.pilot.paths;
+          p.target_paths = uint64_t(kPilotRounds) * kPilotBatches * pilot_paths;
+          p.elapsed = seconds_since(t0);
+          p.pilot_round = round + 1;
+          if (!progress(p)) {
+            result.stats.interrupted = true;
+            result.stats.stopped_by = "interrupted";
+            return result;
+          }
+        }
       }
       result.stats.adaptation = estimator.adapt(point_side_errors(pilot, emission, points));
     }

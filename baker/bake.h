@@ -47,6 +47,8 @@ struct BakeProgress {
   double true_error = -1;  // against the reference, -1 without one
   double target_error = 0;
   uint64_t batches = 0;
+  /// 1 or 2 while an adaptive estimator's pilots run (their paths are `paths`, not kept), else 0.
+  int pilot_round = 0;
 };
 /// Return false to stop the bake early (the result is then flagged as interrupted).
 using ProgressCallback = std::function<bool(const BakeProgress&)>;

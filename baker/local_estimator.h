@@ -11,6 +11,13 @@
 
 namespace shbake {
 
+/// Default clamp radii as fractions of the scene's diagonal (the command line's --clamp-radius and
+/// --probe-clamp-radius). 20% for vertices is the measured best (docs/bench-clamp-radius.md: the
+/// figure of merit on the Cornell box rises from 2% to 20% and is flat to 40%, where the gathers'
+/// share of the energy triples); probes, which see the near field over a whole sphere, likewise.
+inline constexpr double kDefaultClampFraction = 0.2;
+inline constexpr double kDefaultProbeClampFraction = 0.2;
+
 /// Settings of the connection kernel.
 struct KernelParams {
   /// The geometric kernel G = cos_x cos_p / d^2 (mirror vertices and probes: cos_x / d^2) is clamped at

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> outs, reference_specs;
   BakeParams params;
   ProbeParams probe_params;
-  double max_edge = 0, clamp_radius_rel = 0.05, probe_clamp_radius_rel = 0.2;
+  double max_edge = 0, clamp_radius_rel = kDefaultClampFraction, probe_clamp_radius_rel = kDefaultProbeClampFraction;
   bool quiet = false, no_compress = false, dering = false;
   DeringParams dering_params;
   app.add_option("scene", scene_path, "Scene to bake (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
@@ -355,6 +355,12 @@ int main(int argc, char** argv) {
     }
     if (!quiet && params.estimator == EstimatorKind::Local)
       std::fprintf(stderr, "shbake: %.1f%% of the energy came through the near-field compensation\n", 100 * st.counts.compensation_share());
+    if (!quiet && st.pilot.paths > 0)
+      std::fprintf(stderr,
+                   "shbake: adaptive probes: %zu of %zu got more gathers (%zu by gathers alone), mean boost %.2f, after two "
+                   "pilots of %llu paths in all (not kept; --max-gather-boost 1 turns this off)\n",
+                   st.adaptation.boosted, probes.position.size(), st.adaptation.gathers_only, st.adaptation.mean_boost,
+                   static_cast<unsigned long long>(st.pilot.paths));
     if (!quiet)
       for (const DeringStats& ds : dering_stats)
         std::fprintf(stderr,

@@ -10,6 +10,14 @@ void ProgressBar::update(const BakeProgress& p) {
   if (!enabled_) return;
   if (p.elapsed - last_draw_ < 0.2 && last_draw_ >= 0) return;  // at most 5 redraws a second
   last_draw_ = p.elapsed;
+  if (p.pilot_round > 0) {
+    // The adaptive pilots (bake.cpp): their paths measure the probes' errors and are not kept.
+    std::fprintf(stderr, "\r[pilot %d/2] measuring each probe's error to share out the gathers: %llu of %llu paths, %.1fs   ",
+                 p.pilot_round, static_cast<unsigned long long>(p.paths), static_cast<unsigned long long>(p.target_paths), p.elapsed);
+    std::fflush(stderr);
+    drawn_ = true;
+    return;
+  }
   double fraction = 0;
   if (p.target_paths > 0) fraction = double(p.paths) / double(p.target_paths);
   if (p.time_limit > 0) fraction = std::max(fraction, p.elapsed / p.time_limit);

@@ -4,7 +4,7 @@
 # diagonal, several seeds each, against one long reference; the figure of merit 1/(relMSE T) of
 # each (higher is better) at every checkpoint.
 #
-#   bash bench/clamp_radius.sh [SECONDS=60] [SEEDS=3] [REFERENCE_SECONDS=600]
+#   [RADII="0.02 0.05 0.1 0.2"] [REF_DIR=DIR] bash bench/clamp_radius.sh [SECONDS=60] [SEEDS=3] [REFERENCE_SECONDS=600]
 #
 # Two bakes run side by side, one thread each (these machines are shared: the ratios within a
 # run are what counts). REF_DIR=DIR reuses DIR/ref-vertices.ply. Writes docs/bench-clamp-radius.md.
@@ -17,12 +17,14 @@ REF_T=${3:-600}
 B=./build/baker/shbake
 BOX=scenes/cornell-box/cornell-box.obj
 POINTS=(--max-edge 100 --order 2)
-RADII=(0.02 0.05 0.1 0.2)
+read -r -a RADII <<< "${RADII:-0.02 0.05 0.1 0.2}"  # RADII="0.05 0.1" to measure fewer
 REF_DIR=${REF_DIR:-$(mktemp -d)}
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 PY=/usr/bin/python3
+REF_NOTE="a forward bake of the same vertices reused from REF_DIR"
 if [ ! -f "$REF_DIR/ref-vertices.ply" ]; then
+  REF_NOTE="a $REF_T s forward bake of the same vertices"
   echo "reference: $REF_T s, all threads, forward estimator (no kernel, so no clamp to favour)"
   $B $BOX --out "$REF_DIR/ref-vertices.ply" "${POINTS[@]}" --estimator forward --time "$REF_T" --seed 900 --quiet
 fi
@@ -44,9 +46,9 @@ wait
 {
   echo "# The clamp radius, measured on a whole scene"
   echo
-  echo "Written by \`bash bench/clamp_radius.sh $T $SEEDS $REF_T\` on $(date -u +%Y-%m-%d), $(nproc) cores,"
+  echo "Written by \`RADII=\"${RADII[*]}\" bash bench/clamp_radius.sh $T $SEEDS $REF_T\` on $(date -u +%Y-%m-%d), $(nproc) cores,"
   echo "$(lscpu | sed -n 's/^Model name: *//p'). Built-in Cornell box, every vertex (max-edge 100 mm, order 2), $T s"
-  echo "per bake on one thread, two bakes at a time; reference: a $REF_T s forward bake of the same vertices."
+  echo "per bake on one thread, two bakes at a time; reference: $REF_NOTE."
   echo "Figure of merit 1/(relMSE T), the relative MSE less the reference's own estimated share, at the checkpoint"
   echo "nearest each budget, mean and range over $SEEDS seeds (higher is better)."
   echo

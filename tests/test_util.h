@@ -29,8 +29,8 @@ struct BakeSpec {
   double max_edge = 0;
   bool vertices = true;
   double voxel = 0;
-  double clamp_fraction = 0.05;
-  double probe_clamp_fraction = 0.2;
+  double clamp_fraction = kDefaultClampFraction;
+  double probe_clamp_fraction = kDefaultProbeClampFraction;
   double clearance_fraction = 0.25;
   /// The plain allocation of gathers unless a test asks for the adaptive one (KernelParams's
   /// default, 64): most tests check the physics at a fixed cost, and the adaptive pilots spend more
