@@ -18,6 +18,10 @@ namespace shbake {
 inline constexpr double kDefaultClampFraction = 0.2;
 inline constexpr double kDefaultProbeClampFraction = 0.2;
 
+/// The gather boost that turns the adaptive allocation of probes on (--max-gather-boost's suggested
+/// value): a probe may get up to 64 times the gathers, 8 times the error reduction.
+inline constexpr double kAdaptiveGatherBoost = 64;
+
 /// Settings of the connection kernel.
 struct KernelParams {
   /// The geometric kernel G = cos_x cos_p / d^2 (mirror vertices and probes: cos_x / d^2) is clamped at
@@ -40,9 +44,13 @@ struct KernelParams {
   /// 0 turns it off.
   double connected_nodes_per_path = 32;
   /// Adaptive compensation of probes (LocalEstimator::adapt): a probe whose relative error after
-  /// the pilot is e times the median gets min(e^2, this) times the gathers, and from kForwardBoost
-  /// on it is estimated by its gathers alone. 1 turns it off.
-  double max_gather_boost = 64;
+  /// the pilots is e times the median gets min(e^2, this) times the gathers, and from kForwardBoost
+  /// on it is estimated by its gathers alone. 1 (the default) turns it off; kAdaptiveGatherBoost
+  /// turns it on. Off by default because it trades the mean error for the worst: measured
+  /// (docs/bench-adaptive-probes.md), it evens the probes out on a large grid (McGuire's box at
+  /// 0.1: 95th percentile 2.9% against 5.6%, and a lower mean) but costs a small grid (the built-in
+  /// box at 100 mm: 1.4 to 3.6 times the relative MSE at 10 to 30 s).
+  double max_gather_boost = 1;
 };
 
 

@@ -102,8 +102,8 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--max-gather-boost", params.kernel.max_gather_boost,
-                 "After a pilot, probes whose error is e times the median get min(e^2, this) times the gathers, and from 4 on "
-                 "are estimated by their gathers alone (1: off)")
+                 "Adaptive probes: after two pilots, a probe whose error is e times the median gets min(e^2, this) times the "
+                 "gathers, and from 4 on is estimated by its gathers alone; 64 evens the probes out (1: off; docs/ERROR.md)")
       ->check(CLI::Range(1.0, 1e6))
       ->capture_default_str();
   app.add_flag("--dering", dering,
@@ -358,7 +358,7 @@ int main(int argc, char** argv) {
     if (!quiet && st.pilot.paths > 0)
       std::fprintf(stderr,
                    "shbake: adaptive probes: %zu of %zu got more gathers (%zu by gathers alone), mean boost %.2f, after two "
-                   "pilots of %llu paths in all (not kept; --max-gather-boost 1 turns this off)\n",
+                   "pilots of %llu paths in all (not kept)\n",
                    st.adaptation.boosted, probes.position.size(), st.adaptation.gathers_only, st.adaptation.mean_boost,
                    static_cast<unsigned long long>(st.pilot.paths));
     if (!quiet)

@@ -20,9 +20,12 @@ B=./build/baker/shbake
 PY=/usr/bin/python3
 BOX=scenes/cornell-box/cornell-box.obj
 REF_DIR=${REF_DIR:-$(mktemp -d)}
+mkdir -p "$REF_DIR"
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
+REF_NOTE="the reference reused from REF_DIR"
 if [ ! -f "$REF_DIR/ref-probes.vdb" ]; then
+  REF_NOTE="a $REF_T s bake"
   echo "reference: $REF_T s, all threads"
   $B $BOX --out "$REF_DIR/ref-probes.vdb" --voxel 100 --order 2 --time "$REF_T" --seed 901 --quiet
 fi
@@ -45,10 +48,10 @@ fi
   echo "# Adaptive compensation of probes, measured"
   echo
   echo "Written by \`bash bench/adaptive_probes.sh $T $GT $REF_T\` on $(date -u +%Y-%m-%d), $(nproc) cores,"
-  echo "$(lscpu | sed -n 's/^Model name: *//p'). plain: \`--max-gather-boost 1\`; adaptive: the default (64)."
+  echo "$(lscpu | sed -n 's/^Model name: *//p'). plain: the default (\`--max-gather-boost 1\`); adaptive: \`--max-gather-boost 64\`."
   echo "Each pair ran side by side, one thread each."
   echo
-  echo "## Built-in Cornell box, probes at voxel 100 mm, order 2, against a $REF_T s bake"
+  echo "## Built-in Cornell box, probes at voxel 100 mm, order 2, against $REF_NOTE"
   echo
   $PY scripts/error_plot.py plain="$W/box-1.json" adaptive="$W/box-64.json" --table -
   if [ -f "$W/grid-1.json" ]; then

@@ -71,7 +71,7 @@ TEST(ErrorReport, ForwardEstimateMatchesTrueErrorOnFurnace) { check_estimated_ag
 // its error figure honest: the batches after the pilot are identically distributed, so the same
 // bound holds. A bias would show as a true error above the estimated one.
 TEST(ErrorReport, AdaptiveLocalEstimateMatchesTrueErrorOnFurnace) {
-  check_estimated_against_true(EstimatorKind::Local, 30000, KernelParams{}.max_gather_boost);
+  check_estimated_against_true(EstimatorKind::Local, 30000, kAdaptiveGatherBoost);
 }
 
 }  // namespace shbake

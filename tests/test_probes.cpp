@@ -201,7 +201,7 @@ TEST(Probes, CornellBoxMatchesMitsuba) {
   test::BakeSpec spec;
   spec.vertices = false;
   spec.voxel = 0.1;
-  spec.max_gather_boost = KernelParams{}.max_gather_boost;  // the default: adaptive
+  spec.max_gather_boost = kAdaptiveGatherBoost;  // the adaptive allocation (--max-gather-boost 64)
   test::BakedScene b = test::bake_file(shared + "/scenes/cornell-box/CornellBox-Original.obj", spec, params);
   const ShVolume& v = b.volume;
   for (const auto& item : ref.at("probes").at("items")) {

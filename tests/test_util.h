@@ -32,9 +32,8 @@ struct BakeSpec {
   double clamp_fraction = kDefaultClampFraction;
   double probe_clamp_fraction = kDefaultProbeClampFraction;
   double clearance_fraction = 0.25;
-  /// The plain allocation of gathers unless a test asks for the adaptive one (KernelParams's
-  /// default, 64): most tests check the physics at a fixed cost, and the adaptive pilots spend more
-  /// per path on probes; the tests of adaptivity set it.
+  /// The plain allocation of gathers (KernelParams's default) unless a test asks for the adaptive
+  /// one (kAdaptiveGatherBoost).
   double max_gather_boost = 1.0;
   /// References to measure the true error against (reference.h), e.g. "uniform:2".
   std::vector<std::string> references;
