@@ -23,9 +23,12 @@ constexpr double kFamilyAlpha = 1e-3;
 // band 2 was 11% from Mitsuba's at 40k (a long forward bake of it agrees with Mitsuba: 0.8% and
 // 1.3% in bands 1-2 at 2M directions, so it is variance, not bias). The adaptive allocation
 // (LocalEstimator::adapt) gives such probes the gathers they need: at 20k paths its estimated error
-// is 1.6%, near the median probe's 1.4%, and its band 2 is 2.5% from Mitsuba's (measured). So
-// every probe is held to the bounds, at 20k paths with the adaptive allocation (about four
-// minutes on 2 cores: the pilots give half the grid's probes 8 times the gathers on average).
+// is about 1%, near the median probe's, and its band 2 is 2.0% from Mitsuba's (measured, order 2;
+// 2.5% at order 4). So every probe is held to the bounds, at 20k paths with the adaptive
+// allocation (about three and a half minutes on 2 cores: the pilots give half the grid's probes 8
+// times the gathers on average). The thinnest margin is band 0 at (-0.6, 1.5, -0.5): -1.7% to
+// -1.8% against the 2% bound, with a standard error of about 1% there and Mitsuba's own 0.3% (over
+// five bakes of other seeds and settings its band 0 ran 0.3% to 1.5% low).
 constexpr uint64_t kCornellProbePaths = 20000;
 
 Vec3 probe_world(const ShVolume& v, size_t p) {
@@ -195,7 +198,10 @@ TEST(Probes, CornellBoxMatchesMitsuba) {
   std::ifstream ref_in(shared + "/reference/cornell-box/reference.json");
   const nlohmann::json ref = nlohmann::json::parse(ref_in);
   BakeParams params;
-  params.order = 4;
+  // Bands 0-2 are compared, and a bake's band l does not depend on the order it is baked to (each
+  // coefficient is its own projection), so order 2 bakes what is compared at 9 coefficients per
+  // channel instead of 25 (the reference stores order 4).
+  params.order = 2;
   params.paths = kCornellProbePaths;
   params.seed = 12;
   test::BakeSpec spec;
