@@ -163,6 +163,17 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   const size_t window = static_cast<size_t>(threads) * 2;
   std::vector<std::vector<double>> buffers(window, std::vector<double>(slots));
   std::vector<BatchCounts> counts(window);
+  // w batches in parallel from `first` on, added to `st` and `total` in batch order.
+  auto run_window = [&](uint64_t seed, uint64_t first, size_t w, uint32_t paths, BatchStatistics& st, BatchCounts& total) {
+    tbb::parallel_for(size_t(0), w, [&](size_t j) {
+      std::fill(buffers[j].begin(), buffers[j].end(), 0.0);
+      counts[j] = estimator.run_batch(seed, first + j, paths, buffers[j]);
+    });
+    for (size_t j = 0; j < w; ++j) {
+      st.add(buffers[j]);
+      total += counts[j];
+    }
+  };
 
   // Pilot of an adaptive estimator: kPilotRounds rounds of kPilotBatches batches of half the size
   // (each round 1/16 of a 64-batch bake), from their own random streams. Only the per-point errors
@@ -170,7 +181,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   // first's (which corrects the first's noise and its model of what more effort buys). Their
   // estimates are thrown away, so that every kept batch has the same distribution (a pilot's
   // weight depending on its own values would bias the mean).
-  if (params.adaptive && estimator.adapts()) {
+  if (estimator.adapts()) {
     constexpr uint64_t kPilotBatches = 8;
     constexpr int kPilotRounds = 2;
     const uint32_t pilot_paths = std::max<uint32_t>(1, batch_paths / 2);
@@ -179,14 +190,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
       BatchStatistics pilot(slots);
       for (uint64_t b = 0; b < kPilotBatches; b += window) {
         const size_t w = static_cast<size_t>(std::min<uint64_t>(window, kPilotBatches - b));
-        tbb::parallel_for(size_t(0), w, [&](size_t j) {
-          std::fill(buffers[j].begin(), buffers[j].end(), 0.0);
-          counts[j] = estimator.run_batch(pilot_seed, round * kPilotBatches + b + j, pilot_paths, buffers[j]);
-        });
-        for (size_t j = 0; j < w; ++j) {
-          pilot.add(buffers[j]);
-          result.stats.pilot += counts[j];
-        }
+        run_window(pilot_seed, round * kPilotBatches + b, w, pilot_paths, pilot, result.stats.pilot);
         if (progress) {
           BakeProgress p;
           p.paths = result.stats.pilot.paths;
@@ -213,14 +217,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
       break;
     }
     const size_t w = static_cast<size_t>(std::min<uint64_t>(window, total_batches - batch));
-    tbb::parallel_for(size_t(0), w, [&](size_t j) {
-      std::fill(buffers[j].begin(), buffers[j].end(), 0.0);
-      counts[j] = estimator.run_batch(params.seed, batch + j, batch_paths, buffers[j]);
-    });
-    for (size_t j = 0; j < w; ++j) {
-      stats.add(buffers[j]);
-      result.stats.counts += counts[j];
-    }
+    run_window(params.seed, batch, w, batch_paths, stats, result.stats.counts);
     batch += w;
     const double now = seconds_since(t0);
     const std::vector<double> side_errors = point_side_errors(stats, emission, points);

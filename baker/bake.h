@@ -35,8 +35,6 @@ struct BakeParams {
   KernelParams kernel;
   int max_depth = 100000;   // safety net only (trace_context.h)
   double rr_threshold = 1.0;  // trace_context.h, russian_roulette
-  /// Let the estimator adapt its effort per point after a pilot (Estimator::adapt), if it can.
-  bool adaptive = true;
 };
 
 /// What the library tells its caller while it runs; the caller draws the progress bar.

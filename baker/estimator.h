@@ -35,7 +35,8 @@ struct BatchCounts {
 };
 
 /// What Estimator::adapt changed: how many points get more effort, how many of those are
-/// estimated from their own side alone, and the mean multiplier of the effort over all points.
+/// estimated from their own side alone, and the mean multiplier of the effort over the points it
+/// adapts (the probes, for the local estimator).
 struct Adaptation {
   size_t boosted = 0, gathers_only = 0;
   double mean_boost = 1.0;

@@ -209,8 +209,8 @@ Adaptation LocalEstimator::adapt(const std::vector<double>& point_side_error) {
   const double median = lit[lit.size() / 2];
   if (!(median > 0)) return a;
   std::vector<float> boost(n, 1.0f);
-  double sum = 0;
-  for (size_t i = 0; i < n; ++i) {
+  double sum = 0;  // over the probes
+  for (size_t i = pts_.surface_count; i < n; ++i) {
     if (e[i] > 0) {
       const double r = e[i] / median;
       boost[i] = static_cast<float>(std::clamp(gather_boost(i) * r * r, 1.0, kernel_.max_gather_boost));
@@ -223,7 +223,7 @@ Adaptation LocalEstimator::adapt(const std::vector<double>& point_side_error) {
       ++a.boosted;
       if (gathers_only(i)) ++a.gathers_only;
     }
-  a.mean_boost = sum / double(n);
+  a.mean_boost = sum / double(n - pts_.surface_count);
   if (a.boosted == 0) boost_.clear();
   return a;
 }

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-6, 1.0))
       ->capture_default_str();
   app.add_option("--max-depth", params.max_depth,
-                 "Safety cap on bounces per path (at albedo rho a cap of K loses rho^(K+1) of the light; docs/STABILITY.md)")
+                 "Safety cap on bounces per path (at albedo rho a cap of K loses about rho^K of the light; docs/bench-depth-cap.md)")
       ->check(CLI::Range(1, 100000000))
       ->capture_default_str();
   app.add_option("--connected-nodes", params.kernel.connected_nodes_per_path,
@@ -212,16 +212,17 @@ int main(int argc, char** argv) {
         {"paths", std::to_string(st.counts.paths)}};
     size_t output_vertices = 0;
     std::vector<DeringStats> dering_stats;  // per output, in the order written (.ply first)
+    auto dering_output = [&](int order, std::vector<float>& coeffs, size_t count, std::vector<std::pair<std::string, std::string>>& meta) {
+      dering_stats.push_back(dering_points(order, coeffs, count, dering_params));
+      meta.emplace_back("sh_dering", dering_note(dering_stats.back()));
+    };
     if (!ply_path.empty()) {
       ShMesh mesh = make_sh_mesh(points, result);
       mesh.metadata = common_meta;
       mesh.metadata.insert(mesh.metadata.begin() + 1, {"sh_function", "outgoing radiance"});
       mesh.metadata.push_back({"estimated_relative_error", std::to_string(st.vertex_error)});
       mesh.metadata.push_back({"max_edge", std::to_string(max_edge)});
-      if (dering) {
-        dering_stats.push_back(dering_points(mesh.order, mesh.coeffs, mesh.vertex_count(), dering_params));
-        mesh.metadata.emplace_back("sh_dering", dering_note(dering_stats.back()));
-      }
+      if (dering) dering_output(mesh.order, mesh.coeffs, mesh.vertex_count(), mesh.metadata);
       write_sh_ply(ply_path, mesh);
       output_vertices = mesh.vertex_count();
     }
@@ -233,10 +234,7 @@ int main(int argc, char** argv) {
       volume.metadata.push_back({"estimated_relative_error", std::to_string(st.probe_error)});
       volume.metadata.push_back({"voxel_size", std::to_string(probe_params.voxel)});
       volume.metadata.push_back({"probe_clearance", std::to_string(probes.clearance)});
-      if (dering) {
-        dering_stats.push_back(dering_points(volume.order, volume.coeffs, volume.probe_count(), dering_params));
-        volume.metadata.emplace_back("sh_dering", dering_note(dering_stats.back()));
-      }
+      if (dering) dering_output(volume.order, volume.coeffs, volume.probe_count(), volume.metadata);
       vdb_stats = write_sh_vdb(vdb_path, volume, !no_compress);
     }
 
