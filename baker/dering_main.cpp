@@ -67,19 +67,21 @@ int main(int argc, char** argv) {
   try {
     const auto t0 = std::chrono::steady_clock::now();
     DeringStats stats;
+    // Both files hold the same interleaved coefficients (coeffs[(p * (L+1)^2 + k) * 3 + c]).
+    auto dering_file = [&](auto& file, size_t points) {
+      if (file.order > kMaxDeringOrder)
+        throw InputError(in_path, "sh_order " + std::to_string(file.order) + ": deringing supports orders up to " +
+                                      std::to_string(kMaxDeringOrder));
+      stats = dering_points(file.order, file.coeffs, points, params);
+      file.metadata.emplace_back("sh_dering", dering_note(stats));
+    };
     if (ply) {
       ShMesh mesh = read_sh_ply(in_path);
-      if (mesh.order > kMaxDeringOrder)
-        throw InputError(in_path, "sh_order " + std::to_string(mesh.order) + ": deringing supports orders up to " + std::to_string(kMaxDeringOrder));
-      stats = dering_points(mesh.order, mesh.coeffs, mesh.vertex_count(), params);
-      mesh.metadata.emplace_back("sh_dering", dering_note(stats));
+      dering_file(mesh, mesh.vertex_count());
       write_sh_ply(out_path, mesh);
     } else {
       ShVolume volume = read_sh_vdb(in_path);
-      if (volume.order > kMaxDeringOrder)
-        throw InputError(in_path, "sh_order " + std::to_string(volume.order) + ": deringing supports orders up to " + std::to_string(kMaxDeringOrder));
-      stats = dering_points(volume.order, volume.coeffs, volume.probe_count(), params);
-      volume.metadata.emplace_back("sh_dering", dering_note(stats));
+      dering_file(volume, volume.probe_count());
       write_sh_vdb(out_path, volume);
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
