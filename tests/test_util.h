@@ -34,7 +34,7 @@ struct BakeSpec {
   double clearance_fraction = 0.25;
   /// The plain allocation of gathers (KernelParams's default) unless a test asks for the adaptive
   /// one (kAdaptiveGatherBoost).
-  double max_gather_boost = 1.0;
+  double max_gather_boost = KernelParams{}.max_gather_boost;
   /// References to measure the true error against (reference.h), e.g. "uniform:2".
   std::vector<std::string> references;
 };
