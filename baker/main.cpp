@@ -12,6 +12,7 @@
 #include "atomic_file.h"
 #include "bake.h"
 #include "error.h"
+#include "number_format.h"
 #include "progress_bar.h"
 #include "probe_grid.h"
 #include "reference.h"
@@ -220,8 +221,8 @@ int main(int argc, char** argv) {
       ShMesh mesh = make_sh_mesh(points, result);
       mesh.metadata = common_meta;
       mesh.metadata.insert(mesh.metadata.begin() + 1, {"sh_function", "outgoing radiance"});
-      mesh.metadata.push_back({"estimated_relative_error", std::to_string(st.vertex_error)});
-      mesh.metadata.push_back({"max_edge", std::to_string(max_edge)});
+      mesh.metadata.push_back({"estimated_relative_error", format_double(st.vertex_error)});
+      mesh.metadata.push_back({"max_edge", format_double(max_edge)});
       if (dering) dering_output(mesh.order, mesh.coeffs, mesh.vertex_count(), mesh.metadata);
       write_sh_ply(ply_path, mesh);
       output_vertices = mesh.vertex_count();
@@ -231,9 +232,9 @@ int main(int argc, char** argv) {
       ShVolume volume = make_sh_volume(points, probes, result);
       volume.metadata = common_meta;
       volume.metadata.insert(volume.metadata.begin() + 1, {"sh_function", "incident radiance"});
-      volume.metadata.push_back({"estimated_relative_error", std::to_string(st.probe_error)});
-      volume.metadata.push_back({"voxel_size", std::to_string(probe_params.voxel)});
-      volume.metadata.push_back({"probe_clearance", std::to_string(probes.clearance)});
+      volume.metadata.push_back({"estimated_relative_error", format_double(st.probe_error)});
+      volume.metadata.push_back({"voxel_size", format_double(probe_params.voxel)});
+      volume.metadata.push_back({"probe_clearance", format_double(probes.clearance)});
       if (dering) dering_output(volume.order, volume.coeffs, volume.probe_count(), volume.metadata);
       vdb_stats = write_sh_vdb(vdb_path, volume, !no_compress);
     }
