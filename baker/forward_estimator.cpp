@@ -40,7 +40,8 @@ void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vecto
 
   // Emitter strategy.
   {
-    const EmitterSample e = ctx_.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+    const Pcg32::Draw3 u = rng.uniform3();
+    const EmitterSample e = ctx_.emitters.sample(u.u1, u.u2, u.u3);
     const Vec3 to = e.position - p;
     const double d2 = glm::dot(to, to);
     if (d2 > 0) {
@@ -62,7 +63,8 @@ void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vecto
     const double u1 = rng.uniform(), u2 = rng.uniform();  // in this order
     w = sample_uniform_sphere(u1, u2);
   } else {
-    w = Frame(n).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+    const Pcg32::Draw2 u = rng.uniform2();
+    w = Frame(n).to_world(sample_cosine_hemisphere(u.u1, u.u2));
   }
   const double pdf = dir_pdf(w), c = point_factor(w);
   if (!(pdf > 0) || !(c > 0)) return;

@@ -21,7 +21,8 @@ struct PathNode {
 /// (the emitter point and every non-delta surface hit). Returns the number of rays traced.
 template <class Visit>
 int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
-  const EmitterSample e = ctx.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+  const Pcg32::Draw3 ue = rng.uniform3();
+  const EmitterSample e = ctx.emitters.sample(ue.u1, ue.u2, ue.u3);
   PathNode node;
   node.position = e.position;
   node.normal = e.normal;
@@ -33,7 +34,8 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
   visit(node);
   const Vec3 beta0 = node.beta;
   Vec3 throughput(1.0);  // product of the f cos / pdf factors and roulette weights
-  Vec3 dir = Frame(e.normal).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+  const Pcg32::Draw2 ud = rng.uniform2();
+  Vec3 dir = Frame(e.normal).to_world(sample_cosine_hemisphere(ud.u1, ud.u2));
   Vec3 origin = e.position + e.normal * ctx.tracer.epsilon();
   int rays = 0;
   for (int depth = 1; depth <= ctx.max_depth; ++depth) {
@@ -49,7 +51,8 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
     node.depth = depth;
     if (!m.reflects()) break;
     if (!m.mirror) visit(node);
-    const BsdfSample b = bsdf_sample(m, node.normal, node.wi, rng.uniform(), rng.uniform(), rng.uniform());
+    const Pcg32::Draw3 ub = rng.uniform3();
+    const BsdfSample b = bsdf_sample(m, node.normal, node.wi, ub.u1, ub.u2, ub.u3);
     if (!b.valid) break;
     throughput *= b.weight;
     if (!russian_roulette(throughput, rng, ctx.rr_threshold)) break;

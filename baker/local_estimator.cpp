@@ -29,6 +29,7 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
   auto b_of = [](double r) { return r > 0 ? 1.0 / (r * r) : std::numeric_limits<double>::infinity(); };
   clamp_b_ = b_of(kernel.clamp_radius);
   probe_clamp_b_ = b_of(kernel.probe_clamp_radius);
+  for (const Material& m : ctx.scene.materials) has_mirrors_ = has_mirrors_ || (m.mirror && m.reflects());
   // Pilot: the mean number of connectable nodes per light path, from a fixed stream so that the
   // stride (and so the bake) does not depend on anything but the scene and the settings.
   constexpr int kPilotPaths = 256;
@@ -80,12 +81,7 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
       g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b(i));
     }
     const Vec3 side_normal = (cos_p >= 0 ? 1.0 : -1.0) * pts_.normal[i];
-    ShadowRay ray;
-    ray.org = p + side_normal * eps;
-    ray.dir = node_org - ray.org;
-    ray.tnear = 0;
-    ray.tfar = 1.0 - 1e-4;
-    rays.push_back(ray);
+    rays.push_back(shadow_ray_between(ctx_, p + side_normal * eps, node_org));
     pending.push_back({i, static_cast<uint8_t>(side), node.beta * f * (g * weight), w});
     if (rays.size() == kRayChunk) flush(rays, pending, accum, sh, counts);
   }
@@ -107,7 +103,16 @@ void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& p
 // so a cosine-distributed direction (pdf cos_p / pi) gives the estimate  pi L (1 - b/G)^+ B_k, and
 // for a mirror vertex or a probe (G = cos_y / d^2, uniform directions, pdf 1 / (4 pi))
 // 4 pi L (1 - b/G)^+ Y_k.
-// G > b needs d < b^(-1/2) = clamp_radius, so the gather ray stops there.
+// G > b needs d < b^(-1/2) = clamp_radius, so the gather ray stops there, unless the scene has
+// mirrors (below).
+// Mirrors: the light paths never connect a mirror node (a delta BSDF), so the radiance that
+// reaches p straight off a mirror y, L_r(y -> p) = Ks L(y, reflected direction), is in no
+// connection at all. The integral over the sphere splits exactly into directions whose first hit
+// is a mirror and the rest; the gather's direction strategy estimates the first part whole,
+// pi L_r c / p_dir (4 pi L_r for an incident field) with weight 1 at any distance, continued
+// through the mirror chain by estimate_reflected_radiance (which, after a delta bounce, counts an
+// emitter it hits with weight 1). A mirror's own emission Le is not in that part: emitter points
+// are connected like any node, so it is clamped and compensated as above.
 // L = Le + L_reflected. A direction rarely finds a small emitter, so the Le part is sampled twice,
 // by the direction and by a point on the emitters (as the light paths choose theirs), combined by
 // the power heuristic (Veach 1997): without the second, the clamped part of the direct light of a
@@ -127,7 +132,8 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   // Emitter strategy, for the Le part of the near field.
   {
     ++counts.gather_rays;
-    const EmitterSample e = ctx_.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+    const Pcg32::Draw3 u = rng.uniform3();
+    const EmitterSample e = ctx_.emitters.sample(u.u1, u.u2, u.u3);
     const Vec3 to = e.position - p;
     const double d2 = glm::dot(to, to);
     if (d2 > 0) {
@@ -150,30 +156,48 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
     const double u1 = rng.uniform(), u2 = rng.uniform();  // in this order
     dir = sample_uniform_sphere(u1, u2);
   } else {
-    dir = Frame(n_side).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()));
+    const Pcg32::Draw2 u = rng.uniform2();
+    dir = Frame(n_side).to_world(sample_cosine_hemisphere(u.u1, u.u2));
   }
   const double pdf = dir_pdf(dir), c = point_factor(dir);
   if (!(pdf > 0) || !(c > 0)) return;
   Hit hit;
   ++counts.gather_rays;
-  if (!ctx_.tracer.intersect(origin_toward(dir), dir, 0.0, 1.0 / std::sqrt(b), hit)) return;
+  // Without mirrors only the near field (d < clamp radius) can contribute; with them, a mirror at
+  // any distance can.
+  const double reach = has_mirrors_ ? std::numeric_limits<double>::infinity() : 1.0 / std::sqrt(b);
+  if (!ctx_.tracer.intersect(origin_toward(dir), dir, 0.0, reach, hit)) return;
   const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
+  const bool via_mirror = ctx_.scene.material_of(y.triangle).mirror;
   const Vec3 to_y = y.position - p;
   const double d2 = glm::dot(to_y, to_y);
   const double cos_y = std::abs(glm::dot(y.face_normal, dir));
   const double g = cos_y * c / d2;
-  if (!(g > b)) return;
+  // (1 - b/G)^+: the share of this direction's kernel that the light paths' clamp left out.
+  const double near = g > b ? 1.0 - b / g : 0.0;
+  if (!(near > 0) && !via_mirror) return;
   const Vec3 wo = -dir;
-  RadianceEstimate est = estimate_reflected_radiance(ctx_, y, wo, rng);
-  counts.gather_rays += est.rays;
-  Vec3 radiance = est.radiance;
-  const Vec3 le = emitted_radiance(ctx_.scene, y, wo);
-  if (le.x > 0 || le.y > 0 || le.z > 0) {
-    const double p_light = ctx_.emitters.pdf_area(y.triangle) * d2 / std::max(cos_y, 1e-300);
-    radiance += le * power_heuristic(pdf, p_light);
+  Vec3 radiance(0.0);
+  // The reflected part. Off a mirror no light-path node was ever connected to the point (a delta
+  // BSDF cannot be), so all of it comes from here, with weight 1; off anything else the
+  // connections carried min(G, b) of it and the gather adds the rest.
+  if (via_mirror || near > 0) {
+    RadianceEstimate est = estimate_reflected_radiance(ctx_, y, wo, rng);
+    counts.gather_rays += est.rays;
+    radiance += est.radiance * (via_mirror ? 1.0 : near);
+  }
+  // The emitted part. Emitter points (depth 0) are connected whatever their material, an
+  // emissive mirror's too, so emission is clamped and compensated like any other node's, and the
+  // emitter strategy above shares it (power heuristic).
+  if (near > 0) {
+    const Vec3 le = emitted_radiance(ctx_.scene, y, wo);
+    if (le.x > 0 || le.y > 0 || le.z > 0) {
+      const double p_light = ctx_.emitters.pdf_area(y.triangle) * d2 / std::max(cos_y, 1e-300);
+      radiance += le * (power_heuristic(pdf, p_light) * near);
+    }
   }
   if (!(radiance.x > 0 || radiance.y > 0 || radiance.z > 0)) return;
-  counts.compensated_c0 += lobes_.deposit(i, side, radiance * (scale * c / pdf * (1.0 - b / g)), dir, accum, sh);
+  counts.compensated_c0 += lobes_.deposit(i, side, radiance * (scale * c / pdf), dir, accum, sh);
 }
 
 // Adaptive compensation, for probes. After each pilot (bake.cpp runs two), probe i's relative
@@ -246,9 +270,12 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   }
   flush(rays, pending, accum, sh, counts);
   // Gathers are averaged over their count; the caller divides the whole batch by `paths`.
-  if (kernel_.gathers_per_path > 0) {
+  // Gathers carry the clamped near field and, where the scene has mirrors, all the light that
+  // reaches a point straight off a mirror: then they run even with the clamp or the
+  // compensation turned off (at least one per point and batch), or that light would be lost.
+  if (kernel_.gathers_per_path > 0 || has_mirrors_) {
     for (uint32_t i = 0; i < pts_.size(); ++i) {
-      if (!std::isfinite(clamp_b(i))) continue;  // no clamp, nothing to compensate
+      if (!std::isfinite(clamp_b(i)) && !has_mirrors_) continue;  // no clamp, nothing to compensate
       if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
       const int gathers = std::max(1, static_cast<int>(std::lround(kernel_.gathers_per_path * gather_boost(i) * paths)));
       const double scale = double(paths) / gathers;

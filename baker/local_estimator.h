@@ -97,6 +97,7 @@ class LocalEstimator final : public Estimator {
   const SamplePoints& pts_;
   KernelParams kernel_;
   double clamp_b_, probe_clamp_b_;  // b = 1 / radius^2, or +inf
+  bool has_mirrors_ = false;        // some material is a reflecting mirror: gathers also carry what reaches a point off one
   uint32_t stride_ = 1;
   double mean_nodes_ = 0;
   std::vector<float> boost_;        // per point; empty: 1 everywhere

@@ -20,7 +20,8 @@ RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const Surf
     const Vec3 n = s.facing_normal;  // faces wo
     if (!m.mirror) {
       // Emitter sample: f Le cos_s / p_light, weighted against the BSDF's pdf for the same direction.
-      const EmitterSample e = ctx.emitters.sample(rng.uniform(), rng.uniform(), rng.uniform());
+      const Pcg32::Draw3 u = rng.uniform3();
+      const EmitterSample e = ctx.emitters.sample(u.u1, u.u2, u.u3);
       const Vec3 to = e.position - s.position;
       const double d2 = glm::dot(to, to);
       if (d2 > 0) {
@@ -39,7 +40,8 @@ RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const Surf
         }
       }
     }
-    const BsdfSample b = bsdf_sample(m, n, wo, rng.uniform(), rng.uniform(), rng.uniform());
+    const Pcg32::Draw3 u3 = rng.uniform3();
+    const BsdfSample b = bsdf_sample(m, n, wo, u3.u1, u3.u2, u3.u3);
     if (!b.valid) break;
     const double p_bsdf = b.delta ? 0.0 : bsdf_pdf(m, n, wo, b.wo);
     throughput *= b.weight;

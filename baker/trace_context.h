@@ -1,6 +1,8 @@
 // What every path-tracing routine needs to see of the scene: geometry, rays, emitters and the path limits.
 #pragma once
 
+#include <algorithm>
+
 #include "emitters.h"
 #include "ray_tracer.h"
 #include "rng.h"
@@ -37,14 +39,29 @@ inline SurfaceHit make_surface_hit(const Scene& scene, const Hit& hit, const Vec
   return s;
 }
 
-/// Whether the emitter point e is visible from `org` (already offset off its surface): one shadow
-/// ray to just in front of e, stopping short of it.
-inline bool emitter_point_visible(const TraceContext& ctx, const Vec3& org, const EmitterSample& e) {
+/// A shadow ray between two points that are both already offset off their surfaces (by the
+/// tracer's epsilon along the side's normal), tested over the whole segment but the last
+/// kShadowStopShare of an epsilon. The end point lies an epsilon in front of its own surface, so
+/// that surface cannot block it, and anything nearer the end than that is round-off. (A stop at a
+/// fixed fraction of the length, as before, left the last 1e-4 of a ray untested: at the scene's
+/// size that is ten epsilons, and a node that near a contact line, e.g. on the floor beside a wall
+/// that stands on it, was connected through the wall to the whole room behind it.)
+inline constexpr double kShadowStopShare = 0.01;
+inline ShadowRay shadow_ray_between(const TraceContext& ctx, const Vec3& from, const Vec3& to) {
   ShadowRay ray;
-  ray.org = org;
-  ray.dir = (e.position + e.normal * ctx.tracer.epsilon()) - org;
+  ray.org = from;
+  ray.dir = to - from;
   ray.tnear = 0;
-  ray.tfar = 1.0 - 1e-4;
+  const double len = glm::length(ray.dir);
+  ray.tfar = len > 0 ? std::max(0.0, 1.0 - kShadowStopShare * ctx.tracer.epsilon() / len) : 0.0;
+  ray.blocked = false;
+  return ray;
+}
+
+/// Whether the emitter point e is visible from `org` (already offset off its surface): one shadow
+/// ray to just in front of e.
+inline bool emitter_point_visible(const TraceContext& ctx, const Vec3& org, const EmitterSample& e) {
+  ShadowRay ray = shadow_ray_between(ctx, org, e.position + e.normal * ctx.tracer.epsilon());
   ctx.tracer.occluded({&ray, 1});
   return !ray.blocked;
 }

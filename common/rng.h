@@ -28,6 +28,26 @@ class Pcg32 {
   /// Uniform double in [0, 1), 53 random bits would need two draws; 32 are plenty here.
   double uniform() { return next_u32() * (1.0 / 4294967296.0); }
 
+  /// Two and three draws in a fixed order, for call sites that need several at once. C++ leaves
+  /// the order in which function arguments are evaluated unspecified, so `f(rng.uniform(),
+  /// rng.uniform())` gives GCC and Clang builds different bakes for one seed; these are the only
+  /// way shbake draws several numbers for one call. The LAST element is drawn first: that is the
+  /// order GCC (right to left on x86-64) gave the argument lists they replaced, so bakes made by
+  /// earlier GCC builds stay bit-identical.
+  struct Draw2 { double u1, u2; };
+  struct Draw3 { double u1, u2, u3; };
+  Draw2 uniform2() {
+    const double u2 = uniform();
+    const double u1 = uniform();
+    return {u1, u2};
+  }
+  Draw3 uniform3() {
+    const double u3 = uniform();
+    const double u2 = uniform();
+    const double u1 = uniform();
+    return {u1, u2, u3};
+  }
+
  private:
   uint64_t state_ = 0;
   uint64_t inc_ = 1;
