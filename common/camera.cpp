@@ -3,11 +3,14 @@
 
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
+
+#include "number_format.h"
 
 namespace shbake {
 
@@ -27,17 +30,15 @@ Camera parse_camera(const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (...) {
-      used = 0;
-    }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
-    if (used == 0 || used != item.size() || !std::isfinite(x))
+    // Spaces around a number are what people type ("278, 273, -800"); parse_double reads the rest
+    // exactly, subnormals included, which std::stod refuses although format_camera can write them.
+    size_t first = 0, last = item.size();
+    while (first < last && std::isspace(static_cast<unsigned char>(item[first]))) ++first;
+    while (last > first && std::isspace(static_cast<unsigned char>(item[last - 1]))) --last;
+    const std::optional<double> x = parse_double(std::string_view(item).substr(first, last - first));
+    if (!x || !std::isfinite(*x))
       throw std::invalid_argument("'" + item + "' is not a number (expected ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees)");
-    v.push_back(x);
+    v.push_back(*x);
   }
   if (v.size() != 10)
     throw std::invalid_argument("expected 10 numbers ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees, got " + std::to_string(v.size()));
@@ -54,10 +55,14 @@ Camera parse_camera(const std::string& text) {
 }
 
 std::string format_camera(const Camera& c) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", c.eye[0], c.eye[1], c.eye[2], c.target[0],
-                c.target[1], c.target[2], c.up[0], c.up[1], c.up[2], c.fovy_degrees);
-  return buf;
+  // The shortest text that reads back bit for bit: "%.9g" kept 9 of the 17 digits a double needs,
+  // so a camera copied from the viewer (key H) came back a little elsewhere.
+  std::string s;
+  for (const double x : {c.eye[0], c.eye[1], c.eye[2], c.target[0], c.target[1], c.target[2], c.up[0], c.up[1], c.up[2], c.fovy_degrees}) {
+    if (!s.empty()) s += ',';
+    s += format_double(x);
+  }
+  return s;
 }
 
 CameraFrame camera_frame(const Camera& c) {

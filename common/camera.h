@@ -22,7 +22,8 @@ struct Camera {
 /// wrong (count, a non-number, eye == target, up parallel to the view, fovy outside (0, 180)).
 Camera parse_camera(const std::string& text);
 
-/// The inverse of parse_camera, with enough digits to round-trip.
+/// The inverse of parse_camera: each number in its shortest form that parses back bit for bit
+/// (format_double), so parse_camera(format_camera(c)) == c exactly.
 std::string format_camera(const Camera& camera);
 
 /// Orthonormal camera frame: forward (eye toward target), right = forward x up, true up = right x forward.

@@ -1,6 +1,7 @@
 // Binary PLY reader and writer for per-vertex SH coefficients. See sh_ply.h for the layout.
 #include "sh_ply.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -132,6 +133,7 @@ struct Element {
   std::string name;
   size_t count = 0;
   std::vector<Property> props;
+  long line = 0;  // of its header line, for messages
 };
 
 }  // namespace
@@ -185,6 +187,7 @@ ShMesh read_sh_ply(const std::string& path) {
       ls >> e.name >> count;
       if (!ls || count < 0) throw InputError(path, line_no, "malformed element line");
       e.count = static_cast<size_t>(count);
+      e.line = line_no;
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) throw InputError(path, line_no, "property before any element");
@@ -209,6 +212,14 @@ ShMesh read_sh_ply(const std::string& path) {
   }
   if (!format_ok) throw InputError(path, "PLY header has no format line");
   if (mesh.order < 0) throw InputError(path, "not an SH file: no 'comment sh_order' in the header (a plain mesh?)");
+  // The body is read in header order and faces are checked against the vertices read so far: without
+  // a vertex element a file of faces was read as an empty mesh (or its faces called out of range),
+  // and faces declared first were all out of range. Say what is wrong instead.
+  const auto vertex_element = std::find_if(elements.begin(), elements.end(), [](const Element& e) { return e.name == "vertex"; });
+  if (vertex_element == elements.end())
+    throw InputError(path, "no 'element vertex' in the header (expected element vertex, then element face)");
+  for (auto e = elements.begin(); e != vertex_element; ++e)
+    if (e->name == "face") throw InputError(path, e->line, "element face comes before element vertex (expected the vertices first)");
   const int nk = mesh.coeff_count();
 
   for (const Element& e : elements) {
@@ -340,7 +351,6 @@ ShMesh read_sh_ply(const std::string& path) {
         }
     }
   }
-  if (mesh.positions.empty() && elements.empty()) throw InputError(path, "PLY file has no vertex element");
   return mesh;
 }
 

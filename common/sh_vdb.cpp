@@ -15,6 +15,7 @@
 #include <openvdb/openvdb.h>
 
 #include "error.h"
+#include "number_format.h"
 #include "sh_ply.h"
 
 namespace shbake {
@@ -24,6 +25,11 @@ namespace {
 void initialize_openvdb() {
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
+}
+
+/// "(i, j, k)": a voxel's index coordinates, for messages.
+std::string voxel_text(const std::array<int32_t, 3>& c) {
+  return "(" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + ")";
 }
 
 void put_metadata(openvdb::MetaMap& m, const ShVolume& v) {
@@ -54,7 +60,17 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
         !std::isfinite(v.offsets[p][2]))
       throw InputError(path, "refusing to write a non-finite value at probe " + std::to_string(p));
 
-  const auto transform = openvdb::math::Transform::createLinearTransform(v.voxel);
+  // OpenVDB refuses a scale whose cube is under 3e-15 (a voxel under about 1.45e-5) with an
+  // ArithmeticError that names no file; refuse it here with the number and what to do.
+  openvdb::math::Transform::Ptr transform;
+  try {
+    if (!(std::isfinite(v.voxel) && v.voxel > 0)) throw openvdb::ArithmeticError("not a positive number");
+    transform = openvdb::math::Transform::createLinearTransform(v.voxel);
+  } catch (const openvdb::ArithmeticError&) {
+    throw InputError(path, "voxel size " + format_double(v.voxel) +
+                               " cannot be stored: OpenVDB's transform needs a positive voxel whose cube is at least 3e-15 "
+                               "(a voxel of about 1.45e-5 or more; scale the scene up)");
+  }
   openvdb::GridPtrVec grids;
   for (size_t k = 0; k < nk; ++k) {
     auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
@@ -182,16 +198,22 @@ ShVolume read_sh_vdb(const std::string& path) {
       const openvdb::Vec3s val = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
       for (int c = 0; c < 3; ++c) {
         if (!std::isfinite(val[c]))
-          throw InputError(path, "grid sh_" + std::to_string(k) + ": non-finite coefficient at voxel (" + std::to_string(v.coords[p][0]) +
-                                     ", " + std::to_string(v.coords[p][1]) + ", " + std::to_string(v.coords[p][2]) + ")");
+          throw InputError(path, "grid sh_" + std::to_string(k) + ": non-finite coefficient at voxel " + voxel_text(v.coords[p]));
         v.coeffs[(p * nk + k) * 3 + c] = val[c];
       }
     }
   }
+  // rel_error and probe_offset are checked like the coefficients: a NaN here went on into the
+  // viewer's probe texture and, in a --reference, into the noise reported beside the true error.
   if (auto it = by_name.find("rel_error"); it != by_name.end())
     if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(it->second)) {
       auto acc = g->getConstAccessor();
-      for (size_t p = 0; p < v.coords.size(); ++p) v.rel_errors[p] = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
+      for (size_t p = 0; p < v.coords.size(); ++p) {
+        const float e = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
+        if (!std::isfinite(e))
+          throw InputError(path, "grid rel_error: non-finite relative error " + format_double(e) + " at voxel " + voxel_text(v.coords[p]));
+        v.rel_errors[p] = e;
+      }
     }
   if (auto it = by_name.find("probe_offset"); it != by_name.end())
     if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(it->second)) {
@@ -200,6 +222,9 @@ ShVolume read_sh_vdb(const std::string& path) {
         const openvdb::Coord c(v.coords[p][0], v.coords[p][1], v.coords[p][2]);
         if (acc.isValueOn(c)) {
           const auto o = acc.getValue(c);
+          if (!std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2]))
+            throw InputError(path, "grid probe_offset: non-finite offset (" + format_double(o[0]) + ", " + format_double(o[1]) + ", " +
+                                       format_double(o[2]) + ") at voxel " + voxel_text(v.coords[p]));
           v.offsets[p] = {o[0], o[1], o[2]};
           v.moved[p] = 1;
         }

@@ -45,11 +45,13 @@ struct VdbWriteStats {
 };
 
 /// Writes atomically (temporary file, then rename); Blosc compression if `compress` (where the
-/// library has it). Throws InputError on a non-finite value or an I/O failure.
+/// library has it). Throws InputError on a non-finite value, a voxel too small for OpenVDB's
+/// transform (under about 1.45e-5) or an I/O failure.
 VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& volume, bool compress = true);
 
 /// Reads a file written by write_sh_vdb. Throws InputError naming the file when it is missing,
-/// not a VDB, or lacks the sh_* grids or their metadata.
+/// not a VDB, or lacks the sh_* grids or their metadata, and naming the grid and the voxel where an
+/// active probe's coefficient, rel_error or probe_offset is not finite.
 ShVolume read_sh_vdb(const std::string& path);
 
 }  // namespace shbake

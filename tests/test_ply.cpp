@@ -95,6 +95,35 @@ TEST(Ply, FailedWriteKeepsTheOldFile) {
   std::filesystem::remove(path);
 }
 
+// Faces index the vertices: a file without the vertex element, or with the faces first, is refused
+// by name (once, the first was read as an empty mesh and the second said "vertex index out of range").
+TEST(Ply, FacesNeedTheVertexElementBeforeThem) {
+  const std::string path = temp_path("faces-only.ply");
+  const std::string head = "ply\nformat binary_little_endian 1.0\ncomment sh_order 0\n";
+  const std::string face_element = "element face 0\nproperty list uchar int vertex_indices\n";
+  write_text(path, head + face_element + "end_header\n");
+  EXPECT_NE(error_of(path).find("faces-only.ply: no 'element vertex' in the header"), std::string::npos) << error_of(path);
+
+  // Faces first, then three vertices; a reader that reads in header order has no vertices yet.
+  std::string vertex_props;
+  for (const char* p : {"x", "y", "z", "nx", "ny", "nz", "sh_r_0", "sh_g_0", "sh_b_0"}) vertex_props += std::string("property float ") + p + "\n";
+  const std::string vertex_element = "element vertex 3\n" + vertex_props;
+  std::string body(1, char(3));
+  for (int32_t i : {0, 1, 2}) body.append(reinterpret_cast<const char*>(&i), 4);
+  for (int v = 0; v < 3; ++v)
+    for (float x : {float(v), 0.f, 0.f, 0.f, 0.f, 1.f, 1.f, 1.f, 1.f}) body.append(reinterpret_cast<const char*>(&x), 4);
+  write_text(path, head + "element face 1\nproperty list uchar int vertex_indices\n" + vertex_element + "end_header\n" + body);
+  EXPECT_NE(error_of(path).find("faces-only.ply:4: element face comes before element vertex"), std::string::npos) << error_of(path);
+
+  // The same elements in the usual order read, and so does a file of no faces and no vertices.
+  std::string ordered_body = body.substr(13) + body.substr(0, 13);
+  write_text(path, head + vertex_element + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + ordered_body);
+  EXPECT_EQ(read_sh_ply(path).faces.size(), 1u);
+  write_text(path, head + "element vertex 0\n" + vertex_props + face_element + "end_header\n");
+  EXPECT_EQ(read_sh_ply(path).vertex_count(), 0u);
+  std::filesystem::remove(path);
+}
+
 TEST(Ply, BadFilesGiveClearMessages) {
   const std::string path = temp_path("bad.ply");
   EXPECT_NE(error_of(temp_path("does-not-exist.ply")).find("cannot open"), std::string::npos);

@@ -16,8 +16,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 def ply(name, order=0, count=3, fmt="binary_little_endian", magic="ply", sh_order_line=None,
         props=None, values=None, body_bytes=None, faces=((0, 1, 2),), face_prop="property list uchar int vertex_indices",
-        face_data=None, end_header=True):
-    """A small SH PLY: header lines, then `count` vertices of float x y z nx ny nz, sh_*_k, uchar sample_kind."""
+        face_data=None, end_header=True, vertex_element=True):
+    """A small SH PLY: header lines, then `count` vertices of float x y z nx ny nz, sh_*_k, uchar sample_kind.
+
+    vertex_element=False leaves the vertex element (its header lines and its data) out, faces only."""
     nk = (order + 1) ** 2
     if props is None:
         props = ["float " + p for p in ("x", "y", "z", "nx", "ny", "nz")]
@@ -25,14 +27,15 @@ def ply(name, order=0, count=3, fmt="binary_little_endian", magic="ply", sh_orde
         props += ["uchar sample_kind"]
     head = [magic, "format %s 1.0" % fmt, "comment shbake_format 1"]
     head.append(sh_order_line if sh_order_line is not None else "comment sh_order %d" % order)
-    head.append("element vertex %d" % count)
-    head += ["property " + p for p in props]
+    if vertex_element:
+        head.append("element vertex %d" % count)
+        head += ["property " + p for p in props]
     head.append("element face %d" % len(faces))
     head.append(face_prop)
     if end_header:
         head.append("end_header")
     body = b""
-    for v in range(3):
+    for v in range(3 if vertex_element else 0):
         vals = [float(v), 0.0, 0.0, 0.0, 0.0, 1.0] + [1.0] * (3 * nk) if values is None else values(v)
         body += struct.pack("<%df" % len(vals), *vals) + struct.pack("<B", 0 if v < 2 else 1)
     if face_data is not None:
@@ -83,6 +86,7 @@ def main():
         f.seek(start + 36)  # vertex 0's sample_kind
         f.write(bytes([9]))
     open(os.path.join(HERE, "ply-empty.ply"), "wb").close()
+    ply("ply-face-without-vertex-element.ply", vertex_element=False)
 
     # VDB
     def sh_grid(k, value=1.0, grid_type=vdb.Vec3SGrid):
@@ -113,6 +117,18 @@ def main():
     nan_grid = sh_grid(0)
     nan_grid.getAccessor().setValueOn((1, 0, 1), (1.0, math.nan, 1.0))  # copyFromArray drops NaN voxels
     vdb.write(path("vdb-nan-coefficient.vdb"), grids=[nan_grid], metadata={"sh_order": 0})
+    # A valid sh_0 beside a NaN where the per-probe grids hold a value for an active probe.
+    rel_error = vdb.FloatGrid()
+    rel_error.name = "rel_error"
+    rel_error.transform = vdb.createLinearTransform(0.5)
+    rel_error.copyFromArray(np.full((2, 2, 2), 0.01, dtype=np.float32))
+    rel_error.getAccessor().setValueOn((1, 0, 1), math.nan)
+    vdb.write(path("vdb-nan-rel-error.vdb"), grids=[sh_grid(0), rel_error], metadata={"sh_order": 0})
+    offset = vdb.Vec3SGrid()
+    offset.name = "probe_offset"
+    offset.transform = vdb.createLinearTransform(0.5)
+    offset.getAccessor().setValueOn((1, 0, 1), (0.0, math.nan, 0.0))
+    vdb.write(path("vdb-nan-probe-offset.vdb"), grids=[sh_grid(0), offset], metadata={"sh_order": 0})
 
 
 if __name__ == "__main__":
