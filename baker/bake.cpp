@@ -10,6 +10,7 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
+#include "batch_statistics.h"
 #include "forward_estimator.h"
 #include "rng.h"
 #include "sh.h"
@@ -21,30 +22,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-/// Running sums of the batch estimates, reduced in batch order so that the result does not depend
-/// on which thread computed which batch.
-struct BatchStatistics {
-  std::vector<double> sum, sum_sq;
-  uint64_t n = 0;
-  explicit BatchStatistics(size_t slots) : sum(slots, 0.0), sum_sq(slots, 0.0) {}
-  void add(const std::vector<double>& b) {
-    for (size_t j = 0; j < b.size(); ++j) {
-      sum[j] += b[j];
-      sum_sq[j] += b[j] * b[j];
-    }
-    ++n;
-  }
-  double mean(size_t j) const { return n ? sum[j] / double(n) : 0.0; }
-  /// Standard error of the mean of batch estimates: sqrt(sample variance / n).
-  double std_error(size_t j) const {
-    if (n < 2) return 0.0;
-    const double m = mean(j);
-    const double var = std::max(0.0, (sum_sq[j] / double(n) - m * m) * double(n) / double(n - 1));
-    return std::sqrt(var / double(n));
-  }
-};
-
 
 /// Relative standard error of every point side, sqrt(sum_k,c se^2 / (sum_k,c mean^2 + eps)) (by
 /// Parseval, the relative RMS standard error of its radiance over directions); index 2 i + side;
@@ -61,7 +38,7 @@ std::vector<double> point_side_errors(const BatchStatistics& s, const std::vecto
       for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
         for (int c = 0; c < 3; ++c) {
           const size_t j = points.slot(i, side, k, c);
-          const double e = s.n >= 2 ? s.std_error(j) : 0.0, m = s.mean(j) + emission[j];
+          const double e = s.std_error(j), m = s.mean(j) + emission[j];
           e2 += e * e;
           v2 += m * m;
           r2 += s.mean(j) * s.mean(j);
@@ -124,7 +101,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     c.seconds = now;
     c.paths = bs.counts.paths;
     c.rays = bs.counts.rays();
-    c.batches = st.n;
+    c.batches = st.count();
     c.relative_error = relative_error(side_errors);
     if (params.reference) {
       for (size_t j = 0; j < slots; ++j) current[j] = st.mean(j) + emission[j];
@@ -212,7 +189,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   result.stats.stopped_by = "paths";
   while (batch < total_batches) {
     const double elapsed = seconds_since(t0);
-    if (params.seconds > 0 && elapsed >= params.seconds && stats.n >= 2) {
+    if (params.seconds > 0 && elapsed >= params.seconds && stats.count() >= 2) {
       result.stats.stopped_by = "time";
       break;
     }
@@ -225,9 +202,9 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value from
     // n batches: stop once the error is below the target by that margin, so that the true error
     // is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
-    const double margin = stats.n >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * double(stats.n - 1)) : 2.0;
+    const double margin = stats.count() >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * double(stats.count() - 1)) : 2.0;
     const bool reached =
-        params.target_error > 0 && stats.n >= kMinBatchesForTarget && rel > 0 && rel * margin <= params.target_error;
+        params.target_error > 0 && stats.count() >= kMinBatchesForTarget && rel > 0 && rel * margin <= params.target_error;
     const bool last = batch >= total_batches || reached || (params.seconds > 0 && now >= params.seconds);
     const bool at_checkpoint = now >= next_checkpoint || last;
     double truth = -1;
@@ -249,7 +226,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
       p.relative_error = rel;
       p.true_error = truth;
       p.target_error = params.target_error;
-      p.batches = stats.n;
+      p.batches = stats.count();
       if (!progress(p)) {
         result.stats.interrupted = true;
         result.stats.stopped_by = "interrupted";
@@ -262,7 +239,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     }
   }
   result.stats.seconds = seconds_since(t0);
-  result.stats.batches = stats.n;
+  result.stats.batches = stats.count();
   result.mean.resize(slots);
   result.std_error.resize(slots);
   for (size_t j = 0; j < slots; ++j) {
