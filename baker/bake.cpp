@@ -23,12 +23,26 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// Relative standard error of every point side, sqrt(sum_k,c se^2 / (sum_k,c mean^2 + eps)) (by
-/// Parseval, the relative RMS standard error of its radiance over directions); index 2 i + side;
-/// -1 where the side is dark. Emission is exact and counts in the means. eps (DESIGN.md's
-/// regulariser of the relative MSE) is kErrorFloor^2 times the median lit sum of squares: a side
-/// darker than 1% of the median is judged against that 1%, so a faint leak of light into a closed
-/// solid does not read as a 100% error.
+/// A side's signal is taken as at least this share of its measured sum of squares (see
+/// point_side_errors): where the means are no more than their own noise, the figure reads about
+/// 1 / sqrt(kMinSignalShare) = 10 (1000%), "noise alone", instead of dividing by zero or less.
+constexpr double kMinSignalShare = 1e-2;
+
+/// Relative standard error of every point side, sqrt(sum_k,c se^2 / (S + eps)) (by Parseval, the
+/// relative RMS standard error of its radiance over directions); index 2 i + side; -1 where the
+/// side is dark. Emission is exact and counts in the means.
+///
+/// S estimates the side's true sum of squares sum_k,c C^2. The bake's mean m of a coefficient is
+/// C + d, with d its error: E[d] = 0 and E[d^2] = sigma^2 / n, which se^2 = s^2 / n estimates
+/// without bias (s^2 the sample variance of the n batch means). So E[m^2] = C^2 + sigma^2 / n, and
+/// sum m^2 overstates sum C^2 by the side's own error: sqrt(sum se^2 / sum m^2) reads e / sqrt(1 + e^2)
+/// for a true e (71% for 100%, never above 100%), worst at high orders, whose upper bands are
+/// mostly noise. S = sum m^2 - sum se^2 is unbiased; it is floored at kMinSignalShare sum m^2, for
+/// the sides where the difference is lost in its own noise (or negative).
+///
+/// eps (DESIGN.md's regulariser of the relative MSE) is kErrorFloor^2 times the median S over lit
+/// sides: a side darker than 1% of the median is judged against that 1%, so a faint leak of light
+/// into a closed solid does not read as a 100% error.
 std::vector<double> point_side_errors(const BatchStatistics& s, const std::vector<double>& emission, const SamplePoints& points) {
   std::vector<double> out(points.size() * 2, -1.0), val2(points.size() * 2, 0.0), err2(points.size() * 2, 0.0),
       recv2(points.size() * 2, 0.0);
@@ -43,7 +57,7 @@ std::vector<double> point_side_errors(const BatchStatistics& s, const std::vecto
           v2 += m * m;
           r2 += s.mean(j) * s.mean(j);
         }
-      val2[2 * i + side] = v2;
+      val2[2 * i + side] = std::max(v2 - e2, kMinSignalShare * v2);
       err2[2 * i + side] = e2;
       recv2[2 * i + side] = r2;
     }

@@ -75,8 +75,9 @@ struct BakeStats {
   /// What ended the bake: "paths", "time", "target error" or "interrupted".
   std::string stopped_by;
   /// Estimated relative error: the RMS over lit sample points (and sides) of each point's relative
-  /// standard error sqrt(sum_k,c se_kc^2 / sum_k,c C_kc^2), which by Parseval is the relative RMS
-  /// standard error of its radiance over directions. se comes from the spread of batch means.
+  /// standard error sqrt(sum_k,c se_kc^2 / (sum_k,c C_kc^2 - sum_k,c se_kc^2)) (floored: bake.cpp,
+  /// docs/ERROR.md), which by Parseval is the relative RMS standard error of its radiance over
+  /// directions. se comes from the spread of batch means.
   double relative_error = 0;
   /// The same over the vertices alone and over the probes alone (0 where there are none).
   double vertex_error = 0, probe_error = 0;

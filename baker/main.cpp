@@ -300,9 +300,10 @@ int main(int argc, char** argv) {
       r["estimated_relative_error"] = st.relative_error;
       if (!ply_path.empty()) r["vertex_estimated_relative_error"] = st.vertex_error;
       r["estimated_relative_error_definition"] =
-          "RMS over lit vertices (and sides) of sqrt(sum of squared standard errors of the coefficient means / sum of "
-          "squared means), channels and coefficients summed: by Parseval, the relative RMS standard error of each "
-          "vertex's radiance over directions, averaged in the RMS sense over vertices";
+          "RMS over lit vertices (and sides) of sqrt(sum of squared standard errors of the coefficient means / (sum of "
+          "squared means less the sum of squared standard errors, at least 1% of the former)), channels and "
+          "coefficients summed: by Parseval, the relative RMS standard error of each vertex's radiance over "
+          "directions, averaged in the RMS sense over vertices (docs/ERROR.md)";
       r["point_relative_error_median"] = st.point_error_median;
       r["point_relative_error_p95"] = st.point_error_p95;
       nlohmann::json hist = nlohmann::json::array();

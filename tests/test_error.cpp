@@ -74,6 +74,73 @@ TEST(ErrorReport, AdaptiveLocalEstimateMatchesTrueErrorOnFurnace) {
   check_estimated_against_true(EstimatorKind::Local, 30000, kAdaptiveGatherBoost);
 }
 
+namespace {
+// Per point side of a bake against an exact uniform reference: its estimated relative error
+// (point_side_error) and its true one, sqrt(sum_kc (x - r)^2 / (sum_kc r^2 + eps)).
+struct SideErrors {
+  std::vector<double> estimated, truth;
+};
+SideErrors side_errors(const test::BakedScene& b) {
+  SideErrors out;
+  const SamplePoints& pts = *b.points;
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (int s = 0; s < pts.sides[i]; ++s) {
+      const size_t j = 2 * i + s;
+      if (!b.reference.compared[j] || b.result.point_side_error[j] < 0) continue;
+      double e2 = 0, r2 = 0;
+      for (uint32_t k = 0; k < pts.coeff_count[i]; ++k)
+        for (int c = 0; c < 3; ++c) {
+          const size_t slot = pts.slot(i, s, k, c);
+          const double d = b.result.mean[slot] - b.reference.value[slot];
+          e2 += d * d;
+          r2 += b.reference.value[slot] * b.reference.value[slot];
+        }
+      out.estimated.push_back(b.result.point_side_error[j]);
+      out.truth.push_back(std::sqrt(e2 / (r2 + b.reference.eps[j])));
+    }
+  return out;
+}
+}  // namespace
+
+// Where a side's noise is as large as its signal the estimated error must read the true one, not
+// e / sqrt(1 + e^2) (docs/ERROR.md: the sum of squared means overstates the signal by the noise).
+// Probes of order 12 in the furnace at albedo 0.5 after 320 paths: the exact field is band 0 only,
+// so the 168 higher coefficients of every probe are pure noise and every probe's error is near
+// 100%. Over the probes whose estimated error is above kLargeError, the RMS of the true error over
+// the RMS of the estimated one must be within a factor kLargeErrorRatioBound of 1. Measured over
+// seeds 1 to 40: 0.934 to 1.030 (mean 0.982, sd 0.020), so the bound's near side, 0.870, is 5.6 sd
+// away (a false alarm for another seed near 1e-8 under the normal approximation); without the
+// correction the ratio is about 1.5 (see the commit), far outside.
+TEST(ErrorReport, LargeErrorsReadAtTheirSize) {
+  constexpr double kLargeError = 0.3, kLargeErrorRatioBound = 1.15;
+  BakeParams params;
+  params.order = 12;
+  params.paths = 320;
+  params.seed = 3;
+  test::BakeSpec spec;
+  spec.vertices = false;
+  spec.voxel = kVoxel;
+  spec.references = {"uniform:2"};
+  const test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-050.obj", spec, params);
+  const SideErrors e = side_errors(b);
+  ASSERT_EQ(e.estimated.size(), b.probes.position.size());
+  double est2 = 0, true2 = 0;
+  size_t large = 0;
+  for (size_t q = 0; q < e.estimated.size(); ++q)
+    if (e.estimated[q] > kLargeError) {
+      est2 += e.estimated[q] * e.estimated[q];
+      true2 += e.truth[q] * e.truth[q];
+      ++large;
+    }
+  // Most probes must be in the regime the test is about, or it would test nothing.
+  ASSERT_GE(4 * large, 3 * e.estimated.size()) << large << " of " << e.estimated.size() << " probes above " << kLargeError;
+  const double ratio = std::sqrt(true2 / est2);
+  EXPECT_LT(ratio, kLargeErrorRatioBound);
+  EXPECT_GT(ratio, 1.0 / kLargeErrorRatioBound);
+  std::printf("  %zu of %zu probes above %.0f%%: RMS estimated %.1f%%, true %.1f%%, true/estimated %.3f\n", large,
+              e.estimated.size(), 100 * kLargeError, 100 * std::sqrt(est2 / double(large)), 100 * std::sqrt(true2 / double(large)), ratio);
+}
+
 }  // namespace shbake
 
 namespace shbake {
