@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "rng.h"
@@ -25,32 +27,45 @@ struct CliRun {
   std::string output;
 };
 
-CliRun run_shbake(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / "shbake-cli-test.log";
-  const std::string cmd = std::string(SHBAKE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
+/// Every test has a folder of its own, named by the test and the process, so that the tests can
+/// run side by side (ctest -j) and beside another checkout's; it is removed when the test passes.
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("shbake-cli-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  const fs::path& temp_dir() const { return dir_; }
+  /// Runs shbake with `args`; stdout and stderr together.
+  CliRun run_shbake(const std::string& args) const {
+    const fs::path log = dir_ / "shbake.log";
+    const std::string cmd = std::string(SHBAKE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  }
 
-fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / "shbake-cli-tests";
-  fs::create_directories(d);
-  return d;
-}
+ private:
+  fs::path dir_;
+};
 
 }  // namespace
 
-TEST(Cli, HelpListsTheOptions) {
+TEST_F(Cli, HelpListsTheOptions) {
   const CliRun r = run_shbake("--help");
   EXPECT_EQ(r.code, 0);
   for (const char* opt : {"--out", "--order", "--max-edge", "--paths", "--time", "--seed", "--threads", "--quiet", "--report"})
     EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
 }
 
-TEST(Cli, BakesTheBuiltInBoxWithAReport) {
+TEST_F(Cli, BakesTheBuiltInBoxWithAReport) {
   const fs::path out = temp_dir() / "box.ply", report = temp_dir() / "box.json";
   fs::remove(out);
   const CliRun r = run_shbake(test::source_dir() + "/scenes/cornell-box/cornell-box.obj --out " + out.string() +
@@ -69,7 +84,7 @@ TEST(Cli, BakesTheBuiltInBoxWithAReport) {
   EXPECT_LT(j["estimated_relative_error"].get<double>(), 1);
 }
 
-TEST(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
+TEST_F(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
   const fs::path dir = temp_dir();
   std::ofstream(dir / "l.mtl") << "newmtl l\nKe 1 1 1\nKd 0.5 0.5 0.5\n";
   std::ofstream(dir / "hot.mtl") << "newmtl l\nKe 1 1 1\nKd 0.5 0.5 0.5\nnewmtl hot\nKd 0.9 0.9 0.9\nKs 0.2 0.2 0.2\n";
@@ -117,7 +132,7 @@ namespace shbake {
 
 // A forward bake measured against a reference file: the report's checkpoints carry the true error,
 // the figure of merit and the rays, and a reference of other points is refused by name.
-TEST(Cli, ForwardBakeAgainstAReferenceFile) {
+TEST_F(Cli, ForwardBakeAgainstAReferenceFile) {
   const fs::path dir = temp_dir();
   const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
   const fs::path ref = dir / "ref.ply", out = dir / "fwd.ply", report = dir / "fwd.json";
@@ -185,7 +200,7 @@ double worst_relative_dip(int order, const std::vector<float>& coeffs, size_t po
 // the band limit, by up to 5.7% of the probe's peak at order 4 with the default 8 directions per
 // coefficient (docs/DERINGING.md), hence kBetweenDirections. The box's vertices are Lambertian
 // (band 0 only): they never ring and must come back bit-identical.
-TEST(Cli, DeringAtBakeTime) {
+TEST_F(Cli, DeringAtBakeTime) {
   constexpr double kBetweenDirections = 0.06;
   const fs::path dir = temp_dir();
   const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
