@@ -284,9 +284,17 @@ ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {
   mesh.order = points.order;
   const int nk = sh_count(points.order);
   const size_t n = points.surface_count;
-  // A point's back side is kept when it is lit (see point_side_errors).
+  // A point's back side is kept when it is lit (see point_side_errors). A mirror point has one
+  // side in the bake: its incident field over the whole sphere, which holds what reaches its back
+  // as well as its front. Its back copy holds the same coefficients, since a mirror vertex is looked
+  // up in the direction reflected about the face's normal (sh_mesh_query, the viewer), the same for
+  // either sign of the normal; seen from behind, that direction lies in the back hemisphere. So a
+  // lit mirror gets its back copy, as every reflector is two-sided (where nothing reaches its back,
+  // the copy shows the field's band-limited dark there).
   std::vector<bool> back_lit(n, false);
-  for (size_t i = 0; i < n; ++i) back_lit[i] = points.sides[i] == 2 && result.point_side_error[2 * i + 1] >= 0;
+  for (size_t i = 0; i < n; ++i)
+    back_lit[i] = points.sides[i] == 2 ? result.point_side_error[2 * i + 1] >= 0
+                                       : points.kind[i] == SampleKind::Mirror && result.point_side_error[2 * i] >= 0;
   auto add_vertex = [&](size_t i, bool back) {
     // A mirror point has one (incident) field for both sides; a reflector has one per side.
     const int side = (back && points.sides[i] == 2) ? 1 : 0;

@@ -103,7 +103,8 @@ struct BakeResult {
 BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress = {});
 
 /// Fills the file contract: vertices (with a flipped copy of every face whose back received
-/// light), coefficients up to the order with zeros past what each material shows, and metadata.
+/// light, and of every lit mirror face: bake.cpp), coefficients up to the order with zeros past
+/// what each material shows, and metadata.
 ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result);
 
 /// The probe part of a bake as a volume: one active voxel per valid probe, moved ones flagged.

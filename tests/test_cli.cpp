@@ -1,16 +1,20 @@
 // The shbake command line, run as a user runs it: exit codes, messages and files.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "rng.h"
+#include "sh_mesh_query.h"
 #include "sh.h"
 #include "sh_ply.h"
 #include "sh_vdb.h"
@@ -237,6 +241,85 @@ TEST_F(Cli, DeringAtBakeTime) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.output.find("orders up to 32"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dply));
+}
+
+namespace {
+/// Appends a quad to an OBJ, wound so that its counter-clockwise normal is `inward`; positions in
+/// the quad's own vertex lines (OBJ indices from `first`).
+void add_quad(std::ostream& obj, int& first, const std::array<std::array<double, 3>, 4>& q, const std::array<double, 3>& inward) {
+  const std::array<double, 3> e1{q[1][0] - q[0][0], q[1][1] - q[0][1], q[1][2] - q[0][2]},
+      e2{q[2][0] - q[0][0], q[2][1] - q[0][1], q[2][2] - q[0][2]};
+  const double d = (e1[1] * e2[2] - e1[2] * e2[1]) * inward[0] + (e1[2] * e2[0] - e1[0] * e2[2]) * inward[1] +
+                   (e1[0] * e2[1] - e1[1] * e2[0]) * inward[2];
+  for (const auto& v : q) obj << "v " << v[0] << " " << v[1] << " " << v[2] << "\n";
+  if (d > 0)
+    obj << "f " << first << " " << first + 1 << " " << first + 2 << " " << first + 3 << "\n";
+  else
+    obj << "f " << first + 3 << " " << first + 2 << " " << first + 1 << " " << first << "\n";
+  first += 4;
+}
+}  // namespace
+
+// A mirror is two-sided like every reflector (README): one lit from both sides is written twice,
+// the back copy with the flipped normal, the reversed faces and the same coefficients (one incident
+// field serves both sides, looked up in the direction reflected about either normal), and is seen
+// from both. The unit box is split at x = 0.5 by a mirror wall (front toward -x) into two sealed
+// rooms of emitting grey walls, the back room three times as bright as the front one.
+TEST_F(Cli, MirrorLitFromBothSidesIsSeenFromBoth) {
+  const fs::path dir = temp_dir();
+  std::ofstream(dir / "rooms.mtl") << "newmtl dim\nKd 0.5 0.5 0.5\nKe 1 1 1\nnewmtl bright\nKd 0.5 0.5 0.5\nKe 3 3 3\n"
+                                      "newmtl mirror\nillum 3\nKd 0 0 0\nKs 0.8 0.8 0.8\n";
+  {
+    std::ofstream obj(dir / "rooms.obj");
+    obj << "mtllib rooms.mtl\n";
+    int first = 1;
+    for (const auto& [x0, x1, name] : {std::tuple{0.0, 0.5, "dim"}, std::tuple{0.5, 1.0, "bright"}}) {
+      obj << "usemtl " << name << "\n";
+      const double xo = x0 == 0.0 ? 0.0 : 1.0;  // the room's outer wall
+      add_quad(obj, first, {{{xo, 0, 0}, {xo, 1, 0}, {xo, 1, 1}, {xo, 0, 1}}}, {xo == 0.0 ? 1.0 : -1.0, 0, 0});
+      for (double y : {0.0, 1.0}) add_quad(obj, first, {{{x0, y, 0}, {x1, y, 0}, {x1, y, 1}, {x0, y, 1}}}, {0, y == 0.0 ? 1.0 : -1.0, 0});
+      for (double z : {0.0, 1.0}) add_quad(obj, first, {{{x0, 0, z}, {x1, 0, z}, {x1, 1, z}, {x0, 1, z}}}, {0, 0, z == 0.0 ? 1.0 : -1.0});
+    }
+    obj << "usemtl mirror\n";
+    add_quad(obj, first, {{{0.5, 0, 0}, {0.5, 1, 0}, {0.5, 1, 1}, {0.5, 0, 1}}}, {-1, 0, 0});
+  }
+  const fs::path out = dir / "rooms.ply";
+  const CliRun r = run_shbake((dir / "rooms.obj").string() + " --out " + out.string() + " --paths 4000 --max-edge 0.25 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const ShMesh mesh = read_sh_ply(out.string());
+  const int nk = mesh.coeff_count();
+  // Every mirror vertex has its back copy: the same position, coefficients and error, the flipped normal.
+  std::vector<size_t> front, back;
+  for (size_t v = 0; v < mesh.vertex_count(); ++v)
+    if (mesh.kinds[v] == static_cast<uint8_t>(SampleKind::Mirror)) (mesh.normals[v][0] < 0 ? front : back).push_back(v);
+  ASSERT_FALSE(front.empty());
+  ASSERT_EQ(back.size(), front.size()) << "mirror vertices facing -x (front) and +x (back copies)";
+  for (size_t f : front) {
+    size_t match = 0, found = 0;
+    for (size_t b : back)
+      if (mesh.positions[b] == mesh.positions[f]) match = b, ++found;
+    ASSERT_EQ(found, 1u) << "front mirror vertex " << f;
+    EXPECT_EQ(mesh.normals[match][0], -mesh.normals[f][0]);
+    EXPECT_EQ(mesh.normals[match][1], -mesh.normals[f][1]);
+    EXPECT_EQ(mesh.normals[match][2], -mesh.normals[f][2]);
+    EXPECT_EQ(mesh.rel_errors[match], mesh.rel_errors[f]);
+    for (int k = 0; k < 3 * nk; ++k) EXPECT_EQ(mesh.coeffs[match * 3 * nk + k], mesh.coeffs[f * 3 * nk + k]) << "vertex " << f << " slot " << k;
+  }
+  // Seen from each room, a ray toward the mirror meets it (not the far room's wall behind it), and the
+  // back room, three times as bright, is what the mirror shows it.
+  auto look = [&](double x, double dx) {
+    const auto q = query_radiance(mesh, {x, 0.43, 0.56}, {dx, 0.07, -0.05});
+    EXPECT_TRUE(q.has_value());
+    if (!q) return 0.0;
+    EXPECT_NEAR(q->t * std::abs(dx), 0.25, 1e-6) << "from x = " << x << " the ray met face " << q->face << " at t = " << q->t;
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(mesh.kinds[mesh.faces[q->face][j]], static_cast<uint8_t>(SampleKind::Mirror));
+    return q->radiance[0];
+  };
+  const double from_front = look(0.25, 1.0), from_back = look(0.75, -1.0);
+  std::printf("  %zu mirror vertices, each with its back copy; radiance seen in the mirror from the dim room %.3f, from the bright room %.3f\n",
+              front.size(), from_front, from_back);
+  EXPECT_GT(from_front, 0.0);
+  EXPECT_GT(from_back, from_front);
 }
 
 }  // namespace shbake
