@@ -151,6 +151,12 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   BakeResult result;
   result.stats.batch_paths = batch_paths;
   result.stats.threads = threads;
+  result.stats.max_depth = ctx.max_depth;
+  result.stats.rr_threshold = ctx.rr_threshold;
+  if (params.estimator == EstimatorKind::Local) {
+    result.stats.clamp_radius = params.kernel.clamp_radius(ctx.scene.bounds.diagonal());
+    result.stats.probe_clamp_radius = params.kernel.probe_clamp_radius(ctx.scene.bounds.diagonal());
+  }
   const size_t window = static_cast<size_t>(threads) * 2;
   std::vector<std::vector<double>> buffers(window, std::vector<double>(slots));
   std::vector<BatchCounts> counts(window);

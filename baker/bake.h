@@ -33,8 +33,10 @@ struct BakeParams {
   int threads = 0;        // 0: all cores
   uint32_t batch_paths = 0;  // 0: chosen from the budget (see bake.cpp)
   KernelParams kernel;
-  int max_depth = 100000;   // safety net only (trace_context.h)
-  double rr_threshold = 1.0;  // trace_context.h, russian_roulette
+  /// The path limits a caller builds its TraceContext from (trace_context.h; the command line's
+  /// --max-depth and --rr-threshold). bake() reads the TraceContext's, and BakeStats says what they were.
+  int max_depth = 100000;   // safety net only
+  double rr_threshold = 1.0;  // russian_roulette
 };
 
 /// What the library tells its caller while it runs; the caller draws the progress bar.
@@ -90,6 +92,11 @@ struct BakeStats {
   /// counted apart from `counts` (its estimates are thrown away), and what it changed.
   BatchCounts pilot;
   Adaptation adaptation;
+  /// What the bake used: its TraceContext's path limits, and the clamp radii in scene units
+  /// (KernelParams resolved against the scene; 0 for the forward estimator, which has no clamp).
+  int max_depth = 0;
+  double rr_threshold = 0;
+  double clamp_radius = 0, probe_clamp_radius = 0;
 };
 
 struct BakeResult {

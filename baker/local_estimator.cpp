@@ -27,8 +27,8 @@ constexpr size_t kRayChunk = 512;
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
     : ctx_(ctx), pts_(points), kernel_(kernel), lobes_(ctx.scene, points) {
   auto b_of = [](double r) { return r > 0 ? 1.0 / (r * r) : std::numeric_limits<double>::infinity(); };
-  clamp_b_ = b_of(kernel.clamp_radius);
-  probe_clamp_b_ = b_of(kernel.probe_clamp_radius);
+  clamp_b_ = b_of(kernel.clamp_radius(ctx.scene.bounds.diagonal()));
+  probe_clamp_b_ = b_of(kernel.probe_clamp_radius(ctx.scene.bounds.diagonal()));
   for (const Material& m : ctx.scene.materials) has_mirrors_ = has_mirrors_ || (m.mirror && m.reflects());
   // Pilot: the mean number of connectable nodes per light path, from a fixed stream so that the
   // stride (and so the bake) does not depend on anything but the scene and the settings.

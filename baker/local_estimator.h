@@ -11,10 +11,11 @@
 
 namespace shbake {
 
-/// Default clamp radii as fractions of the scene's diagonal (the command line's --clamp-radius and
-/// --probe-clamp-radius). 20% for vertices is the measured best (docs/bench-clamp-radius.md: the
-/// figure of merit on the Cornell box rises from 2% to 20% and is flat to 40%, where the gathers'
-/// share of the energy triples); probes, which see the near field over a whole sphere, likewise.
+/// Default clamp radii as fractions of the scene's diagonal (KernelParams's defaults, and so the
+/// command line's --clamp-radius and --probe-clamp-radius). 20% for vertices is the measured best
+/// (docs/bench-clamp-radius.md: the figure of merit on the Cornell box rises from 2% to 20% and is
+/// flat to 40%, where the gathers' share of the energy triples); probes, which see the near field
+/// over a whole sphere, likewise.
 inline constexpr double kDefaultClampFraction = 0.2;
 inline constexpr double kDefaultProbeClampFraction = 0.2;
 
@@ -22,17 +23,19 @@ inline constexpr double kDefaultProbeClampFraction = 0.2;
 /// value): a probe may get up to 64 times the gathers, 8 times the error reduction.
 inline constexpr double kAdaptiveGatherBoost = 64;
 
-/// Settings of the connection kernel.
+/// Settings of the connection kernel. Its defaults are the bake's defaults (the command line binds
+/// its options to these fields); the clamp radii are fractions of the scene's diagonal, which the
+/// estimator resolves against its scene (clamp_radius()).
 struct KernelParams {
   /// The geometric kernel G = cos_x cos_p / d^2 (mirror vertices and probes: cos_x / d^2) is clamped at
-  /// b = 1 / clamp_radius^2 and the clamped part is added back by short gather rays
-  /// (Kollig and Keller 2004), which keeps the variance finite at creases without bias.
-  /// 0 turns both off (the plain, unclamped estimator).
-  double clamp_radius = 0.0;
+  /// b = 1 / r^2, r the clamp radius, and the clamped part is added back by short gather rays
+  /// (Kollig and Keller 2004), which keeps the variance finite at creases without bias. r as a
+  /// fraction of the scene's diagonal; 0 turns both off (the plain, unclamped estimator).
+  double clamp_fraction = kDefaultClampFraction;
   /// The same for probes, which see the near field over a whole sphere: a larger radius moves
   /// more of it onto the gathers (measured on the furnace with a solid cube, 20k paths: a probe
   /// 0.05 from a face had 4.5% error at 5% of the diagonal, 2.7% at 20%, for 7% more time).
-  double probe_clamp_radius = 0.0;
+  double probe_clamp_fraction = kDefaultProbeClampFraction;
   /// Gather rays per point and side, per light path of the batch (at least one per batch). A
   /// gather costs a few rays for one point, a light path about one shadow ray per point and node,
   /// so a ratio well below 1 keeps the compensation's share of the cost small.
@@ -51,6 +54,10 @@ struct KernelParams {
   /// 0.1: 95th percentile 2.9% against 5.6%, and a lower mean) but costs a small grid (the built-in
   /// box at 100 mm: 1.4 to 3.6 times the relative MSE at 10 to 30 s).
   double max_gather_boost = 1;
+
+  /// The clamp radii in scene units, for a scene of this diagonal.
+  double clamp_radius(double diagonal) const { return clamp_fraction * diagonal; }
+  double probe_clamp_radius(double diagonal) const { return probe_clamp_fraction * diagonal; }
 };
 
 

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> outs, reference_specs;
   BakeParams params;
   ProbeParams probe_params;
-  double max_edge = 0, clamp_radius_rel = kDefaultClampFraction, probe_clamp_radius_rel = kDefaultProbeClampFraction;
+  double max_edge = 0;
   bool quiet = false, no_compress = false, dering = false;
   DeringParams dering_params;
   app.add_option("scene", scene_path, "Scene to bake (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
@@ -80,11 +80,11 @@ int main(int argc, char** argv) {
   app.add_option("--seed", params.seed, "Random seed; with --paths the result is the same for any --threads")->capture_default_str();
   app.add_option("--threads", params.threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--report", report_path, "Write a JSON report: paths, time, rays per second, estimated error");
-  app.add_option("--clamp-radius", clamp_radius_rel,
+  app.add_option("--clamp-radius", params.kernel.clamp_fraction,
                  "Kernel clamp radius as a fraction of the scene's diagonal (Kollig-Keller compensation inside it; 0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--probe-clamp-radius", probe_clamp_radius_rel, "The same for probes (fraction of the diagonal; 0: off)")
+  app.add_option("--probe-clamp-radius", params.kernel.probe_clamp_fraction, "The same for probes (fraction of the diagonal; 0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--gathers", params.kernel.gathers_per_path, "Compensation gather rays per point and side, per light path")
@@ -177,8 +177,6 @@ int main(int argc, char** argv) {
       reference = load_references(reference_specs, scene, points, vdb_path.empty() ? nullptr : &probes);
       params.reference = &reference;
     }
-    params.kernel.clamp_radius = clamp_radius_rel * scene.bounds.diagonal();
-    params.kernel.probe_clamp_radius = probe_clamp_radius_rel * scene.bounds.diagonal();
     const double load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count();
     if (!quiet) {
       std::fprintf(stderr, "shbake: %s: %zu triangles, %zu emitter triangles, order %d\n", scene_path.c_str(), scene.triangles.size(),
@@ -281,14 +279,15 @@ int main(int argc, char** argv) {
       r["path_rays"] = st.counts.path_rays;
       r["gather_rays"] = st.counts.gather_rays;
       r["rays_per_second"] = rays / st.seconds;
-      r["clamp_radius"] = params.kernel.clamp_radius;
+      r["clamp_radius"] = st.clamp_radius;
       r["compensation_share"] = st.counts.compensation_share();
       r["compensation_share_definition"] =
           "share of the band-0 energy of all points that came through the Kollig-Keller compensation gathers rather "
           "than the clamped connections (local estimator; 0 for forward)";
-      r["rr_threshold"] = params.rr_threshold;
-      r["max_depth"] = params.max_depth;
-      r["probe_clamp_radius"] = params.kernel.probe_clamp_radius;
+      // What the bake used: its TraceContext's path limits, and the clamp radii in scene units.
+      r["rr_threshold"] = st.rr_threshold;
+      r["max_depth"] = st.max_depth;
+      r["probe_clamp_radius"] = st.probe_clamp_radius;
       r["pilot"] = {{"paths", st.pilot.paths},
                     {"rays", st.pilot.rays()},
                     {"boosted_points", st.adaptation.boosted},

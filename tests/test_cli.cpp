@@ -322,4 +322,65 @@ TEST_F(Cli, MirrorLitFromBothSidesIsSeenFromBoth) {
   EXPECT_GT(from_back, from_front);
 }
 
+// The library's defaults are the command line's: a bake through bake() with BakeParams{} (its
+// KernelParams{} included) writes the same file, bit for bit, as shbake with no options but the
+// budget, since both come from one place. (Before, KernelParams{} had no clamp: the command line
+// and the tests applied the 20% default themselves.)
+TEST_F(Cli, LibraryDefaultsAreTheCommandLinesDefaults) {
+  const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
+  const fs::path out = temp_dir() / "defaults.ply";
+  const CliRun r = run_shbake(box + " --out " + out.string() + " --paths 2000 --max-edge 100 --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const ShMesh cli = read_sh_ply(out.string());
+  Scene scene = load_obj_scene(box);
+  subdivide_scene(scene, 100);
+  const RayTracer tracer(scene);
+  const EmitterSet emitters(scene);
+  BakeParams params;
+  params.paths = 2000;
+  const TraceContext ctx{scene, tracer, emitters, params.max_depth, params.rr_threshold};
+  const SamplePoints points = build_surface_points(scene, params.order);
+  const BakeResult result = bake(ctx, points, params);
+  const ShMesh lib = make_sh_mesh(points, result);
+  EXPECT_GT(result.stats.counts.compensation_share(), 0.0) << "the default bake has no near-field clamp";
+  ASSERT_EQ(lib.coeffs.size(), cli.coeffs.size());
+  EXPECT_TRUE(lib.coeffs == cli.coeffs) << "the library's default bake differs from the command line's";
+}
+
+// The report states what the bake used: the path limits of the TraceContext it ran with (bake()
+// never reads BakeParams's, which only build the caller's context) and the clamp radii resolved
+// against the scene, in scene units.
+TEST_F(Cli, ReportStatesWhatTheBakeUsed) {
+  const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
+  const double diagonal = load_obj_scene(box).bounds.diagonal();
+  const fs::path out = temp_dir() / "used.ply", report = temp_dir() / "used.json";
+  const CliRun r = run_shbake(box + " --out " + out.string() + " --paths 200 --max-depth 5000 --rr-threshold 0.5 --clamp-radius 0.1 " +
+                              "--probe-clamp-radius 0.3 --quiet --report " + report.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(report);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["max_depth"].get<int>(), 5000);
+  EXPECT_EQ(j["rr_threshold"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["clamp_radius"].get<double>(), 0.1 * diagonal);
+  EXPECT_DOUBLE_EQ(j["probe_clamp_radius"].get<double>(), 0.3 * diagonal);
+  // In the library: a context whose limits differ from BakeParams's defaults.
+  Scene scene = load_obj_scene(box);
+  const RayTracer tracer(scene);
+  const EmitterSet emitters(scene);
+  const TraceContext ctx{scene, tracer, emitters, 7, 0.25};
+  const SamplePoints points = build_surface_points(scene, 2);
+  BakeParams params;
+  params.paths = 64;
+  const BakeStats local = bake(ctx, points, params).stats;
+  EXPECT_EQ(local.max_depth, 7);
+  EXPECT_EQ(local.rr_threshold, 0.25);
+  EXPECT_DOUBLE_EQ(local.clamp_radius, kDefaultClampFraction * diagonal);
+  EXPECT_DOUBLE_EQ(local.probe_clamp_radius, kDefaultProbeClampFraction * diagonal);
+  params.estimator = EstimatorKind::Forward;
+  params.paths = 2;
+  const BakeStats forward = bake(ctx, points, params).stats;
+  EXPECT_EQ(forward.max_depth, 7);
+  EXPECT_EQ(forward.clamp_radius, 0.0) << "the forward estimator has no clamp";
+}
+
 }  // namespace shbake

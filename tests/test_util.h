@@ -24,13 +24,12 @@ struct BakedScene {
   ShVolume volume;
 };
 
-/// What to bake: vertices, probes (voxel > 0), or both.
+/// What to bake: vertices, probes (voxel > 0), or both. The kernel (clamp radii, gathers, ...) is
+/// params.kernel's, KernelParams's defaults unless a test sets it.
 struct BakeSpec {
   double max_edge = 0;
   bool vertices = true;
   double voxel = 0;
-  double clamp_fraction = kDefaultClampFraction;
-  double probe_clamp_fraction = kDefaultProbeClampFraction;
   double clearance_fraction = 0.25;
   /// The plain allocation of gathers (KernelParams's default) unless a test asks for the adaptive
   /// one (kAdaptiveGatherBoost).
@@ -61,8 +60,6 @@ inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const
     b.reference = load_references(spec.references, *b.scene, *b.points, spec.voxel > 0 ? &b.probes : nullptr);
     p.reference = &b.reference;
   }
-  p.kernel.clamp_radius = spec.clamp_fraction * b.scene->bounds.diagonal();
-  p.kernel.probe_clamp_radius = spec.probe_clamp_fraction * b.scene->bounds.diagonal();
   p.kernel.max_gather_boost = spec.max_gather_boost;
   b.result = bake(*b.ctx, *b.points, p);
   if (spec.vertices) b.mesh = make_sh_mesh(*b.points, b.result);
