@@ -54,10 +54,17 @@ inline Vec3 sample_uniform_sphere(double u1, double u2) {
 }
 
 /// The power heuristic (exponent 2) weight of a strategy of density a against one of density b for
-/// the same sample (Veach 1997, section 9.2): a^2 / (a^2 + b^2), 0 where both are 0.
+/// the same sample (Veach 1997, section 9.2): a^2 / (a^2 + b^2), computed as 1 / (1 + (b/a)^2)
+/// because a squared pdf overflows above ~1.3e154 (inf / inf = NaN) and underflows below ~1.5e-162
+/// (0 / 0: two tiny pdfs lost the sample); the weight depends only on the ratio. w(a, b) + w(b, a)
+/// = 1 whenever a or b is positive. 0 where a is 0 (this strategy cannot have made the sample),
+/// also where b is as well, and, as the squared form gave, where either is NaN. An infinite a
+/// against a finite b gets 1; two infinite densities share the sample, 1/2 each (the limit a = b).
 inline double power_heuristic(double a, double b) {
-  const double a2 = a * a, b2 = b * b;
-  return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
+  if (!(a > 0) || std::isnan(b)) return 0.0;
+  if (std::isinf(a)) return std::isinf(b) ? 0.5 : 1.0;
+  const double r = b / a;  // in [0, inf]; where r * r overflows the weight's limit, 0, is right
+  return 1.0 / (1.0 + r * r);
 }
 
 inline glm::dvec2 sample_triangle(double u1, double u2) {
