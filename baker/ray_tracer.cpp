@@ -2,45 +2,101 @@
 #include "ray_tracer.h"
 
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <embree3/rtcore.h>
 
 namespace shbake {
 
+namespace {
+
+const char* error_name(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+  }
+  return "unrecognised error code";
+}
+
+}  // namespace
+
 struct RayTracer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   Vec3 centre{0.0};  // Embree works in coordinates relative to the scene's centre
+  // The first error Embree reported through the device's error function, with its message, until
+  // check() takes it. Embree reports an error only by this callback and a per-thread error code:
+  // a failed call returns as if it had worked (a scene whose build failed is left uncommitted and
+  // every ray then misses it, unoccluded). The callback may run on any thread that met the error
+  // (TBB workers during a build), hence the mutex; it records and never throws, since an exception
+  // must not unwind through Embree's C interface.
+  std::mutex error_mutex;
+  std::string error;
+  static void on_error(void* self, RTCError code, const char* message) {
+    auto* impl = static_cast<Impl*>(self);
+    const std::lock_guard lock(impl->error_mutex);
+    if (impl->error.empty()) impl->error = std::string(error_name(code)) + ": " + (message ? message : "(no message)");
+  }
+  /// Throws std::runtime_error naming `step` if Embree reported an error since the last check, or
+  /// if `failed` (the step's own result shows a failure, e.g. a null buffer).
+  void check(const char* step, bool failed = false) {
+    const RTCError code = rtcGetDeviceError(device);  // this thread's code; reading it clears it
+    std::string message;
+    {
+      const std::lock_guard lock(error_mutex);
+      message.swap(error);
+    }
+    if (code == RTC_ERROR_NONE && message.empty() && !failed) return;
+    if (message.empty()) message = error_name(code);
+    throw std::runtime_error(std::string("Embree: ") + step + " failed (" + message + ")");
+  }
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
   }
 };
 
-RayTracer::RayTracer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device) throw std::runtime_error("Embree: cannot create a device (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+RayTracer::RayTracer(const Scene& scene, const std::string& device_config) : impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice(device_config.empty() ? nullptr : device_config.c_str());
+  if (!impl_->device)
+    throw std::runtime_error(std::string("Embree: cannot create a device (") + error_name(rtcGetDeviceError(nullptr)) +
+                             (device_config.empty() ? ")" : "; configuration \"" + device_config + "\")"));
+  rtcSetDeviceErrorFunction(impl_->device, &Impl::on_error, impl_.get());
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  impl_->check("creating the scene", !impl_->scene);
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  impl_->check("creating the triangle geometry", !geom);
+  // Released on every way out of here, an error's included (once attached, the scene holds its own reference).
+  const std::unique_ptr<RTCGeometryTy, decltype(&rtcReleaseGeometry)> geom_ref(geom, &rtcReleaseGeometry);
   // Vertices are stored relative to the scene's centre so that float precision is spent on the
   // scene and not on its distance from the origin.
   const Vec3 centre = 0.5 * (scene.bounds.lo + scene.bounds.hi);
   impl_->centre = centre;
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
                                                          scene.positions.size()));
+  impl_->check("allocating the vertex buffer", !vb && !scene.positions.empty());
   for (size_t i = 0; i < scene.positions.size(); ++i)
     for (int c = 0; c < 3; ++c) vb[3 * i + c] = static_cast<float>(scene.positions[i][c] - centre[c]);
   auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t),
                                                             scene.triangles.size()));
+  impl_->check("allocating the index buffer", !ib && !scene.triangles.empty());
   for (size_t t = 0; t < scene.triangles.size(); ++t)
     for (int c = 0; c < 3; ++c) ib[3 * t + c] = scene.triangles[t][c];
   rtcCommitGeometry(geom);
   rtcAttachGeometry(impl_->scene, geom);
-  rtcReleaseGeometry(geom);
+  impl_->check("committing the triangle geometry");
   rtcCommitScene(impl_->scene);
+  impl_->check("building the scene (rtcCommitScene)");
   // Float positions (relative to the centre) carry ~1e-7 relative error of the scene's extent.
   epsilon_ = 1e-5 * scene.bounds.diagonal();
 }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 
 #include "scene.h"
 
@@ -25,7 +26,10 @@ struct ShadowRay {
 
 class RayTracer {
  public:
-  explicit RayTracer(const Scene& scene);
+  /// Builds Embree's acceleration structure over the scene's triangles. device_config is Embree's
+  /// device configuration string (rtcNewDevice; empty: its defaults). Every error Embree reports
+  /// while building throws std::runtime_error naming the step and Embree's message.
+  explicit RayTracer(const Scene& scene, const std::string& device_config = {});
   ~RayTracer();
   RayTracer(const RayTracer&) = delete;
   RayTracer& operator=(const RayTracer&) = delete;
