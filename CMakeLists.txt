@@ -35,6 +35,17 @@ if(SHBAKE_BUILD_VIEWER)
   find_package(PNG REQUIRED)
 endif()
 
+# ---- Floating point: the same arithmetic from GCC and Clang -------------------------------------
+# By default GCC fuses a * b + c into one fused multiply-add (one rounding instead of two) even
+# across statements (-ffp-contract=fast), Clang only within one expression (=on). Wherever the
+# target has FMA instructions (x86-64 with -march=haswell or native in CMAKE_CXX_FLAGS, every
+# aarch64) the two builds would then round differently and bake different files for the same seed
+# (determinism.GccAndClangBakeTheSame). Off for both: every operation rounds as written. The
+# default x86-64 target has no FMA instructions, so there this changes no code.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-ffp-contract=off)
+endif()
+
 # ---- Warnings, as one interface target ----------------------------------------------------
 add_library(shbake_warnings INTERFACE)
 target_compile_options(shbake_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)

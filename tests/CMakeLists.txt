@@ -26,6 +26,17 @@ set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 7
 add_test(NAME fuzz.SceneLoader COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${PROJECT_BINARY_DIR} 15)
 set_tests_properties(fuzz.SceneLoader PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# A GCC build and a Clang build bake the same files for the same seed (tests/determinism/): the
+# script builds only shbake with clang++ in build/clang (same build type and flags; kept between
+# runs), bakes the Cornell box, a glossy and mirrored variant and a forward bake with both, and
+# compares the .ply with cmp and the .vdb grid by grid. Skipped (77) without clang or with a non-GCC
+# main build. A cold run compiles the baker once more: 1 to 2 minutes on two cores; warm, 12 s.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _shbake_build_type)
+add_test(NAME determinism.GccAndClangBakeTheSame
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism/gcc_vs_clang.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} $<TARGET_FILE:shbake>
+          ${CMAKE_CXX_COMPILER_ID} $<CONFIG> "${CMAKE_CXX_FLAGS_${_shbake_build_type}}" "${CMAKE_CXX_FLAGS}")
+set_tests_properties(determinism.GccAndClangBakeTheSame PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+
 # The viewer, end to end under xvfb-run (tests/viewer/run_under_xvfb.sh skips with code 77 where
 # it is missing). One CTest entry per test, each with its own X server.
 if(SHBAKE_BUILD_VIEWER)
