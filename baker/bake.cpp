@@ -267,6 +267,7 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
     result.std_error[j] = stats.std_error(j);
   }
   result.point_side_error = point_side_errors(stats, emission, points);
+  result.emission = emission;
   result.stats.relative_error = relative_error(result.point_side_error);
   result.stats.vertex_error = relative_error(result.point_side_error, 0, points.surface_count);
   result.stats.probe_error = relative_error(result.point_side_error, points.surface_count, points.size());
@@ -311,8 +312,13 @@ ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {
     mesh.rel_errors.push_back(static_cast<float>(std::max(0.0, result.point_side_error[2 * i + side])));
     const size_t base = mesh.coeffs.size();
     mesh.coeffs.resize(base + size_t(nk) * 3, 0.0f);
+    // An emissive mirror emits on its front only: its back copy holds the field without its Ke.
+    const bool drop_emission = back && points.sides[i] == 1 && !result.emission.empty();
     for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
-      for (int c = 0; c < 3; ++c) mesh.coeffs[base + 3 * k + c] = static_cast<float>(result.mean[points.slot(i, side, k, c)]);
+      for (int c = 0; c < 3; ++c) {
+        const size_t j = points.slot(i, side, k, c);
+        mesh.coeffs[base + 3 * k + c] = static_cast<float>(result.mean[j] - (drop_emission ? result.emission[j] : 0.0));
+      }
   };
   for (size_t i = 0; i < n; ++i) add_vertex(i, false);
   for (const auto& f : points.faces) mesh.faces.push_back({int32_t(f[0]), int32_t(f[1]), int32_t(f[2])});

@@ -101,6 +101,7 @@ struct BakeStats {
 
 struct BakeResult {
   std::vector<double> mean;     // per slot of SamplePoints, emission included
+  std::vector<double> emission;  // the points' own emission in `mean` (exact, add_point_emission)
   std::vector<double> std_error;  // standard error of each mean (0 when fewer than 2 batches)
   std::vector<double> point_side_error;  // relative standard error of point i's side s at 2 i + s; -1 if unlit
   BakeStats stats;

@@ -67,7 +67,8 @@ inline constexpr double kLitFraction = 1e-14;  // in squared norm: 1e-7 in radia
 /// A side darker than this share of the median lit side is judged against that share.
 inline constexpr double kErrorFloor = 1e-2;
 
-/// Adds every emitter point's own Le (C_0 = 2 sqrt(pi) Le on its front side); exact, no sampling.
+/// Adds every emitter point's own Le (C_0 = 2 sqrt(pi) Le on its front side; an emissive mirror's
+/// to its one incident field); exact, no sampling.
 void add_point_emission(const Scene& scene, const SamplePoints& points, std::vector<double>& coeffs);
 
 }  // namespace shbake

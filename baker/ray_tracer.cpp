@@ -73,6 +73,12 @@ RayTracer::RayTracer(const Scene& scene, const std::string& device_config) : imp
   rtcSetDeviceErrorFunction(impl_->device, &Impl::on_error, impl_.get());
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  // Robust (watertight) traversal and triangle tests: without it a ray can slip between two
+  // triangles that share an edge (the diagonal of a quad, a wall's edge on a floor) and light leaks
+  // into a closed room. Measured on tests/scenes/two-rooms.obj (Transport.NoLightThroughContacts):
+  // 5.4e-5 of the lit room's mean in the dark one without it, exactly 0 with it
+  // (docs/STABILITY.md, "Light through contacts", for its cost).
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   impl_->check("creating the scene", !impl_->scene);
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   impl_->check("creating the triangle geometry", !geom);
