@@ -15,6 +15,8 @@
 #include "sh_ply.h"
 #include "test_util.h"
 
+#include <unistd.h>  // getpid: a folder per test process, so that ctest -j runs do not collide
+
 namespace shbake {
 
 namespace {
@@ -289,7 +291,7 @@ TEST(Dering, CostAtOrders2To16) {
 }
 
 TEST(Dering, ToolDeringesAPlyAndRefusesBadInput) {
-  const fs::path dir = fs::temp_directory_path() / "shbake-dering-tests";
+  const fs::path dir = fs::temp_directory_path() / (std::string("shbake-dering-tests") + "-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const int order = 4, n = sh_count(order);
   ShMesh mesh;

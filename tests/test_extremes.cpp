@@ -12,6 +12,8 @@
 #include "error.h"
 #include "test_util.h"
 
+#include <unistd.h>  // getpid: a folder per test process, so that ctest -j runs do not collide
+
 namespace shbake {
 
 namespace {
@@ -19,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / "shbake-extremes";
+  const fs::path d = fs::temp_directory_path() / (std::string("shbake-extremes") + "-" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }

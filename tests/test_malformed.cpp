@@ -13,6 +13,8 @@
 #include "sh_vdb.h"
 #include "test_util.h"
 
+#include <unistd.h>  // getpid: a folder per test process, so that ctest -j runs do not collide
+
 namespace shbake {
 
 namespace {
@@ -106,7 +108,7 @@ TEST(Malformed, ReadersRefuseEachFileWithItsMessage) {
 }
 
 TEST(Malformed, CommandsExitNonZeroWithTheMessageAndWriteNothing) {
-  const fs::path dir = fs::temp_directory_path() / "shbake-malformed-tests";
+  const fs::path dir = fs::temp_directory_path() / (std::string("shbake-malformed-tests") + "-" + std::to_string(::getpid()));
   for (const Case& c : read_manifest()) {
     fs::remove_all(dir);
     fs::create_directories(dir / "out");

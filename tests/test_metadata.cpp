@@ -20,6 +20,8 @@
 #include "sh_vdb.h"
 #include "test_util.h"
 
+#include <unistd.h>  // getpid: a folder per test process, so that ctest -j runs do not collide
+
 namespace shbake {
 
 namespace {
@@ -45,7 +47,7 @@ std::vector<double> hard_values() {
 }
 
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / "shbake-metadata-tests";
+  const fs::path d = fs::temp_directory_path() / (std::string("shbake-metadata-tests") + "-" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }

@@ -8,11 +8,13 @@
 #include "error.h"
 #include "sh_ply.h"
 
+#include <unistd.h>  // getpid: files per test process, so that ctest -j runs do not collide
+
 namespace shbake {
 
 namespace {
 
-std::string temp_path(const std::string& name) { return (std::filesystem::temp_directory_path() / ("shbake-test-" + name)).string(); }
+std::string temp_path(const std::string& name) { return (std::filesystem::temp_directory_path() / ("shbake-test-" + std::to_string(::getpid()) + "-" + name)).string(); }
 
 ShMesh sample_mesh(int order) {
   ShMesh m;
@@ -82,7 +84,7 @@ TEST(Ply, RefusesNonFiniteValuesAndLeavesNoFile) {
   EXPECT_FALSE(std::filesystem::exists(path));
   // No temporary file is left behind either.
   for (const auto& e : std::filesystem::directory_iterator(std::filesystem::temp_directory_path()))
-    EXPECT_EQ(e.path().filename().string().find("shbake-test-nan.ply.tmp"), std::string::npos);
+    EXPECT_EQ(e.path().filename().string().find("shbake-test-" + std::to_string(::getpid()) + "-nan.ply.tmp"), std::string::npos);
 }
 
 TEST(Ply, FailedWriteKeepsTheOldFile) {

@@ -12,6 +12,8 @@
 #include "sh_vdb.h"
 #include "test_util.h"
 
+#include <unistd.h>  // getpid: a folder per test process, so that ctest -j runs do not collide
+
 namespace shbake {
 
 namespace {
@@ -148,7 +150,7 @@ TEST(Probes, VdbRoundTripAndBadFiles) {
   v.offsets = {{0, 0, 0}, {0.01f, 0, 0}, {0, 0, 0}};
   v.moved = {0, 1, 0};
   v.metadata = {{"sh_function", "incident radiance"}, {"scene", "x.obj"}};
-  const std::string path = (fs::temp_directory_path() / "shbake-test.vdb").string();
+  const std::string path = (fs::temp_directory_path() / ("shbake-test-" + std::to_string(::getpid()) + ".vdb")).string();
   write_sh_vdb(path, v, true);
   ShVolume r = read_sh_vdb(path);
   EXPECT_EQ(r.order, 2);

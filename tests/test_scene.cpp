@@ -9,6 +9,8 @@
 #include "scene.h"
 #include "test_util.h"
 
+#include <unistd.h>  // getpid: a folder per test process, so that ctest -j runs do not collide
+
 namespace shbake {
 
 namespace {
@@ -16,7 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / "shbake-scene-tests";
+  const fs::path d = fs::temp_directory_path() / (std::string("shbake-scene-tests") + "-" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }

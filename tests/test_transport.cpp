@@ -131,8 +131,8 @@ TEST(Transport, MirrorWallCornellBoxLocalAgreesWithForward) {
   spec.voxel = 140;
   spec.max_edge = 140;
   const std::string scene = mirror_wall_cornell_box();
-  const test::BakedScene local = test::bake_file(scene, spec, params(60000, EstimatorKind::Local));
-  const test::BakedScene fwd = test::bake_file(scene, spec, params(2048, EstimatorKind::Forward));
+  const test::BakedScene local = test::bake_file(scene, spec, params(120000, EstimatorKind::Local));
+  const test::BakedScene fwd = test::bake_file(scene, spec, params(8192, EstimatorKind::Forward));
   fs::remove_all(fs::path(scene).parent_path());
   const SamplePoints& pts = *local.points;
   auto on_floor = [&](size_t i) { return !pts.is_probe(i) && pts.position[i].y < 1e-6 && std::abs(pts.normal[i].y) > 0.99; };
