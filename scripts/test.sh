@@ -4,4 +4,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure --timeout 900 "$@"
+# Two tests at a time (every test has its own scratch files, so they do not collide); set
+# SHBAKE_TEST_JOBS=1 to run them one by one.
+ctest --test-dir build --output-on-failure --timeout 900 -j "${SHBAKE_TEST_JOBS:-2}" "$@"
