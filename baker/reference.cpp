@@ -24,11 +24,6 @@ namespace shbake {
 
 namespace {
 
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 double side_norm2(const Reference& r, const SamplePoints& points, size_t i, int side, const std::vector<double>* less = nullptr) {
   double v2 = 0;
   for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
@@ -194,10 +189,10 @@ Reference load_references(const std::vector<std::string>& specs, const Scene& sc
     if (spec.rfind("uniform:", 0) == 0) {
       if (specs.size() > 1) throw InputError(spec, "a uniform reference covers every point: give it alone");
       uniform(r, spec, spec.substr(8), points);
-    } else if (ends_with(spec, ".ply") && !ply) {
+    } else if (spec.ends_with(".ply") && !ply) {
       from_ply(r, spec, points, emission);
       ply = true;
-    } else if (ends_with(spec, ".vdb") && !vdb) {
+    } else if (spec.ends_with(".vdb") && !vdb) {
       from_vdb(r, spec, points, probes, emission);
       vdb = true;
     } else {

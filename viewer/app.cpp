@@ -66,13 +66,9 @@ std::string hud_line(double fps, const ViewSettings& s, int order) {
   return buf;
 }
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 void save_screenshot(const Renderer& r, const gl::RenderTarget& linear, const ViewSettings& s, const std::string& path,
                      const Hud* hud = nullptr, const std::string& hud_text = "") {
-  if (ends_with(path, ".exr")) {
+  if (path.ends_with(".exr")) {
     write_exr(path, linear.width(), linear.height(), linear.read_float());
   } else {
     gl::RenderTarget bytes(linear.width(), linear.height(), gl::RenderTarget::Format::Byte);

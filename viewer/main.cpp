@@ -18,9 +18,6 @@ void say(const std::string& line, bool is_progress) {
   std::fprintf(is_progress ? stderr : stdout, "%s%s\n", is_progress ? "shview: " : "", line.c_str());
   std::fflush(is_progress ? stderr : stdout);
 }
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,9 +54,9 @@ int main(int argc, char** argv) {
   g_quiet = o.quiet;
   try {
     for (const std::string& f : files) {
-      if (!ends_with(f, ".ply") && !ends_with(f, ".vdb"))
+      if (!f.ends_with(".ply") && !f.ends_with(".vdb"))
         throw std::invalid_argument(f + ": expected a .ply (vertices) or .vdb (probes) file");
-      std::string& slot = ends_with(f, ".ply") ? o.ply_path : o.vdb_path;
+      std::string& slot = f.ends_with(".ply") ? o.ply_path : o.vdb_path;
       if (!slot.empty()) throw std::invalid_argument(f + ": at most one .ply and one .vdb");
       slot = f;
     }
@@ -75,7 +72,7 @@ int main(int argc, char** argv) {
     if (std::sscanf(size_text.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width <= 0 || o.height <= 0 || o.width > 16384 ||
         o.height > 16384)
       throw std::invalid_argument("--size " + size_text + ": expected WxH, for example 1280x720");
-    if (!o.screenshot.empty() && !ends_with(o.screenshot, ".exr") && !ends_with(o.screenshot, ".png"))
+    if (!o.screenshot.empty() && !o.screenshot.ends_with(".exr") && !o.screenshot.ends_with(".png"))
       throw std::invalid_argument("--screenshot " + o.screenshot + ": expected a .exr or .png file name");
     o.settings.window = parse_window(window_text);
     o.settings.tone = parse_tone(tone_text);
