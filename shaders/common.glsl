@@ -1,10 +1,7 @@
 // Helpers shared by the fragment shaders: display modes, the ringing window and false colours.
 const float PI = 3.14159265358979;
-// Display modes (viewer/view_settings.h, Display).
-const int DISPLAY_RADIANCE = 0;
-const int DISPLAY_IRRADIANCE = 1;
-const int DISPLAY_ERROR = 2;
-const int DISPLAY_VALIDITY = 3;
+// Display modes: DISPLAY_RADIANCE, DISPLAY_IRRADIANCE, DISPLAY_ERROR and DISPLAY_VALIDITY are
+// defined in the prelude from viewer/view_settings.h's Display (shader_library.cpp).
 
 // Per-band window against ringing (viewer/view_settings.cpp computes it; all ones for none).
 uniform float sh_window[SH_ORDER + 1];

@@ -2,7 +2,7 @@
 // The window and the PNG screenshots both go through this pass (the EXR keeps the linear values).
 layout(binding = 0) uniform sampler2D radiance;
 uniform float exposure;  // a multiplier, 2^stops
-uniform int tone;        // 0: clamp, 1: Reinhard x/(1+x), 2: ACES filmic (Narkowicz 2015 fit)
+uniform int tone;        // TONE_CLAMP, TONE_REINHARD x/(1+x), TONE_ACES filmic (Narkowicz 2015 fit); the prelude defines them
 in vec2 uv;
 out vec4 color;
 
@@ -13,7 +13,7 @@ vec3 srgb_encode(vec3 c) {
 
 void main() {
   vec3 x = exposure * texelFetch(radiance, ivec2(gl_FragCoord.xy), 0).rgb;
-  if (tone == 1) x = x / (1.0 + x);
-  else if (tone == 2) x = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
+  if (tone == TONE_REINHARD) x = x / (1.0 + x);
+  else if (tone == TONE_ACES) x = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
   color = vec4(srgb_encode(x), 1.0);
 }

@@ -11,7 +11,9 @@ namespace shview {
 
 namespace {
 
-constexpr int kGlyphRows = 7;
+// The font's size and the line's length, handed to hud.frag as HUD_GLYPH_COLUMNS, HUD_GLYPH_ROWS and
+// HUD_MAX_CHARS.
+constexpr int kGlyphColumns = 5, kGlyphRows = 7, kMaxChars = 160;
 // The font, drawn for shview: 5 columns by 7 rows per glyph, '#' lit. Index 0 is the blank.
 constexpr const char* kGlyphChars = " 0123456789abcdefghijklmnopqrstuvwxyz.+-:/";
 constexpr const char* kGlyphs[] = {
@@ -60,7 +62,6 @@ constexpr const char* kGlyphs[] = {
 };
 constexpr int kGlyphCount = sizeof(kGlyphs) / sizeof(kGlyphs[0]) / kGlyphRows;
 static_assert(kGlyphCount == 42, "one glyph per character of kGlyphChars");
-constexpr int kMaxChars = 160;
 
 int glyph_index(char ch) {
   const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
@@ -72,12 +73,13 @@ int glyph_index(char ch) {
 }  // namespace
 
 Hud::Hud(const std::string& shader_dir) {
-  program_ = load_program(shader_dir, "fullscreen.vert", "hud.frag", 0);
+  program_ = load_program(shader_dir, "fullscreen.vert", "hud.frag", 0,
+                          {{"HUD_GLYPH_COLUMNS", kGlyphColumns}, {"HUD_GLYPH_ROWS", kGlyphRows}, {"HUD_MAX_CHARS", kMaxChars}});
   std::vector<int32_t> rows;
   for (int g = 0; g < kGlyphCount * kGlyphRows; ++g) {
     int bits = 0;
-    for (int x = 0; x < 5; ++x)
-      if (kGlyphs[g][x] == '#') bits |= 1 << (4 - x);
+    for (int x = 0; x < kGlyphColumns; ++x)
+      if (kGlyphs[g][x] == '#') bits |= 1 << (kGlyphColumns - 1 - x);
     rows.push_back(bits);
   }
   font_ = gl::StorageBuffer(rows.data(), rows.size() * sizeof(int32_t));

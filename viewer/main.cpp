@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     if ((o.settings.mode == Mode::Vertex && o.ply_path.empty()) || (o.settings.mode == Mode::Volume && o.vdb_path.empty()))
       throw std::invalid_argument(std::string("--mode ") + mode_text + ": no such file given");
     bool display_ok = false;
-    for (Display d : {Display::Radiance, Display::Irradiance, Display::Error, Display::Validity})
+    for (Display d : kDisplays)
       if (display_text == display_name(d)) {
         o.settings.display = d;
         display_ok = true;

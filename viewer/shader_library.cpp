@@ -1,6 +1,7 @@
 // Shader files and program assembly. See shader_library.h.
 #include "shader_library.h"
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -8,6 +9,7 @@
 
 #include "error.h"
 #include "sh_glsl.h"
+#include "view_settings.h"
 
 namespace shview {
 
@@ -37,12 +39,32 @@ std::string read_text(const std::string& path) {
   ss << in.rdbuf();
   return ss.str();
 }
+
+/// "#define PREFIX_NAME value" with the name upper-cased: view_settings.h's name tables give the
+/// GLSL names of its enumerators, so that each value is written once, in the enum.
+void define_named(std::vector<GlslDefine>& out, const std::string& prefix, const char* name, int value) {
+  std::string n = prefix;
+  for (const char* c = name; *c; ++c) n += static_cast<char>(std::toupper(static_cast<unsigned char>(*c)));
+  out.push_back({n, value});
+}
+
+std::string constants_glsl(const std::vector<GlslDefine>& program_defines) {
+  std::vector<GlslDefine> defines;
+  for (Display d : kDisplays) define_named(defines, "DISPLAY_", display_name(d), static_cast<int>(d));
+  for (ToneMap t : kToneMaps) define_named(defines, "TONE_", tone_name(t), static_cast<int>(t));
+  defines.insert(defines.end(), program_defines.begin(), program_defines.end());
+  std::string s;
+  for (const GlslDefine& d : defines) s += "#define " + d.name + " " + std::to_string(d.value) + "\n";
+  return s;
+}
 }  // namespace
 
-gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order) {
+gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order,
+                         const std::vector<GlslDefine>& defines) {
   const std::vector<gl::ShaderPiece> prelude = {
       {"(prelude)", "#version 450 core\n"},
       {"generated: sh_glsl.cpp, order " + std::to_string(order), generate_sh_glsl(order)},
+      {"generated: shader_library.cpp, constants", constants_glsl(defines)},
       {dir + "/common.glsl", read_text(dir + "/common.glsl")},
   };
   auto stage = [&](const std::string& file) {

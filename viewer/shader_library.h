@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "gl.h"
 
@@ -12,9 +13,18 @@ namespace shview {
 /// places it looked when none holds surface.vert.
 std::string find_shader_dir(const std::string& argv0);
 
+/// A constant that C++ and GLSL both use, defined once on the C++ side and handed to the shaders
+/// as `#define name value` in the generated prelude.
+struct GlslDefine {
+  std::string name;
+  int value;
+};
+
 /// Builds a program from two files of the folder, each stage prefixed with #version 450, the SH
-/// code generated for `order` (sh_glsl.h) and common.glsl. Throws gl::GlError (log naming the file)
-/// or shbake::InputError (a file that cannot be read).
-gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order);
+/// code generated for `order` (sh_glsl.h), the values of view_settings.h's Display and ToneMap
+/// (DISPLAY_RADIANCE ..., TONE_CLAMP ...), the program's own `defines` and common.glsl. Throws
+/// gl::GlError (log naming the file) or shbake::InputError (a file that cannot be read).
+gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order,
+                         const std::vector<GlslDefine>& defines = {});
 
 }  // namespace shview

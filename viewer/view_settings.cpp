@@ -41,7 +41,7 @@ ShWindow parse_window(const std::string& s) {
 }
 
 ToneMap parse_tone(const std::string& s) {
-  for (ToneMap t : {ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Aces})
+  for (ToneMap t : kToneMaps)
     if (s == tone_name(t)) return t;
   throw std::invalid_argument("unknown tone map '" + s + "' (expected clamp, reinhard or aces)");
 }

@@ -8,12 +8,17 @@ namespace shview {
 
 enum class Mode { Vertex, Volume };
 /// Radiance toward the camera; irradiance (the cosine lobe about the normal, over pi); the bake's
-/// estimated relative error; probe validity. Values match shaders/common.glsl.
+/// estimated relative error; probe validity. The shaders get the values as DISPLAY_<NAME>
+/// (shader_library.cpp).
 enum class Display { Radiance = 0, Irradiance = 1, Error = 2, Validity = 3 };
 /// Per-band window against ringing (Sloan, "Stupid spherical harmonics tricks", 2008).
 enum class ShWindow { None, Hann, Lanczos };
-/// Values match shaders/tonemap.frag.
+/// The shaders get the values as TONE_<NAME> (shader_library.cpp).
 enum class ToneMap { Clamp = 0, Reinhard = 1, Aces = 2 };
+
+/// Every value of the two enums the shaders see, in order: for the name lookups and the shaders' #defines.
+inline constexpr Display kDisplays[] = {Display::Radiance, Display::Irradiance, Display::Error, Display::Validity};
+inline constexpr ToneMap kToneMaps[] = {ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Aces};
 
 struct ViewSettings {
   Mode mode = Mode::Vertex;

@@ -10,11 +10,18 @@
 
 namespace shview {
 
+namespace {
+/// The probe sphere, a UV sphere of this many rings and segments built in probe_sphere.vert
+/// (PROBE_SPHERE_RINGS, PROBE_SPHERE_SEGMENTS) from gl_VertexID: two triangles per quad.
+constexpr int kSphereRings = 8, kSphereSegments = 16;
+}  // namespace
+
 VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const std::string& shader_dir)
     : order_(v.order), face_count_(static_cast<int>(scene.faces.size())), voxel_(static_cast<float>(v.voxel)) {
   surface_program_ = load_program(shader_dir, "surface.vert", "volume_mode.frag", v.order);
   depth_program_ = load_program(shader_dir, "surface.vert", "depth_only.frag", v.order);
-  sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order);
+  sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order,
+                                 {{"PROBE_SPHERE_RINGS", kSphereRings}, {"PROBE_SPHERE_SEGMENTS", kSphereSegments}});
 
   // The probe grid: the bounding box of the active voxels.
   std::array<int, 3> lo{0, 0, 0}, hi{0, 0, 0};
@@ -111,8 +118,7 @@ void VolumeMode::draw_probes(const FrameView& view) const {
   p.set_floats("sh_window", window.data(), static_cast<int>(window.size()));
   coeffs_.bind(0);
   info_.bind(1);
-  constexpr int kRings = 8, kSegments = 16;  // as in probe_sphere.vert
-  gl::draw_triangles(6 * kRings * kSegments, grid_size_[0] * grid_size_[1] * grid_size_[2]);
+  gl::draw_triangles(6 * kSphereRings * kSphereSegments, grid_size_[0] * grid_size_[1] * grid_size_[2]);
 }
 
 }  // namespace shview
