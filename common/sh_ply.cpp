@@ -10,6 +10,7 @@
 
 #include "atomic_file.h"
 #include "error.h"
+#include "sh.h"
 
 namespace shbake {
 
@@ -177,7 +178,8 @@ ShMesh read_sh_ply(const std::string& path) {
         } catch (...) {
           throw InputError(path, line_no, "sh_order is not an integer");
         }
-        if (mesh.order < 0 || mesh.order > 64) throw InputError(path, line_no, "sh_order out of range 0..64");
+        if (mesh.order < 0 || mesh.order > kMaxShOrder)
+          throw InputError(path, line_no, "sh_order out of range 0.." + std::to_string(kMaxShOrder));
       } else if (key != "shbake_format") {
         mesh.metadata.emplace_back(key, value);
       }
@@ -226,7 +228,7 @@ ShMesh read_sh_ply(const std::string& path) {
     if (e.name == "vertex") {
       // Map property index to a destination slot.
       // Destination of each property: 0..5 position and normal, 6 + 3k + c the SH, and two negative
-      // markers that no SH slot can reach (order 64 has 12,681 SH slots).
+      // markers that no SH slot can reach (the highest order, kMaxShOrder, has 12,681 SH slots).
       constexpr int kKindSlot = -2, kRelErrorSlot = -3;
       std::vector<int> slot(e.props.size(), -1);
       size_t row = 0;

@@ -16,6 +16,7 @@
 
 #include "error.h"
 #include "number_format.h"
+#include "sh.h"
 #include "sh_ply.h"
 
 namespace shbake {
@@ -172,7 +173,7 @@ ShVolume read_sh_vdb(const std::string& path) {
   else if (const auto i64 = file_meta->getMetadata<openvdb::Int64Metadata>("sh_order"))
     v.order = static_cast<int>(std::clamp<int64_t>(i64->value(), -1, 1000));
   else throw InputError(path, "sh_order metadata is a " + order_any->typeName() + " ('" + order_any->str() + "'), expected an integer");
-  if (v.order < 0 || v.order > 64) throw InputError(path, "sh_order out of range 0..64");
+  if (v.order < 0 || v.order > kMaxShOrder) throw InputError(path, "sh_order out of range 0.." + std::to_string(kMaxShOrder));
   for (auto m = file_meta->beginMeta(); m != file_meta->endMeta(); ++m)
     if (m->second->typeName() == openvdb::StringMetadata::staticTypeName()) v.metadata.emplace_back(m->first, m->second->str());
   const int nk = v.coeff_count();
