@@ -11,19 +11,9 @@
 #include <vector>
 
 #include "number_format.h"
+#include "vec3.h"
 
 namespace shbake {
-
-namespace {
-using V3 = std::array<double, 3>;
-V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-V3 cross(const V3& a, const V3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
-double norm(const V3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
-V3 normalized(const V3& a) {
-  const double n = norm(a);
-  return {a[0] / n, a[1] / n, a[2] / n};
-}
-}  // namespace
 
 Camera parse_camera(const std::string& text) {
   std::vector<double> v;
@@ -48,9 +38,10 @@ Camera parse_camera(const std::string& text) {
   c.up = {v[6], v[7], v[8]};
   c.fovy_degrees = v[9];
   if (!(c.fovy_degrees > 0 && c.fovy_degrees < 180)) throw std::invalid_argument("fovy_degrees must lie in (0, 180)");
-  const V3 f = sub(c.target, c.eye);
-  if (norm(f) == 0) throw std::invalid_argument("the eye and the target are the same point");
-  if (norm(cross(normalized(f), c.up)) < 1e-9) throw std::invalid_argument("the up vector is zero or parallel to the view direction");
+  const Vec3 f = to_vec3(c.target) - to_vec3(c.eye);
+  if (glm::length(f) == 0) throw std::invalid_argument("the eye and the target are the same point");
+  if (glm::length(glm::cross(glm::normalize(f), to_vec3(c.up))) < 1e-9)
+    throw std::invalid_argument("the up vector is zero or parallel to the view direction");
   return c;
 }
 
@@ -66,11 +57,9 @@ std::string format_camera(const Camera& c) {
 }
 
 CameraFrame camera_frame(const Camera& c) {
-  CameraFrame fr;
-  fr.forward = normalized(sub(c.target, c.eye));
-  fr.right = normalized(cross(fr.forward, c.up));
-  fr.up = cross(fr.right, fr.forward);
-  return fr;
+  const Vec3 forward = glm::normalize(to_vec3(c.target) - to_vec3(c.eye));
+  const Vec3 right = glm::normalize(glm::cross(forward, to_vec3(c.up)));
+  return {to_array(forward), to_array(right), to_array(glm::cross(right, forward))};
 }
 
 std::array<double, 3> camera_ray(const Camera& c, int width, int height, double px, double py) {
@@ -79,9 +68,7 @@ std::array<double, 3> camera_ray(const Camera& c, int width, int height, double 
   const double aspect = double(width) / double(height);
   const double sx = (2.0 * px / width - 1.0) * t * aspect;
   const double sy = (1.0 - 2.0 * py / height) * t;
-  V3 d;
-  for (int i = 0; i < 3; ++i) d[i] = fr.forward[i] + sx * fr.right[i] + sy * fr.up[i];
-  return normalized(d);
+  return to_array(glm::normalize(to_vec3(fr.forward) + sx * to_vec3(fr.right) + sy * to_vec3(fr.up)));
 }
 
 }  // namespace shbake

@@ -5,11 +5,9 @@
 #include <cmath>
 #include <numbers>
 
-#include <glm/glm.hpp>
+#include "vec3.h"
 
 namespace shbake {
-
-using Vec3 = glm::dvec3;
 
 /// An orthonormal frame (t, b, n) around the unit vector n (Duff et al. 2017, "Building an
 /// orthonormal basis, revisited": branchless and continuous except at n.z = -1's sign flip).

@@ -3,17 +3,10 @@
 
 #include <cmath>
 
+#include "sampling.h"
 #include "sh.h"
 
 namespace shbake {
-
-namespace {
-using V3 = std::array<double, 3>;
-V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-V3 cross(const V3& a, const V3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
-double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-V3 to_v3(const std::array<float, 3>& p) { return {p[0], p[1], p[2]}; }
-}  // namespace
 
 void interpolate_coefficients(const ShMesh& mesh, size_t face, double b1, double b2, std::vector<double>& out) {
   const int nk = mesh.coeff_count();
@@ -33,44 +26,37 @@ std::array<double, 3> evaluate_sh_rgb(int order, const std::vector<double>& coef
   return r;
 }
 
-std::optional<MeshRadianceQuery> query_radiance(const ShMesh& mesh, const V3& org, const V3& dir) {
+std::optional<MeshRadianceQuery> query_radiance(const ShMesh& mesh, const std::array<double, 3>& origin,
+                                                const std::array<double, 3>& direction) {
+  const Vec3 org = to_vec3(origin), dir = to_vec3(direction);
+  auto corner = [&](size_t f, int j) { return to_vec3(mesh.positions[mesh.faces[f][j]]); };
+  auto face_cross = [&](size_t f) { return glm::cross(corner(f, 1) - corner(f, 0), corner(f, 2) - corner(f, 0)); };
   std::optional<MeshRadianceQuery> best;
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
-    const V3 p0 = to_v3(mesh.positions[mesh.faces[f][0]]);
-    const V3 e1 = sub(to_v3(mesh.positions[mesh.faces[f][1]]), p0), e2 = sub(to_v3(mesh.positions[mesh.faces[f][2]]), p0);
-    const V3 n = cross(e1, e2);
-    if (dot(n, dir) >= 0) continue;  // only the side facing the ray (back copies face the other way)
+    const Vec3 p0 = corner(f, 0), e1 = corner(f, 1) - p0, e2 = corner(f, 2) - p0;
+    if (glm::dot(face_cross(f), dir) >= 0) continue;  // only the side facing the ray (back copies face the other way)
     // Moller-Trumbore.
-    const V3 pv = cross(dir, e2);
-    const double det = dot(e1, pv);
+    const Vec3 pv = glm::cross(dir, e2);
+    const double det = glm::dot(e1, pv);
     if (std::abs(det) < 1e-300) continue;
-    const V3 tv = sub(org, p0);
-    const double u = dot(tv, pv) / det;
+    const Vec3 tv = org - p0;
+    const double u = glm::dot(tv, pv) / det;
     if (u < 0 || u > 1) continue;
-    const V3 qv = cross(tv, e1);
-    const double v = dot(dir, qv) / det;
+    const Vec3 qv = glm::cross(tv, e1);
+    const double v = glm::dot(dir, qv) / det;
     if (v < 0 || u + v > 1) continue;
-    const double t = dot(e2, qv) / det;
+    const double t = glm::dot(e2, qv) / det;
     if (t <= 0 || (best && t >= best->t)) continue;
     best = MeshRadianceQuery{f, t, u, v, {}};
   }
   if (!best) return best;
   std::vector<double> c;
   interpolate_coefficients(mesh, best->face, best->b1, best->b2, c);
-  V3 w = {-dir[0], -dir[1], -dir[2]};
-  const double len = std::sqrt(dot(w, w));
-  for (double& x : w) x /= len;
-  if (mesh.kinds[mesh.faces[best->face][0]] == static_cast<uint8_t>(SampleKind::Mirror)) {
-    // Mirror: the stored field is incident radiance; look it up in the reflected direction.
-    const size_t f = best->face;
-    const V3 p0 = to_v3(mesh.positions[mesh.faces[f][0]]);
-    V3 n = cross(sub(to_v3(mesh.positions[mesh.faces[f][1]]), p0), sub(to_v3(mesh.positions[mesh.faces[f][2]]), p0));
-    const double nl = std::sqrt(dot(n, n));
-    for (double& x : n) x /= nl;
-    const double d = dot(w, n);
-    w = {2 * d * n[0] - w[0], 2 * d * n[1] - w[1], 2 * d * n[2] - w[2]};
-  }
-  best->radiance = evaluate_sh_rgb(mesh.order, c, w[0], w[1], w[2]);
+  Vec3 w = glm::normalize(-dir);
+  // Mirror: the stored field is incident radiance; look it up in the reflected direction.
+  if (mesh.kinds[mesh.faces[best->face][0]] == static_cast<uint8_t>(SampleKind::Mirror))
+    w = reflect_about(w, glm::normalize(face_cross(best->face)));
+  best->radiance = evaluate_sh_rgb(mesh.order, c, w.x, w.y, w.z);
   return best;
 }
 

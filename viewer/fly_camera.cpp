@@ -4,24 +4,25 @@
 #include <algorithm>
 #include <cmath>
 
-#include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
+
+#include "vec3.h"
 
 namespace shview {
 
 namespace {
 constexpr double kRadiansPerPixel = 0.004;
 constexpr double kMaxPitchCos = 0.995;  // keep the view off the up axis, where yaw is undefined
-glm::dvec3 v(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
-std::array<double, 3> a(const glm::dvec3& x) { return {x.x, x.y, x.z}; }
+using shbake::to_array;
+using shbake::to_vec3;
 }  // namespace
 
 FlyCamera::FlyCamera(const shbake::Camera& start, double speed) : camera_(start), speed_(speed) {}
 
 void FlyCamera::update(const FlyInput& in, double seconds) {
-  const glm::dvec3 eye = v(camera_.eye), up = glm::normalize(v(camera_.up));
-  const double dist = std::max(glm::length(v(camera_.target) - eye), 1e-9);
-  glm::dvec3 fwd = glm::normalize(v(camera_.target) - eye);
+  const glm::dvec3 eye = to_vec3(camera_.eye), up = glm::normalize(to_vec3(camera_.up));
+  const double dist = std::max(glm::length(to_vec3(camera_.target) - eye), 1e-9);
+  glm::dvec3 fwd = glm::normalize(to_vec3(camera_.target) - eye);
   // Yaw about the up vector, pitch about the right vector.
   if (in.look_dx != 0 || in.look_dy != 0) {
     fwd = glm::dvec3(glm::rotate(glm::dmat4(1.0), -in.look_dx * kRadiansPerPixel, up) * glm::dvec4(fwd, 0.0));
@@ -32,8 +33,8 @@ void FlyCamera::update(const FlyInput& in, double seconds) {
   const glm::dvec3 right = glm::normalize(glm::cross(fwd, up));
   const double step = speed_ * (in.fast ? 4.0 : 1.0) * seconds;
   const glm::dvec3 new_eye = eye + step * (in.forward * fwd + in.right * right + in.up * up);
-  camera_.eye = a(new_eye);
-  camera_.target = a(new_eye + dist * fwd);
+  camera_.eye = to_array(new_eye);
+  camera_.target = to_array(new_eye + dist * fwd);
 }
 
 }  // namespace shview
