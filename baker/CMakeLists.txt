@@ -16,7 +16,14 @@ add_library(shbake_dering STATIC sh_dering.cpp)
 target_include_directories(shbake_dering PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shbake_dering PUBLIC shbake_common PRIVATE Ceres::ceres TBB::tbb shbake_warnings)
 
-# shdering: deringes a baked .ply or .vdb (every point made non-negative, smallest L2 change).
+# shbake_dering_command: the dering command (its options, its run over a file, its printed summary),
+# for shdering and `shbake dering`.
+add_library(shbake_dering_command STATIC dering_command.cpp)
+target_link_libraries(shbake_dering_command PUBLIC shbake_dering PRIVATE CLI11::CLI11 shbake_warnings)
+target_link_libraries(shbake PRIVATE shbake_dering_command)
+
+# shdering: deringes a baked .ply or .vdb (every point made non-negative, smallest L2 change); the
+# same command as `shbake dering`.
 add_executable(shdering dering_main.cpp)
-target_link_libraries(shdering PRIVATE shbake_dering CLI11::CLI11 shbake_warnings)
+target_link_libraries(shdering PRIVATE shbake_dering_command shbake_warnings)
 install(TARGETS shdering RUNTIME DESTINATION bin)
