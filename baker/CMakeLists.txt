@@ -4,6 +4,9 @@ add_library(shbake_lib STATIC
   radiance_estimate.cpp lobe_projector.cpp estimator.cpp local_estimator.cpp forward_estimator.cpp reference.cpp bake.cpp)
 target_include_directories(shbake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree tinyobjloader::tinyobjloader shbake_warnings)
+# What a baked file holds (bake_info.h, `shbake info`); its JSON is nlohmann's.
+target_sources(shbake_lib PRIVATE bake_info.cpp)
+target_link_libraries(shbake_lib PUBLIC nlohmann_json::nlohmann_json)
 
 # shbake: the command line.
 add_executable(shbake main.cpp progress_bar.cpp)
