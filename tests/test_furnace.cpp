@@ -1,8 +1,14 @@
 // Furnace tests: closed boxes whose exact radiance is Le / (1 - rho) everywhere (DESIGN.md).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <ostream>
+#include <string>
 
+#include "number_format.h"
 #include "sh.h"
 #include "test_util.h"
 
@@ -13,99 +19,105 @@ namespace {
 // Max edge 0.25 on the unit cube: 246 vertices, 24 of them corners and 72 on creases, where the
 // 1/d^2 kernel is singular and the Kollig-Keller compensation has to carry the near field.
 constexpr double kFurnaceMaxEdge = 0.25;
-// Overall false-alarm rate of the per-vertex z-tests (Sidak-corrected over all vertices).
+// Probe spacing where a case bakes probes too: 216 probes in the unit cube.
+constexpr double kFurnaceVoxel = 0.2;
+// Overall false-alarm rate of the per-coefficient z-tests (Sidak-corrected over all of them).
 constexpr double kFamilyAlpha = 1e-3;
+// The estimator and roulette threshold of a bake that sets neither.
+const EstimatorKind kDefaultEstimator = BakeParams{}.estimator;
+const double kDefaultRoulette = BakeParams{}.rr_threshold;
 
+enum class FurnacePoints { Vertices, VerticesAndProbes };
+
+/// One furnace bake: the estimator, the albedo of its walls (scenes/furnace/), the roulette
+/// threshold and the points baked, with what the bake is held to.
 struct FurnaceCase {
-  const char* file;
+  EstimatorKind estimator;
   double rho;
-  uint64_t paths;
-  double tolerance;  // the bound on |radiance / exact - 1| at every vertex
+  double rr_threshold;
+  FurnacePoints points;
+  const char* file;
+  uint64_t paths;  // forward: per point
+  uint64_t seed;
+  double tolerance;  // the bound on |C_0 / exact - 1| at every point
+  /// The z bound from Student's t at batches - 1 degrees of freedom (a bake of few batches) rather
+  /// than the normal one.
+  bool student_t;
 };
 
-void run_furnace(const FurnaceCase& fc) {
+const FurnaceCase kFurnaceCases[] = {
+    // 200k paths give a per-vertex standard error of about 0.17% (measured), so the 1% bound is
+    // about 6 standard errors away.
+    {kDefaultEstimator, 0.5, kDefaultRoulette, FurnacePoints::Vertices, "furnace-050.obj", 200000, 3, 0.01, false},
+    // Paths are ten bounces long on average. At 100k paths the noisiest corner had a standard
+    // error of about 0.5% (measured); 200k paths bring that to about 0.37%, so 2% is over 5 sigma.
+    {kDefaultEstimator, 0.9, kDefaultRoulette, FurnacePoints::Vertices, "furnace-090.obj", 200000, 3, 0.02, false},
+    // Albedo near 1 (DESIGN.md: the Neumann series converges as rho^k). At rho = 0.999 a path is a
+    // thousand bounces long; with Russian roulette from the first bounce (threshold 1) its length
+    // is geometric, with a spread as large as its mean, and that spread is the whole error.
+    // Roulette from throughput 0.01 on traces the first ln(0.01)/ln(0.999) = 4600 bounces
+    // deterministically and leaves only the tail to chance. With that, the forward estimator (each
+    // path from a point sees the uniform field) reaches 2% in seconds; the local estimator spends
+    // its time in the compensation gathers at the creases, each a path as long
+    // (docs/STABILITY.md gives the figures). Few batches (one path per point each): Student's t.
+    {EstimatorKind::Forward, 0.999, 0.01, FurnacePoints::VerticesAndProbes, "furnace-0999.obj", 24, 9, 0.02, true},
+};
+
+/// "050" for 0.5 (at least two decimals), "0999" for 0.999, "1" for 1, "001" for 0.01: a number
+/// in a test's name.
+std::string name_digits(double x, size_t min_decimals) {
+  std::string s = format_double(x);
+  const size_t dot = s.find('.');
+  if (dot == std::string::npos) return min_decimals ? s + std::string(min_decimals, '0') : s;
+  if (s.size() - dot - 1 < min_decimals) s.append(min_decimals - (s.size() - dot - 1), '0');
+  return s.erase(dot, 1);
+}
+
+/// E.g. LocalAlbedo050Roulette1Vertices: the case's part of its test's name.
+std::string case_label(const FurnaceCase& fc) {
+  return std::string(fc.estimator == EstimatorKind::Local ? "Local" : "Forward") + "Albedo" + name_digits(fc.rho, 2) + "Roulette" +
+         name_digits(fc.rr_threshold, 0) + (fc.points == FurnacePoints::Vertices ? "Vertices" : "VerticesAndProbes");
+}
+
+std::string case_name(const ::testing::TestParamInfo<FurnaceCase>& info) { return case_label(info.param); }
+
+/// How GoogleTest shows a failing case's parameter.
+void PrintTo(const FurnaceCase& fc, std::ostream* os) {
+  *os << case_label(fc) << " (" << fc.file << ", " << fc.paths << " paths, seed " << fc.seed << ")";
+}
+
+test::BakedScene bake_furnace(const FurnaceCase& fc) {
   BakeParams params;
   params.order = 2;
   params.paths = fc.paths;
-  params.seed = 3;
-  test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/" + fc.file, kFurnaceMaxEdge, params);
-  const double exact = 1.0 / (1.0 - fc.rho);
-  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) * exact;
-  const SamplePoints& pts = *b.points;
-  const double z = test::sidak_z(kFamilyAlpha, pts.size() * 3);
-  double worst = 0, worst_z = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    for (int c = 0; c < 3; ++c) {
-      const size_t j = pts.slot(i, 0, 0, c);
-      const double got = b.result.mean[j], se = b.result.std_error[j];
-      const double rel = got / exact_c0 - 1.0;
-      worst = std::max(worst, std::abs(rel));
-      EXPECT_LT(std::abs(rel), fc.tolerance) << "vertex " << i << " at " << pts.position[i].x << " " << pts.position[i].y << " "
-                                             << pts.position[i].z << ": C_0 " << got << ", exact " << exact_c0;
-      // The error estimate must be honest too: the deviation within z standard errors.
-      ASSERT_GT(se, 0.0);
-      worst_z = std::max(worst_z, std::abs(got - exact_c0) / se);
-      EXPECT_LT(std::abs(got - exact_c0), z * se) << "vertex " << i << ": deviation " << (got - exact_c0) << " vs standard error " << se;
-    }
-    // A Lambertian vertex stores band 0 only: nothing above it can be non-zero.
-    EXPECT_EQ(pts.coeff_count[i], 1u);
-  }
-  for (size_t v = 0; v < b.mesh.vertex_count(); ++v)
-    for (int k = 1; k < b.mesh.coeff_count(); ++k)
-      for (int c = 0; c < 3; ++c) ASSERT_EQ(b.mesh.coeff(v, k, c), 0.0f);
-  // Inside a closed box the outer sides never receive light: no back copies are written.
-  EXPECT_EQ(b.mesh.vertex_count(), pts.size());
-  std::printf("  rho %.2f: %llu paths, %.1f s, worst deviation %.3f%% (bound %.1f%%), worst |z| %.2f (bound %.2f)\n", fc.rho,
-              static_cast<unsigned long long>(b.result.stats.counts.paths), b.result.stats.seconds, 100 * worst,
-              100 * fc.tolerance, worst_z, z);
-}
-
-}  // namespace
-
-// 200k paths give a per-vertex standard error of about 0.17% (measured), so the 1% bound is
-// about 6 standard errors away.
-TEST(Furnace, Albedo050GivesRadiance2) { run_furnace({"furnace-050.obj", 0.5, 200000, 0.01}); }
-
-// Paths are ten bounces long on average. At 100k paths the noisiest corner had a standard error
-// of about 0.5% (measured); 200k paths bring that to about 0.37%, so 2% is over 5 sigma.
-TEST(Furnace, Albedo090GivesRadiance10) { run_furnace({"furnace-090.obj", 0.9, 200000, 0.02}); }
-
-// Albedo near 1 (DESIGN.md: the Neumann series converges as rho^k). At rho = 0.999 a path is a
-// thousand bounces long; with Russian roulette from the first bounce (threshold 1) its length is
-// geometric, with a spread as large as its mean, and that spread is the whole error. Roulette from
-// throughput 0.01 on traces the first ln(0.01)/ln(0.999) = 4600 bounces deterministically and
-// leaves only the tail to chance. With that, the forward estimator (each path from a point sees
-// the uniform field) reaches 2% in seconds; the local estimator spends its time in the
-// compensation gathers at the creases, each a path as long (docs/STABILITY.md gives the figures).
-// Every vertex and probe: C_0 within the bound and within a Sidak z of its standard error; every
-// higher coefficient of the probes within z of 0.
-struct HighAlbedoCase {
-  const char* file;
-  double rho;
-  EstimatorKind estimator;
-  double rr_threshold;
-  uint64_t paths;
-  double tolerance;
-};
-
-void run_high_albedo(const HighAlbedoCase& hc) {
-  BakeParams params;
-  params.order = 2;
-  params.paths = hc.paths;
-  params.seed = 9;
-  params.estimator = hc.estimator;
-  params.rr_threshold = hc.rr_threshold;
+  params.seed = fc.seed;
+  params.estimator = fc.estimator;
+  params.rr_threshold = fc.rr_threshold;
   test::BakeSpec spec;
   spec.max_edge = kFurnaceMaxEdge;
-  spec.voxel = 0.2;
-  const test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/" + hc.file, spec, params);
-  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - hc.rho);
+  spec.voxel = fc.points == FurnacePoints::VerticesAndProbes ? kFurnaceVoxel : 0.0;
+  return test::bake_file(test::source_dir() + "/scenes/furnace/" + fc.file, spec, params);
+}
+
+/// The z bound for every coefficient a bake stores, Sidak-corrected over all of them.
+double family_z_bound(const FurnaceCase& fc, const test::BakedScene& b) {
   const SamplePoints& pts = *b.points;
   size_t tests = 0;
   for (size_t i = 0; i < pts.size(); ++i) tests += 3 * pts.coeff_count[i];
-  // Few batches (one path per point each): the bound of Student's t with batches - 1 degrees.
-  const double z = test::student_bound(test::sidak_z(kFamilyAlpha, tests), double(b.result.stats.batches - 1));
-  double worst_vertex = 0, worst_probe = 0, worst_z = 0;
+  const double z = test::sidak_z(kFamilyAlpha, tests);
+  return fc.student_t ? test::student_bound(z, double(b.result.stats.batches - 1)) : z;
+}
+
+struct WorstDeviations {
+  double vertex = 0, probe = 0, z = 0;
+};
+
+/// Every coefficient every point stores against the exact field (C_0 = 2 sqrt(pi) / (1 - rho) from
+/// Le = 1, nothing above it): C_0 within the case's bound, and every coefficient within z of its
+/// standard error, so that the error estimate is honest too.
+void expect_exact_field(const FurnaceCase& fc, const test::BakedScene& b, double z, WorstDeviations& worst) {
+  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - fc.rho);
+  const SamplePoints& pts = *b.points;
   for (size_t i = 0; i < pts.size(); ++i)
     for (uint32_t k = 0; k < pts.coeff_count[i]; ++k)
       for (int c = 0; c < 3; ++c) {
@@ -114,23 +126,50 @@ void run_high_albedo(const HighAlbedoCase& hc) {
         ASSERT_TRUE(std::isfinite(got)) << "point " << i;
         if (k == 0) {
           const double rel = std::abs(got / exact_c0 - 1.0);
-          (pts.is_probe(i) ? worst_probe : worst_vertex) = std::max(pts.is_probe(i) ? worst_probe : worst_vertex, rel);
-          EXPECT_LT(rel, hc.tolerance) << (pts.is_probe(i) ? "probe " : "vertex ") << i << " at " << pts.position[i].x << " "
+          double& worst_rel = pts.is_probe(i) ? worst.probe : worst.vertex;
+          worst_rel = std::max(worst_rel, rel);
+          EXPECT_LT(rel, fc.tolerance) << (pts.is_probe(i) ? "probe " : "vertex ") << i << " at " << pts.position[i].x << " "
                                        << pts.position[i].y << " " << pts.position[i].z << ": C_0 " << got << ", exact " << exact_c0;
         }
         ASSERT_GT(se, 0.0);
-        worst_z = std::max(worst_z, std::abs(got - exact) / se);
+        worst.z = std::max(worst.z, std::abs(got - exact) / se);
         EXPECT_LT(std::abs(got - exact), z * se) << "point " << i << " coefficient " << k << ": " << got << " +- " << se;
       }
-  std::printf("  rho %.3f: %llu paths, %.1f s, %zu vertices, %zu probes: worst C_0 deviation %.3f%% (vertices), %.3f%% (probes), "
-              "bound %.0f%%; worst |z| %.2f (bound %.2f)\n",
-              hc.rho, static_cast<unsigned long long>(b.result.stats.counts.paths), b.result.stats.seconds, pts.surface_count,
-              pts.size() - pts.surface_count, 100 * worst_vertex, 100 * worst_probe, 100 * hc.tolerance, worst_z, z);
 }
 
-TEST(Furnace, Albedo0999ForwardGivesRadiance1000) {
-  run_high_albedo({"furnace-0999.obj", 0.999, EstimatorKind::Forward, 0.01, 24, 0.02});
+/// Every point is a Lambertian vertex: it stores band 0 only and the mesh holds zeros above it; and
+/// inside a closed box the outer sides never receive light, so no back copies are written.
+void expect_band0_vertices_without_back_copies(const test::BakedScene& b) {
+  const SamplePoints& pts = *b.points;
+  for (size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(pts.coeff_count[i], 1u) << "point " << i;
+  for (size_t v = 0; v < b.mesh.vertex_count(); ++v)
+    for (int k = 1; k < b.mesh.coeff_count(); ++k)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(b.mesh.coeff(v, k, c), 0.0f);
+  EXPECT_EQ(b.mesh.vertex_count(), pts.size());
 }
+
+class Furnace : public ::testing::TestWithParam<FurnaceCase> {};
+
+}  // namespace
+
+// Closed boxes whose every wall emits Le = 1 with albedo rho: the exact radiance is 1 / (1 - rho)
+// at every point and in every direction.
+TEST_P(Furnace, EveryPointSeesLeOverOneMinusRho) {
+  const FurnaceCase& fc = GetParam();
+  const test::BakedScene b = bake_furnace(fc);
+  const double z = family_z_bound(fc, b);
+  WorstDeviations worst;
+  expect_exact_field(fc, b, z, worst);
+  if (HasFatalFailure()) return;
+  if (fc.points == FurnacePoints::Vertices) expect_band0_vertices_without_back_copies(b);
+  const SamplePoints& pts = *b.points;
+  std::printf("  rho %.3f: %llu paths, %.1f s, %zu vertices, %zu probes: worst C_0 deviation %.3f%% (vertices), %.3f%% (probes), "
+              "bound %.0f%%; worst |z| %.2f (bound %.2f)\n",
+              fc.rho, static_cast<unsigned long long>(b.result.stats.counts.paths), b.result.stats.seconds, pts.surface_count,
+              pts.size() - pts.surface_count, 100 * worst.vertex, 100 * worst.probe, 100 * fc.tolerance, worst.z, z);
+}
+
+INSTANTIATE_TEST_SUITE_P(ClosedBox, Furnace, ::testing::ValuesIn(kFurnaceCases), case_name);
 
 TEST(Determinism, SameResultForAnyThreadCount) {
   BakeParams params;
