@@ -8,9 +8,15 @@ target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree ti
 target_sources(shbake_lib PRIVATE bake_info.cpp)
 target_link_libraries(shbake_lib PUBLIC nlohmann_json::nlohmann_json)
 
+# shbake_pipeline: the whole bake as one call (run_bake: load, place, bake, dering, write) and its
+# JSON report; what the command line, the tests and later drivers call.
+add_library(shbake_pipeline STATIC run_bake.cpp report.cpp)
+target_include_directories(shbake_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(shbake_pipeline PUBLIC shbake_lib shbake_dering nlohmann_json::nlohmann_json PRIVATE shbake_warnings)
+
 # shbake: the command line.
 add_executable(shbake main.cpp progress_bar.cpp)
-target_link_libraries(shbake PRIVATE shbake_lib shbake_dering CLI11::CLI11 nlohmann_json::nlohmann_json shbake_warnings)
+target_link_libraries(shbake PRIVATE shbake_pipeline CLI11::CLI11 shbake_warnings)
 install(TARGETS shbake RUNTIME DESTINATION bin)
 
 # shbake_dering: the non-negative SH reconstruction (Ceres); a library of its own so that only what

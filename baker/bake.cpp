@@ -6,7 +6,7 @@
 #include <cmath>
 #include <memory>
 
-#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
@@ -95,195 +95,232 @@ double relative_error(const std::vector<double>& side_errors, size_t begin = 0, 
 
 }  // namespace
 
-BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params,
-                        const ProgressCallback& progress) {
-  const int threads = params.threads > 0 ? params.threads : tbb::info::default_concurrency();
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-  std::unique_ptr<Estimator> owned;
-  if (params.estimator == EstimatorKind::Forward)
-    owned = std::make_unique<ForwardEstimator>(ctx, points);
-  else
-    owned = std::make_unique<LocalEstimator>(ctx, points, params.kernel);
-  Estimator& estimator = *owned;
-  const size_t slots = points.slot_count;
-  std::vector<double> emission(slots, 0.0);
-  add_point_emission(ctx.scene, points, emission);
-  std::vector<double> current(slots);
-  // The state of the means now, against the reference if there is one.
-  auto checkpoint = [&](const BatchStatistics& st, double now, const BakeStats& bs, const std::vector<double>& side_errors) {
-    Checkpoint c;
-    c.seconds = now;
-    c.paths = bs.counts.paths;
-    c.rays = bs.counts.rays();
-    c.batches = st.count();
-    c.relative_error = relative_error(side_errors);
-    if (params.reference) {
-      for (size_t j = 0; j < slots; ++j) current[j] = st.mean(j) + emission[j];
-      c.truth = true_error(*params.reference, points, current, side_errors);
-      c.has_true_error = true;
-    }
-    return c;
-  };
+namespace {
 
-  const auto t0 = Clock::now();
-  // Batch size. With a path budget it depends on the budget alone (never on the thread count), so
-  // the result is reproducible: about 64 batches, at most 1024 paths each. With a time budget, a
-  // short pilot measures the cost of a path, and a batch is made to take about 1/64 of the run
-  // (at most half a second), so the spread of batch means is measured on enough batches.
-  uint32_t batch_paths = params.batch_paths;
-  if (batch_paths == 0) {
-    if (params.paths > 0) {
-      batch_paths = static_cast<uint32_t>(std::clamp<uint64_t>((params.paths + 63) / 64, 1, 1024));
-    } else {
-      std::vector<double> pilot(slots, 0.0);
-      const auto tp = Clock::now();
-      constexpr uint32_t kPilotPaths = 8;
-      estimator.run_batch(params.seed ^ 0xA5A5A5A5ULL, ~0ULL, kPilotPaths, pilot);
-      const double per_path = std::max(1e-7, seconds_since(tp) / kPilotPaths);
-      const double budget = params.seconds > 0 ? params.seconds : 10.0;  // a target error alone: as for 10 s
-      const double target = std::min(0.5, budget * threads / 64.0);
-      batch_paths = static_cast<uint32_t>(std::clamp(target / per_path, 1.0, 65536.0));
-    }
+/// One bake, in named stages: choose the batch size, run an adaptive estimator's pilots, run the
+/// batches until the stop rule holds, and summarise. Batches run `window` at a time in parallel
+/// and are added in batch order, so the result does not depend on which thread ran which.
+class BakeRun {
+ public:
+  BakeRun(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress, int threads)
+      : ctx_(ctx), points_(points), params_(params), progress_(progress), threads_(threads), slots_(points.slot_count),
+        emission_(slots_, 0.0), current_(slots_), stats_(slots_), window_(static_cast<size_t>(threads) * 2),
+        buffers_(window_, std::vector<double>(slots_)), counts_(window_) {
+    if (params.estimator == EstimatorKind::Forward)
+      estimator_ = std::make_unique<ForwardEstimator>(ctx, points);
+    else
+      estimator_ = std::make_unique<LocalEstimator>(ctx, points, params.kernel);
+    add_point_emission(ctx.scene, points, emission_);
   }
-  uint64_t total_batches = params.paths > 0 ? (params.paths + batch_paths - 1) / batch_paths : ~0ULL;
 
-  BatchStatistics stats(slots);
-  BakeResult result;
-  result.stats.batch_paths = batch_paths;
-  result.stats.threads = threads;
-  result.stats.max_depth = ctx.max_depth;
-  result.stats.rr_threshold = ctx.rr_threshold;
-  if (params.estimator == EstimatorKind::Local) {
-    result.stats.clamp_radius = params.kernel.clamp_radius(ctx.scene.bounds.diagonal());
-    result.stats.probe_clamp_radius = params.kernel.probe_clamp_radius(ctx.scene.bounds.diagonal());
+  BakeResult run() {
+    t0_ = Clock::now();
+    const uint32_t batch_paths = choose_batch_paths();
+    BakeStats& st = result_.stats;
+    st.batch_paths = batch_paths;
+    st.threads = threads_;
+    st.max_depth = ctx_.max_depth;
+    st.rr_threshold = ctx_.rr_threshold;
+    if (params_.estimator == EstimatorKind::Local) {
+      st.clamp_radius = params_.kernel.clamp_radius(ctx_.scene.bounds.diagonal());
+      st.probe_clamp_radius = params_.kernel.probe_clamp_radius(ctx_.scene.bounds.diagonal());
+    }
+    if (estimator_->adapts() && !run_pilots(batch_paths)) return std::move(result_);
+    run_batches(batch_paths);
+    summarise();
+    return std::move(result_);
   }
-  const size_t window = static_cast<size_t>(threads) * 2;
-  std::vector<std::vector<double>> buffers(window, std::vector<double>(slots));
-  std::vector<BatchCounts> counts(window);
-  // w batches in parallel from `first` on, added to `st` and `total` in batch order.
-  auto run_window = [&](uint64_t seed, uint64_t first, size_t w, uint32_t paths, BatchStatistics& st, BatchCounts& total) {
+
+ private:
+  /// Batch size. With a path budget it depends on the budget alone (never on the thread count), so
+  /// the result is reproducible: about 64 batches, at most 1024 paths each. With a time budget, a
+  /// short pilot measures the cost of a path, and a batch is made to take about 1/64 of the run
+  /// (at most half a second), so the spread of batch means is measured on enough batches.
+  uint32_t choose_batch_paths() {
+    if (params_.batch_paths != 0) return params_.batch_paths;
+    if (params_.paths > 0) return static_cast<uint32_t>(std::clamp<uint64_t>((params_.paths + 63) / 64, 1, 1024));
+    std::vector<double> pilot(slots_, 0.0);
+    const auto tp = Clock::now();
+    constexpr uint32_t kPilotPaths = 8;
+    estimator_->run_batch(params_.seed ^ 0xA5A5A5A5ULL, ~0ULL, kPilotPaths, pilot);
+    const double per_path = std::max(1e-7, seconds_since(tp) / kPilotPaths);
+    const double budget = params_.seconds > 0 ? params_.seconds : 10.0;  // a target error alone: as for 10 s
+    const double target = std::min(0.5, budget * threads_ / 64.0);
+    return static_cast<uint32_t>(std::clamp(target / per_path, 1.0, 65536.0));
+  }
+
+  /// w batches in parallel from `first` on, added to `st` and `total` in batch order.
+  void run_window(uint64_t seed, uint64_t first, size_t w, uint32_t paths, BatchStatistics& st, BatchCounts& total) {
     tbb::parallel_for(size_t(0), w, [&](size_t j) {
-      std::fill(buffers[j].begin(), buffers[j].end(), 0.0);
-      counts[j] = estimator.run_batch(seed, first + j, paths, buffers[j]);
+      std::fill(buffers_[j].begin(), buffers_[j].end(), 0.0);
+      counts_[j] = estimator_->run_batch(seed, first + j, paths, buffers_[j]);
     });
     for (size_t j = 0; j < w; ++j) {
-      st.add(buffers[j]);
-      total += counts[j];
+      st.add(buffers_[j]);
+      total += counts_[j];
     }
-  };
+  }
 
-  // Pilot of an adaptive estimator: kPilotRounds rounds of kPilotBatches batches of half the size
-  // (each round 1/16 of a 64-batch bake), from their own random streams. Only the per-point errors
-  // they measure are used: the first round's under the plain allocation, the second's under the
-  // first's (which corrects the first's noise and its model of what more effort buys). Their
-  // estimates are thrown away, so that every kept batch has the same distribution (a pilot's
-  // weight depending on its own values would bias the mean).
-  if (estimator.adapts()) {
+  /// Tells the caller; false when it asks to stop (the result is then flagged as interrupted).
+  bool report(const BakeProgress& p) {
+    if (!progress_ || progress_(p)) return true;
+    result_.stats.interrupted = true;
+    result_.stats.stopped_by = "interrupted";
+    return false;
+  }
+
+  /// Pilot of an adaptive estimator: kPilotRounds rounds of kPilotBatches batches of half the size
+  /// (each round 1/16 of a 64-batch bake), from their own random streams. Only the per-point
+  /// errors they measure are used: the first round's under the plain allocation, the second's
+  /// under the first's (which corrects the first's noise and its model of what more effort buys).
+  /// Their estimates are thrown away, so that every kept batch has the same distribution (a
+  /// pilot's weight depending on its own values would bias the mean). False when interrupted.
+  bool run_pilots(uint32_t batch_paths) {
     constexpr uint64_t kPilotBatches = 8;
     constexpr int kPilotRounds = 2;
     const uint32_t pilot_paths = std::max<uint32_t>(1, batch_paths / 2);
-    const uint64_t pilot_seed = splitmix64(params.seed ^ 0x0D1CE5EEDULL);
+    const uint64_t pilot_seed = splitmix64(params_.seed ^ 0x0D1CE5EEDULL);
     for (int round = 0; round < kPilotRounds; ++round) {
-      BatchStatistics pilot(slots);
-      for (uint64_t b = 0; b < kPilotBatches; b += window) {
-        const size_t w = static_cast<size_t>(std::min<uint64_t>(window, kPilotBatches - b));
-        run_window(pilot_seed, round * kPilotBatches + b, w, pilot_paths, pilot, result.stats.pilot);
-        if (progress) {
-          BakeProgress p;
-          p.paths = result.stats.pilot.paths;
-          p.target_paths = uint64_t(kPilotRounds) * kPilotBatches * pilot_paths;
-          p.elapsed = seconds_since(t0);
-          p.pilot_round = round + 1;
-          if (!progress(p)) {
-            result.stats.interrupted = true;
-            result.stats.stopped_by = "interrupted";
-            return result;
-          }
-        }
+      BatchStatistics pilot(slots_);
+      for (uint64_t b = 0; b < kPilotBatches; b += window_) {
+        const size_t w = static_cast<size_t>(std::min<uint64_t>(window_, kPilotBatches - b));
+        run_window(pilot_seed, round * kPilotBatches + b, w, pilot_paths, pilot, result_.stats.pilot);
+        BakeProgress p;
+        p.paths = result_.stats.pilot.paths;
+        p.target_paths = uint64_t(kPilotRounds) * kPilotBatches * pilot_paths;
+        p.elapsed = seconds_since(t0_);
+        p.pilot_round = round + 1;
+        if (!report(p)) return false;
       }
-      result.stats.adaptation = estimator.adapt(point_side_errors(pilot, emission, points));
+      result_.stats.adaptation = estimator_->adapt(point_side_errors(pilot, emission_, points_));
     }
+    return true;
   }
-  double next_checkpoint = 0;  // the first window gives the first checkpoint
-  uint64_t batch = 0;
-  result.stats.stopped_by = "paths";
-  while (batch < total_batches) {
-    const double elapsed = seconds_since(t0);
-    if (params.seconds > 0 && elapsed >= params.seconds && stats.count() >= 2) {
-      result.stats.stopped_by = "time";
-      break;
+
+  /// The state of the means now, against the reference if there is one.
+  Checkpoint checkpoint(double now, const std::vector<double>& side_errors) {
+    Checkpoint c;
+    c.seconds = now;
+    c.paths = result_.stats.counts.paths;
+    c.rays = result_.stats.counts.rays();
+    c.batches = stats_.count();
+    c.relative_error = relative_error(side_errors);
+    if (params_.reference) {
+      for (size_t j = 0; j < slots_; ++j) current_[j] = stats_.mean(j) + emission_[j];
+      c.truth = true_error(*params_.reference, points_, current_, side_errors);
+      c.has_true_error = true;
     }
-    const size_t w = static_cast<size_t>(std::min<uint64_t>(window, total_batches - batch));
-    run_window(params.seed, batch, w, batch_paths, stats, result.stats.counts);
-    batch += w;
-    const double now = seconds_since(t0);
-    const std::vector<double> side_errors = point_side_errors(stats, emission, points);
-    const double rel = relative_error(side_errors);
-    // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value from
-    // n batches: stop once the error is below the target by that margin, so that the true error
-    // is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
-    const double margin = stats.count() >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * double(stats.count() - 1)) : 2.0;
-    const bool reached =
-        params.target_error > 0 && stats.count() >= kMinBatchesForTarget && rel > 0 && rel * margin <= params.target_error;
-    const bool last = batch >= total_batches || reached || (params.seconds > 0 && now >= params.seconds);
-    const bool at_checkpoint = now >= next_checkpoint || last;
-    double truth = -1;
-    if (at_checkpoint || (params.reference && progress)) {
-      const Checkpoint c = checkpoint(stats, now, result.stats, side_errors);
-      if (c.has_true_error) truth = c.truth.relative_error;
-      if (at_checkpoint) result.stats.history.push_back(c);
-    }
-    if (at_checkpoint) {
-      if (next_checkpoint == 0) next_checkpoint = now;
-      while (next_checkpoint <= now) next_checkpoint *= params.checkpoint_ratio;
-    }
-    if (progress) {
+    return c;
+  }
+
+  /// The kept batches, until the path budget, the time or the target error ends them (or the
+  /// caller does), with a checkpoint at times spaced by params.checkpoint_ratio.
+  void run_batches(uint32_t batch_paths) {
+    const uint64_t total_batches = params_.paths > 0 ? (params_.paths + batch_paths - 1) / batch_paths : ~0ULL;
+    double next_checkpoint = 0;  // the first window gives the first checkpoint
+    uint64_t batch = 0;
+    BakeStats& st = result_.stats;
+    st.stopped_by = "paths";
+    while (batch < total_batches) {
+      if (params_.seconds > 0 && seconds_since(t0_) >= params_.seconds && stats_.count() >= 2) {
+        st.stopped_by = "time";
+        break;
+      }
+      const size_t w = static_cast<size_t>(std::min<uint64_t>(window_, total_batches - batch));
+      run_window(params_.seed, batch, w, batch_paths, stats_, st.counts);
+      batch += w;
+      const double now = seconds_since(t0_);
+      const std::vector<double> side_errors = point_side_errors(stats_, emission_, points_);
+      const double rel = relative_error(side_errors);
+      // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value
+      // from n batches: stop once the error is below the target by that margin, so that the true
+      // error is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
+      const double margin = stats_.count() >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * double(stats_.count() - 1)) : 2.0;
+      const bool reached =
+          params_.target_error > 0 && stats_.count() >= kMinBatchesForTarget && rel > 0 && rel * margin <= params_.target_error;
+      const bool last = batch >= total_batches || reached || (params_.seconds > 0 && now >= params_.seconds);
+      const bool at_checkpoint = now >= next_checkpoint || last;
+      double truth = -1;
+      if (at_checkpoint || (params_.reference && progress_)) {
+        const Checkpoint c = checkpoint(now, side_errors);
+        if (c.has_true_error) truth = c.truth.relative_error;
+        if (at_checkpoint) st.history.push_back(c);
+      }
+      if (at_checkpoint) {
+        if (next_checkpoint == 0) next_checkpoint = now;
+        while (next_checkpoint <= now) next_checkpoint *= params_.checkpoint_ratio;
+      }
       BakeProgress p;
-      p.paths = result.stats.counts.paths;
-      p.target_paths = params.paths;
+      p.paths = st.counts.paths;
+      p.target_paths = params_.paths;
       p.elapsed = now;
-      p.time_limit = params.seconds;
+      p.time_limit = params_.seconds;
       p.relative_error = rel;
       p.true_error = truth;
-      p.target_error = params.target_error;
-      p.batches = stats.count();
-      if (!progress(p)) {
-        result.stats.interrupted = true;
-        result.stats.stopped_by = "interrupted";
+      p.target_error = params_.target_error;
+      p.batches = stats_.count();
+      if (!report(p)) break;
+      if (reached) {
+        st.stopped_by = "target error";
         break;
       }
     }
-    if (reached) {
-      result.stats.stopped_by = "target error";
-      break;
+  }
+
+  /// Means (emission added), standard errors, the error figures and the truth at the end.
+  void summarise() {
+    BakeStats& st = result_.stats;
+    st.seconds = seconds_since(t0_);
+    st.batches = stats_.count();
+    result_.mean.resize(slots_);
+    result_.std_error.resize(slots_);
+    for (size_t j = 0; j < slots_; ++j) {
+      result_.mean[j] = stats_.mean(j) + emission_[j];
+      result_.std_error[j] = stats_.std_error(j);
+    }
+    result_.point_side_error = point_side_errors(stats_, emission_, points_);
+    result_.emission = emission_;
+    st.relative_error = relative_error(result_.point_side_error);
+    st.vertex_error = relative_error(result_.point_side_error, 0, points_.surface_count);
+    st.probe_error = relative_error(result_.point_side_error, points_.surface_count, points_.size());
+    if (params_.reference) {
+      st.truth = true_error(*params_.reference, points_, result_.mean, result_.point_side_error);
+      st.has_true_error = true;
+    }
+    std::vector<double> lit;
+    for (double e : result_.point_side_error)
+      if (e >= 0) lit.push_back(e);
+    if (!lit.empty()) {
+      std::sort(lit.begin(), lit.end());
+      st.point_error_median = lit[lit.size() / 2];
+      st.point_error_p95 = lit[std::min(lit.size() - 1, lit.size() * 95 / 100)];
     }
   }
-  result.stats.seconds = seconds_since(t0);
-  result.stats.batches = stats.count();
-  result.mean.resize(slots);
-  result.std_error.resize(slots);
-  for (size_t j = 0; j < slots; ++j) {
-    result.mean[j] = stats.mean(j) + emission[j];
-    result.std_error[j] = stats.std_error(j);
-  }
-  result.point_side_error = point_side_errors(stats, emission, points);
-  result.emission = emission;
-  result.stats.relative_error = relative_error(result.point_side_error);
-  result.stats.vertex_error = relative_error(result.point_side_error, 0, points.surface_count);
-  result.stats.probe_error = relative_error(result.point_side_error, points.surface_count, points.size());
-  if (params.reference) {
-    result.stats.truth = true_error(*params.reference, points, result.mean, result.point_side_error);
-    result.stats.has_true_error = true;
-  }
-  std::vector<double> lit;
-  for (double e : result.point_side_error)
-    if (e >= 0) lit.push_back(e);
-  if (!lit.empty()) {
-    std::sort(lit.begin(), lit.end());
-    result.stats.point_error_median = lit[lit.size() / 2];
-    result.stats.point_error_p95 = lit[std::min(lit.size() - 1, lit.size() * 95 / 100)];
-  }
-  return result;
+
+  const TraceContext& ctx_;
+  const SamplePoints& points_;
+  const BakeParams& params_;
+  const ProgressCallback& progress_;
+  const int threads_;
+  const size_t slots_;
+  std::unique_ptr<Estimator> estimator_;
+  std::vector<double> emission_, current_;
+  BatchStatistics stats_;
+  const size_t window_;
+  std::vector<std::vector<double>> buffers_;
+  std::vector<BatchCounts> counts_;
+  BakeResult result_;
+  Clock::time_point t0_;
+};
+
+}  // namespace
+
+BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress) {
+  const int threads = params.threads > 0 ? params.threads : tbb::info::default_concurrency();
+  // The bake's workers run in an arena of their own: a limit on them, not a process-wide setting
+  // (the library leaves tbb::global_control to its caller).
+  tbb::task_arena arena(threads);
+  return arena.execute([&] { return BakeRun(ctx, points, params, progress, threads).run(); });
 }
 
 ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {

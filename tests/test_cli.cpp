@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <set>
 #include <tuple>
 
 #include <unistd.h>
@@ -62,11 +63,50 @@ class Cli : public ::testing::Test {
 
 }  // namespace
 
+// `shbake --help` lists the subcommands, `shbake bake --help` the bake's options.
 TEST_F(Cli, HelpListsTheOptions) {
-  const CliRun r = run_shbake("--help");
+  const CliRun top = run_shbake("--help");
+  EXPECT_EQ(top.code, 0);
+  for (const char* sub : {"bake", "dering", "info"}) EXPECT_NE(top.output.find(sub), std::string::npos) << sub;
+  const CliRun r = run_shbake("bake --help");
   EXPECT_EQ(r.code, 0);
   for (const char* opt : {"--out", "--order", "--max-edge", "--paths", "--time", "--seed", "--threads", "--quiet", "--report"})
     EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
+}
+
+// The subcommands on the files of one bake: `shbake bake` and its shorthand give the same file,
+// `shbake info` describes both kinds (text and JSON), `shbake dering` deringes both. A bad argument
+// exits 2 with what was expected in words, whatever the subcommand.
+TEST_F(Cli, SubcommandsOnOneBake) {
+  const std::string box = test::source_dir() + "/scenes/cornell-box/cornell-box.obj";
+  const fs::path ply = temp_dir() / "b.ply", vdb = temp_dir() / "b.vdb", shorthand = temp_dir() / "s.ply";
+  ASSERT_EQ(run_shbake("bake " + box + " --out " + ply.string() + " --out " + vdb.string() + " --voxel 100 --paths 500 --quiet").code, 0);
+  ASSERT_EQ(run_shbake(box + " --out " + shorthand.string() + " --paths 500 --quiet").code, 0);
+  std::ifstream a(ply, std::ios::binary), b(shorthand, std::ios::binary);
+  EXPECT_TRUE(std::equal(std::istreambuf_iterator<char>(a), {}, std::istreambuf_iterator<char>(b))) << "the shorthand bakes the same";
+  const CliRun info = run_shbake("info " + ply.string());
+  EXPECT_EQ(info.code, 0) << info.output;
+  for (const char* field : {"sh_order", "outgoing radiance", "vertices", "paths", "estimated_relative_error", "cornell-box.obj"})
+    EXPECT_NE(info.output.find(field), std::string::npos) << field;
+  const CliRun json = run_shbake("info --json " + vdb.string());
+  ASSERT_EQ(json.code, 0) << json.output;
+  const nlohmann::json j = nlohmann::json::parse(json.output);
+  EXPECT_EQ(j["kind"], "probes");
+  EXPECT_EQ(j["sh_order"], 2);
+  EXPECT_GT(j["probes"].get<int>(), 100);
+  for (const fs::path& in : {ply, vdb}) {
+    const fs::path out = temp_dir() / ("d" + in.extension().string());
+    const CliRun d = run_shbake("dering " + in.string() + " " + out.string() + " --quiet");
+    EXPECT_EQ(d.code, 0) << d.output;
+    EXPECT_TRUE(fs::exists(out));
+  }
+  const CliRun bad = run_shbake(box + " --out " + (temp_dir() / "v.vdb").string() + " --voxel 0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("--voxel: expected a number greater than 0, got 0"), std::string::npos) << bad.output;
+  EXPECT_LT(bad.output.size(), 300u) << "no 300-digit range: " << bad.output;
+  EXPECT_EQ(run_shbake("info").code, 2);
+  EXPECT_EQ(run_shbake("dering " + ply.string()).code, 2);
+  EXPECT_EQ(run_shbake("info " + (temp_dir() / "missing.ply").string()).code, 1);
 }
 
 TEST_F(Cli, BakesTheBuiltInBoxWithAReport) {
@@ -381,6 +421,50 @@ TEST_F(Cli, ReportStatesWhatTheBakeUsed) {
   const BakeStats forward = bake(ctx, points, params).stats;
   EXPECT_EQ(forward.max_depth, 7);
   EXPECT_EQ(forward.clamp_radius, 0.0) << "the forward estimator has no clamp";
+}
+
+}  // namespace shbake
+
+namespace shbake {
+
+namespace {
+
+/// Every key path of a JSON value: `a.b` inside objects, `a[].b` inside the objects of arrays.
+void key_paths(const nlohmann::json& j, const std::string& prefix, std::set<std::string>& out) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      const std::string path = prefix.empty() ? k : prefix + "." + k;
+      if (!v.is_object() && !(v.is_array() && !v.empty() && v.front().is_object())) out.insert(path);
+      key_paths(v, path, out);
+    }
+  } else if (j.is_array()) {
+    for (const auto& v : j) key_paths(v, prefix + "[]", out);
+  }
+}
+
+}  // namespace
+
+// docs/REPORT.md lists every key the report writes, with its unit and definition: a bake with
+// vertices, probes, a reference (uniform:2 on the furnace) and deringing writes all of them, and
+// each must be in the first column of one of its tables.
+TEST_F(Cli, ReportKeysAreDocumented) {
+  const fs::path ply = temp_dir() / "f.ply", vdb = temp_dir() / "f.vdb", report = temp_dir() / "f.json";
+  const CliRun r = run_shbake(test::source_dir() + "/scenes/furnace/furnace-050.obj --out " + ply.string() + " --out " + vdb.string() +
+                              " --voxel 0.25 --paths 2000 --reference uniform:2 --dering --target-error 0.5 --quiet --report " +
+                              report.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::set<std::string> keys;
+  key_paths(j, "", keys);
+  std::ifstream doc(test::source_dir() + "/docs/REPORT.md");
+  std::set<std::string> documented;
+  for (std::string line; std::getline(doc, line);)
+    if (line.rfind("| `", 0) == 0) documented.insert(line.substr(3, line.find('`', 3) - 3));
+  ASSERT_GT(documented.size(), 50u);
+  for (const std::string& k : keys) EXPECT_TRUE(documented.count(k)) << "report key '" << k << "' is not in docs/REPORT.md";
+  for (const char* k : {"probes.voxel", "checkpoints[].rel_mse", "dering[].points", "true_relative_error", "target_error"})
+    EXPECT_TRUE(keys.count(k)) << "the bake should have written " << k;
 }
 
 }  // namespace shbake

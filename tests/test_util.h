@@ -5,32 +5,19 @@
 #include <memory>
 #include <string>
 
-#include "bake.h"
-#include "sample_points.h"
+#include "run_bake.h"
 
 namespace shbake::test {
 
-/// Everything a bake needs, owned together (TraceContext holds references).
-struct BakedScene {
-  std::unique_ptr<Scene> scene;
-  std::unique_ptr<RayTracer> tracer;
-  std::unique_ptr<EmitterSet> emitters;
-  std::unique_ptr<TraceContext> ctx;
-  std::unique_ptr<SamplePoints> points;
-  ProbeSet probes;
-  Reference reference;
-  BakeResult result;
-  ShMesh mesh;
-  ShVolume volume;
-};
+/// A bake and everything it was made from (run_bake.h).
+using BakedScene = BakeOutcome;
 
-/// What to bake: vertices, probes (voxel > 0), or both. The kernel (clamp radii, gathers, ...) is
-/// params.kernel's, KernelParams's defaults unless a test sets it.
+/// What to bake: vertices, probes (voxel > 0), or both.
 struct BakeSpec {
   double max_edge = 0;
   bool vertices = true;
   double voxel = 0;
-  double clearance_fraction = 0.25;
+  double clearance_fraction = ProbeParams{}.clearance_fraction;
   /// The plain allocation of gathers (KernelParams's default) unless a test asks for the adaptive
   /// one (kAdaptiveGatherBoost).
   double max_gather_boost = KernelParams{}.max_gather_boost;
@@ -38,33 +25,19 @@ struct BakeSpec {
   std::vector<std::string> references;
 };
 
+/// Bakes in-process through the pipeline the command line uses, writing no file.
 inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const BakeParams& params) {
-  BakedScene b;
-  b.scene = std::make_unique<Scene>(load_obj_scene(path));
-  if (spec.max_edge > 0) subdivide_scene(*b.scene, spec.max_edge);
-  b.tracer = std::make_unique<RayTracer>(*b.scene);
-  b.emitters = std::make_unique<EmitterSet>(*b.scene);
-  b.ctx = std::make_unique<TraceContext>(TraceContext{*b.scene, *b.tracer, *b.emitters, params.max_depth, params.rr_threshold});
-  b.points = std::make_unique<SamplePoints>();
-  b.points->order = params.order;
-  if (spec.vertices) *b.points = build_surface_points(*b.scene, params.order);
-  if (spec.voxel > 0) {
-    ProbeParams pp;
-    pp.voxel = spec.voxel;
-    pp.clearance_fraction = spec.clearance_fraction;
-    b.probes = place_probes(*b.scene, *b.tracer, pp);
-    append_probes(*b.points, b.probes.position);
-  }
-  BakeParams p = params;
-  if (!spec.references.empty()) {
-    b.reference = load_references(spec.references, *b.scene, *b.points, spec.voxel > 0 ? &b.probes : nullptr);
-    p.reference = &b.reference;
-  }
-  p.kernel.max_gather_boost = spec.max_gather_boost;
-  b.result = bake(*b.ctx, *b.points, p);
-  if (spec.vertices) b.mesh = make_sh_mesh(*b.points, b.result);
-  if (spec.voxel > 0) b.volume = make_sh_volume(*b.points, b.probes, b.result);
-  return b;
+  BakeJob job;
+  job.scene = path;
+  job.max_edge = spec.max_edge;
+  job.vertices = spec.vertices;
+  job.probes = spec.voxel > 0;
+  job.probe.voxel = spec.voxel;
+  job.probe.clearance_fraction = spec.clearance_fraction;
+  job.params = params;
+  job.params.kernel.max_gather_boost = spec.max_gather_boost;
+  job.references = spec.references;
+  return run_bake(job);
 }
 
 inline BakedScene bake_file(const std::string& path, double max_edge, const BakeParams& params) {

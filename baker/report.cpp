@@ -1,0 +1,148 @@
+// Builds the JSON report of a bake from its job and outcome. See report.h; every key is in docs/REPORT.md.
+#include "report.h"
+
+#include "atomic_file.h"
+
+namespace shbake {
+
+namespace {
+
+nlohmann::json probes_json(const BakeJob& job, const BakeOutcome& o) {
+  const BakeStats& st = o.result.stats;
+  return {{"voxel", o.setup.voxel},
+          {"clearance", o.probes.clearance},
+          {"candidates", o.probes.candidates},
+          {"valid", o.probes.position.size()},
+          {"moved", o.probes.moved_count},
+          {"left_out", {{"inside_solid_or_outside_scene", o.probes.inside_solid},
+                        {"no_geometry_around", o.probes.no_geometry},
+                        {"too_close_to_a_surface", o.probes.too_close}}},
+          {"estimated_relative_error", st.probe_error},
+          {"file_bytes", o.vdb_write.bytes},
+          {"write_seconds", o.vdb_write.seconds},
+          {"compressed", job.compress_vdb}};
+}
+
+nlohmann::json pilot_json(const BakeStats& st) {
+  return {{"paths", st.pilot.paths},
+          {"rays", st.pilot.rays()},
+          {"boosted_points", st.adaptation.boosted},
+          {"gathers_only_points", st.adaptation.gathers_only},
+          {"mean_gather_boost", st.adaptation.mean_boost},
+          {"definition",
+           "a pilot of light paths, thrown away, measures each probe's error; probes above the median get up to "
+           "--max-gather-boost times the gathers, and the worst are estimated by their gathers alone"}};
+}
+
+nlohmann::json truth_json(const TrueError& t, double seconds) {
+  nlohmann::json j = {{"true_relative_error", t.relative_error},
+                      {"rel_mse", t.rel_mse},
+                      {"reference_rel_mse", t.reference_rel_mse},
+                      {"compared_sides", t.sides}};
+  if (t.rel_mse > 0 && seconds > 0) j["figure_of_merit"] = 1.0 / (t.rel_mse * seconds);
+  return j;
+}
+
+void add_dering(nlohmann::json& r, const BakeOutcome& o) {
+  nlohmann::json d = nlohmann::json::array();
+  for (const DeringStats& ds : o.dering)
+    d.push_back({{"points", ds.points},
+                 {"points_changed", ds.points_changed},
+                 {"channels_changed", ds.channels_changed},
+                 {"not_converged", ds.not_converged},
+                 {"directions", ds.directions},
+                 {"worst_before", ds.worst_before},
+                 {"worst_after", ds.worst_after},
+                 {"worst_relative_before_check", ds.worst_relative_before_check},
+                 {"worst_relative_after_check", ds.worst_relative_after_check},
+                 {"mean_relative_l2_change_changed", ds.mean_relative_l2_change_changed},
+                 {"seconds", ds.seconds}});
+  r["dering_definition"] =
+      "per output (.ply first): radiance made non-negative on the constraint directions with the smallest L2 change; "
+      "worst_* are the most negative radiance before and after, *_relative_*_check the worst dip relative to the "
+      "point's peak on an independent random set; the estimated and true errors are of the bake before it";
+  r["dering"] = d;
+}
+
+}  // namespace
+
+nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
+  const BakeStats& st = o.result.stats;
+  const double rays = double(st.counts.rays());
+  std::vector<std::string> outs;
+  if (!job.ply_path.empty()) outs.push_back(job.ply_path);
+  if (!job.vdb_path.empty()) outs.push_back(job.vdb_path);
+  nlohmann::json r;
+  r["scene"] = job.scene;
+  r["out"] = outs;
+  r["estimator"] = job.estimator_name;
+  r["stopped_by"] = st.stopped_by;
+  if (job.params.target_error > 0) r["target_error"] = job.params.target_error;
+  r["order"] = job.params.order;
+  r["max_edge"] = job.max_edge;
+  r["triangles"] = o.setup.triangles;
+  r["sample_points"] = o.points->size();
+  r["sample_vertices"] = o.points->surface_count;
+  r["output_vertices"] = job.vertices ? o.mesh.vertex_count() : 0;
+  if (job.probes) r["probes"] = probes_json(job, o);
+  r["threads"] = st.threads;
+  r["seed"] = job.params.seed;
+  r["paths"] = st.counts.paths;
+  r["batches"] = st.batches;
+  r["batch_paths"] = st.batch_paths;
+  r["path_nodes"] = st.counts.nodes;
+  r["load_seconds"] = o.setup.load_seconds;
+  r["seconds"] = st.seconds;
+  r["paths_per_second"] = st.counts.paths / st.seconds;
+  r["shadow_rays"] = st.counts.shadow_rays;
+  r["shadow_rays_per_second"] = st.counts.shadow_rays / st.seconds;
+  r["path_rays"] = st.counts.path_rays;
+  r["gather_rays"] = st.counts.gather_rays;
+  r["rays_per_second"] = rays / st.seconds;
+  r["clamp_radius"] = st.clamp_radius;
+  r["compensation_share"] = st.counts.compensation_share();
+  r["compensation_share_definition"] =
+      "share of the band-0 energy of all points that came through the Kollig-Keller compensation gathers rather "
+      "than the clamped connections (local estimator; 0 for forward)";
+  // What the bake used: its TraceContext's path limits, and the clamp radii in scene units.
+  r["rr_threshold"] = st.rr_threshold;
+  r["max_depth"] = st.max_depth;
+  r["probe_clamp_radius"] = st.probe_clamp_radius;
+  r["pilot"] = pilot_json(st);
+  r["estimated_relative_error"] = st.relative_error;
+  if (job.vertices) r["vertex_estimated_relative_error"] = st.vertex_error;
+  r["estimated_relative_error_definition"] =
+      "RMS over lit vertices (and sides) of sqrt(sum of squared standard errors of the coefficient means / (sum of "
+      "squared means less the sum of squared standard errors, at least 1% of the former)), channels and "
+      "coefficients summed: by Parseval, the relative RMS standard error of each vertex's radiance over "
+      "directions, averaged in the RMS sense over vertices (docs/ERROR.md)";
+  r["point_relative_error_median"] = st.point_error_median;
+  r["point_relative_error_p95"] = st.point_error_p95;
+  nlohmann::json hist = nlohmann::json::array();
+  for (const auto& c : st.history) {
+    nlohmann::json j = {{"seconds", c.seconds}, {"paths", c.paths}, {"rays", c.rays}, {"batches", c.batches},
+                        {"estimated_relative_error", c.relative_error}};
+    if (c.has_true_error) j.update(truth_json(c.truth, c.seconds));
+    hist.push_back(j);
+  }
+  r["checkpoints"] = hist;
+  if (job.dering) add_dering(r, o);
+  if (st.has_true_error) {
+    r["reference"] = o.reference.description;
+    r["reference_unmatched_probes"] = o.reference.unmatched;
+    r.update(truth_json(st.truth, st.seconds));
+    r["true_error_definition"] =
+        "sqrt of rel_mse, the mean over compared point sides of sum_kc (x - r)^2 / (sum_kc r^2 + eps): each point's "
+        "squared L2 error over directions relative to its mean square radiance (docs/ERROR.md); "
+        "reference_rel_mse is the reference's own estimated share of it";
+  }
+  return r;
+}
+
+void write_bake_report(const std::string& path, const nlohmann::json& report) {
+  AtomicFile file(path);
+  file.stream() << report.dump(2) << "\n";
+  file.commit();
+}
+
+}  // namespace shbake

@@ -1,0 +1,86 @@
+// The whole bake as one library call: load the scene, place the points, bake, dering and write.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bake.h"
+#include "probe_grid.h"
+#include "reference.h"
+#include "sh_dering.h"
+#include "sh_vdb.h"
+
+namespace shbake {
+
+/// Everything a bake needs, with the command line's defaults. The command line, the tests and any
+/// later driver (distribution, the camera-bound renderer) fill one and call run_bake.
+struct BakeJob {
+  std::string scene;  // Wavefront OBJ with its MTL
+  /// Subdivide (crack-free) until no edge is longer than this, in scene units; 0: as loaded.
+  double max_edge = 0;
+  /// Which points to bake: the mesh vertices (outgoing radiance) and/or probes in free space
+  /// (incident radiance), from the same light paths.
+  bool vertices = true;
+  bool probes = false;
+  /// Probe placement; a voxel of 0 means 1/32 of the scene's longest side.
+  ProbeParams probe;
+  /// Estimator, order, stop rule, kernel, seed and threads (bake.h).
+  BakeParams params;
+  /// References to measure the true error against (reference.h: a .ply, a .vdb, "uniform:L").
+  std::vector<std::string> references;
+  /// Make every point's radiance non-negative before writing (sh_dering.h).
+  bool dering = false;
+  DeringParams dering_params;
+  /// Output files, written atomically once the bake is done; "" writes nothing (the result is
+  /// still in the outcome). A .ply needs `vertices`, a .vdb needs `probes`.
+  std::string ply_path, vdb_path;
+  bool compress_vdb = true;
+  /// Metadata written into both files besides the bake's own (e.g. the estimator's name).
+  std::string estimator_name = "local";
+};
+
+/// What the scene and the points came to, before the bake starts.
+struct BakeSetup {
+  size_t triangles = 0, emitter_triangles = 0;
+  size_t sample_vertices = 0;
+  const ProbeSet* probes = nullptr;  // null when no probes are baked
+  double voxel = 0;                  // the probe spacing used
+  double load_seconds = 0;
+};
+
+/// How run_bake talks to its caller; the library never prints.
+struct BakeCallbacks {
+  /// A warning about the input (e.g. skipped degenerate triangles).
+  std::function<void(const std::string&)> warning;
+  /// The scene is loaded and the points are placed.
+  std::function<void(const BakeSetup&)> loaded;
+  /// Progress of the bake; return false to stop it (then nothing is written).
+  ProgressCallback progress;
+};
+
+/// The bake and everything it was made from, owned together (the TraceContext holds references).
+struct BakeOutcome {
+  std::unique_ptr<Scene> scene;
+  std::unique_ptr<RayTracer> tracer;
+  std::unique_ptr<EmitterSet> emitters;
+  std::unique_ptr<TraceContext> ctx;
+  std::unique_ptr<SamplePoints> points;
+  ProbeSet probes;
+  Reference reference;
+  BakeSetup setup;
+  BakeResult result;
+  /// The files' contents (built whenever vertices or probes are baked, deringed if asked).
+  ShMesh mesh;
+  ShVolume volume;
+  std::vector<DeringStats> dering;  // per output, .ply first
+  VdbWriteStats vdb_write;
+  bool interrupted() const { return result.stats.interrupted; }
+};
+
+/// Loads, places, bakes, derings and writes. Bad input throws InputError (file and line where
+/// known); an interrupted bake writes nothing. Outputs go to a temporary file and are renamed.
+BakeOutcome run_bake(const BakeJob& job, const BakeCallbacks& callbacks = {});
+
+}  // namespace shbake
