@@ -23,10 +23,17 @@ AtomicFile::~AtomicFile() {
   }
 }
 
-void AtomicFile::commit() {
-  out_.flush();
-  if (!out_) throw InputError(path_, "write failed (disk full?)");
+const std::string& AtomicFile::path_for_writer() {
   out_.close();
+  return temp_path_;
+}
+
+void AtomicFile::commit() {
+  if (out_.is_open()) {
+    out_.flush();
+    if (!out_) throw InputError(path_, "write failed (disk full?)");
+    out_.close();
+  }
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(temp_path_.c_str());

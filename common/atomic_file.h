@@ -17,6 +17,10 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   std::ostream& stream() { return out_; }
+  /// For a writer that opens files by name (OpenVDB's io::File) instead of writing stream(): closes
+  /// stream(), not to be used after, and returns the temporary file's path for that writer to
+  /// write. commit() renames the file into place and the destructor removes it, as for a stream.
+  const std::string& path_for_writer();
   /// Throws InputError naming the file when writing or renaming failed.
   void commit();
 

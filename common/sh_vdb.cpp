@@ -4,16 +4,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <unistd.h>
 
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
+#include "atomic_file.h"
 #include "error.h"
 #include "number_format.h"
 #include "sh.h"
@@ -111,22 +110,18 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
   openvdb::MetaMap file_meta;
   put_metadata(file_meta, v);
 
-  const std::string temp = path + ".tmp-" + std::to_string(::getpid());
+  AtomicFile out(path);  // OpenVDB's io::File writes by name: to the temporary file
   try {
-    openvdb::io::File file(temp);
+    openvdb::io::File file(out.path_for_writer());
     uint32_t flags = openvdb::io::COMPRESS_ACTIVE_MASK;
     if (compress && openvdb::io::Archive::hasBloscCompression()) flags |= openvdb::io::COMPRESS_BLOSC;
     file.setCompression(flags);
     file.write(grids, file_meta);
     file.close();
   } catch (const std::exception& e) {
-    std::remove(temp.c_str());
     throw InputError(path, std::string("cannot write the volume: ") + e.what());
   }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    throw InputError(path, "cannot rename the finished file into place");
-  }
+  out.commit();
   VdbWriteStats stats;
   stats.bytes = std::filesystem::file_size(path);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -44,9 +44,9 @@ struct VdbWriteStats {
   double seconds = 0;
 };
 
-/// Writes atomically (temporary file, then rename); Blosc compression if `compress` (where the
-/// library has it). Throws InputError on a non-finite value, a voxel too small for OpenVDB's
-/// transform (under about 1.45e-5) or an I/O failure.
+/// Writes atomically (AtomicFile: a temporary file, then a rename); Blosc compression if
+/// `compress` (where the library has it). Throws InputError on a non-finite value, a voxel too
+/// small for OpenVDB's transform (under about 1.45e-5) or an I/O failure.
 VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& volume, bool compress = true);
 
 /// Reads a file written by write_sh_vdb. Throws InputError naming the file when it is missing,
