@@ -1,10 +1,11 @@
 // Shared parts of the estimators. See estimator.h.
 #include "estimator.h"
 
+#include "sh.h"
+
 namespace shbake {
 
 void add_point_emission(const Scene& scene, const SamplePoints& points, std::vector<double>& coeffs) {
-  constexpr double kTwoSqrtPi = 3.5449077018110318;  // C_0 of a constant 1
   for (uint32_t i = 0; i < points.surface_count; ++i) {
     const Material& m = scene.materials[points.material[i]];
     // A mirror vertex stores its incident field, looked up in the reflected direction; its own Ke,

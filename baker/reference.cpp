@@ -162,7 +162,6 @@ void uniform(Reference& r, const std::string& spec, const std::string& values, c
   if (v.size() == 1) v = {v[0], v[0], v[0]};
   if (v.size() != 3) throw InputError(spec, "expected uniform:L or uniform:R,G,B with positive finite radiances");
   r.uniform = true;
-  constexpr double kTwoSqrtPi = 3.5449077018110318;  // C_0 of a constant 1
   double max_eps = 0;
   for (int c = 0; c < 3; ++c) max_eps += (kTwoSqrtPi * v[c]) * (kTwoSqrtPi * v[c]);
   for (size_t i = 0; i < points.size(); ++i)

@@ -32,6 +32,8 @@ inline int sh_band(int k) { return static_cast<int>(std::floor(std::sqrt(static_
 
 /// Y_00 = 1 / (2 sqrt(pi)).
 inline constexpr double kY00 = 0.28209479177387814347;
+/// 2 sqrt(pi) = 1 / Y_00: the C_0 of a constant 1 (a constant radiance L has C_0 = 2 sqrt(pi) L).
+inline constexpr double kTwoSqrtPi = 3.5449077018110318;
 
 /// Evaluates every Y_k(w), k < (order + 1)^2, at the unit direction (x, y, z) into out.
 ///

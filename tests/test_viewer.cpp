@@ -294,7 +294,7 @@ shbake::ShMesh exact_furnace_mesh(int order) {
   const size_t nk = m.coeff_count();
   for (size_t v = 0; v < m.positions.size(); ++v) {
     m.normals.push_back({0, 0, 1});
-    for (size_t j = 0; j < nk * 3; ++j) m.coeffs.push_back(j < 3 ? float(4.0 * std::sqrt(std::numbers::pi)) : 0.0f);
+    for (size_t j = 0; j < nk * 3; ++j) m.coeffs.push_back(j < 3 ? float(2.0 * shbake::kTwoSqrtPi) : 0.0f);
     m.kinds.push_back(0);
     m.rel_errors.push_back(0);
   }
@@ -336,7 +336,7 @@ TEST(Viewer, ExactFurnaceRendersUniformInBothModes) {
     for (int j = 1; j < 8; ++j)
       for (int k = 1; k < 8; ++k) {
         vol.coords.push_back({i, j, k});
-        for (int c = 0; c < vol.coeff_count() * 3; ++c) vol.coeffs.push_back(c < 3 ? float(4.0 * std::sqrt(std::numbers::pi)) : 0.0f);
+        for (int c = 0; c < vol.coeff_count() * 3; ++c) vol.coeffs.push_back(c < 3 ? float(2.0 * shbake::kTwoSqrtPi) : 0.0f);
         vol.rel_errors.push_back(0);
         vol.offsets.push_back({0, 0, 0});
         vol.moved.push_back(0);
