@@ -67,6 +67,21 @@ inline constexpr double kLitFraction = 1e-14;  // in squared norm: 1e-7 in radia
 /// A side darker than this share of the median lit side is judged against that share.
 inline constexpr double kErrorFloor = 1e-2;
 
+/// The point sides an error figure counts, and its regulariser eps, over the points [begin, end)
+/// (the vertices, or the probes: each kind is judged on its own scale). Indices are 2 i + side.
+struct LitSides {
+  /// Per point side (the size of received2): 1 where side j of a point in the range is lit, that
+  /// is received2[j] > kLitFraction times the largest received2 of the range.
+  std::vector<uint8_t> lit;
+  /// kErrorFloor^2 times the median of norm2 over the lit sides (0 where none is lit).
+  double eps = 0;
+};
+
+/// received2[j]: the squared norm of what side j received, its own emission left out (a lamp's
+/// Ke, huge for a tiny one, must not make every reflector look dark next to it); norm2[j]: the
+/// squared norm its error is taken relative to. Both as long as 2 * (number of points).
+LitSides lit_sides(const std::vector<double>& received2, const std::vector<double>& norm2, size_t begin, size_t end);
+
 /// Adds every emitter point's own Le (C_0 = 2 sqrt(pi) Le on its front side; an emissive mirror's
 /// to its one incident field); exact, no sampling.
 void add_point_emission(const Scene& scene, const SamplePoints& points, std::vector<double>& coeffs);

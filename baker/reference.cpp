@@ -35,28 +35,23 @@ double side_norm2(const Reference& r, const SamplePoints& points, size_t i, int 
   return v2;
 }
 
-/// Leaves out the reference's dark sides and sets eps over the range [begin, end) of points. As in
-/// the bake, a side is lit when what it received (its value less its own emission) is.
+/// Leaves out the reference's dark sides and sets eps over the range [begin, end) of points, by the
+/// bake's own rule (lit_sides): a side is lit when what it received (its value less its own
+/// emission) is. A side the reference does not hold has received 0 here, so it is never lit.
 void finish_sides(Reference& r, const SamplePoints& points, size_t begin, size_t end, const std::vector<uint8_t>& present,
                   const std::vector<double>& emission) {
-  double max2 = 0;
   std::vector<double> n2(2 * points.size(), 0.0), recv2(2 * points.size(), 0.0);
   for (size_t i = begin; i < end; ++i)
     for (int s = 0; s < points.sides[i]; ++s)
       if (present[2 * i + s]) {
         n2[2 * i + s] = side_norm2(r, points, i, s);
-        max2 = std::max(max2, recv2[2 * i + s] = side_norm2(r, points, i, s, &emission));
+        recv2[2 * i + s] = side_norm2(r, points, i, s, &emission);
       }
-  std::vector<double> lit;
+  const LitSides sides = lit_sides(recv2, n2, begin, end);
   for (size_t j = 2 * begin; j < 2 * end; ++j)
-    if (present[j] && recv2[j] > kLitFraction * max2) lit.push_back(n2[j]);
-  if (lit.empty()) return;
-  std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
-  const double eps = kErrorFloor * kErrorFloor * lit[lit.size() / 2];
-  for (size_t j = 2 * begin; j < 2 * end; ++j)
-    if (present[j] && recv2[j] > kLitFraction * max2) {
+    if (sides.lit[j]) {
       r.compared[j] = 1;
-      r.eps[j] = eps;
+      r.eps[j] = sides.eps;
     }
 }
 
