@@ -9,7 +9,7 @@
 #   bash bench/depth_cap.sh [PATHS_PER_POINT=24]
 #
 # Forward estimator (paths from every vertex and probe, Russian roulette only below a throughput
-# of 0.01, as in the CI test Furnace.Albedo0999ForwardGivesRadiance1000), for caps from 100 to
+# of 0.01, as in the CI test ClosedBox/Furnace.EveryPointSeesLeOverOneMinusRho/ForwardAlbedo0999Roulette001VerticesAndProbes), for caps from 100 to
 # 100,000. For each: the mean band-0 radiance over all points with its standard error, against
 # the truncated series and the exact answer. Writes docs/bench-depth-cap.md.
 set -euo pipefail
