@@ -95,8 +95,9 @@ TEST(BakeInfo, DescribesABakedFurnacesVerticesAndProbes) {
   const std::string scene = test::source_dir() + "/scenes/furnace/furnace-050.obj";
   const std::string ply = (dir / "furnace.ply").string(), vdb = (dir / "furnace.vdb").string();
   const std::string bake = std::string(SHBAKE_BINARY) + " " + scene + " --out " + ply + " --out " + vdb +
-                           " --max-edge 0.25 --voxel 0.2 --order 2 --paths 2000 --seed 3 --quiet > " + (dir / "log.txt").string() + " 2>&1";
-  ASSERT_EQ(std::system(bake.c_str()), 0) << bake;
+                           " --max-edge 0.25 --voxel 0.2 --order 2 --paths 2000 --seed 3 --quiet";
+  const test::CommandRun run = test::run_command(bake, dir / "log.txt");
+  ASSERT_EQ(run.code, 0) << bake << "\n" << run.output;
   const ShMesh mesh = read_sh_ply(ply);
   const ShVolume volume = read_sh_vdb(vdb);
 

@@ -27,10 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string output;
-};
+using CliRun = test::CommandRun;
 
 /// Every test has a folder of its own, named by the test and the process, so that the tests can
 /// run side by side (ctest -j) and beside another checkout's; it is removed when the test passes.
@@ -47,15 +44,7 @@ class Cli : public ::testing::Test {
   }
   const fs::path& temp_dir() const { return dir_; }
   /// Runs shbake with `args`; stdout and stderr together.
-  CliRun run_shbake(const std::string& args) const {
-    const fs::path log = dir_ / "shbake.log";
-    const std::string cmd = std::string(SHBAKE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-  }
+  CliRun run_shbake(const std::string& args) const { return test::run_command(std::string(SHBAKE_BINARY) + " " + args, dir_ / "shbake.log"); }
 
  private:
   fs::path dir_;

@@ -63,18 +63,6 @@ std::string reader_error(const Case& c, const std::string& path) {
   return "(accepted)";
 }
 
-struct CommandRun {
-  int status;
-  std::string output;
-};
-
-CommandRun run(const std::string& command, const fs::path& log) {
-  const int status = std::system((command + " > " + log.string() + " 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {status, ss.str()};
-}
 
 }  // namespace
 
@@ -116,9 +104,9 @@ TEST(Malformed, CommandsExitNonZeroWithTheMessageAndWriteNothing) {
     std::string command;
     if (c.reader == "scene") command = std::string(SHBAKE_BINARY) + " " + path + " --out " + (dir / "out" / "o.ply").string() + " --paths 10 --quiet";
     else command = std::string(SHDERING_BINARY) + " " + path + " " + (dir / "out" / ("o." + c.reader)).string() + " --quiet";
-    const CommandRun r = run(command, dir / "log.txt");
-    ASSERT_TRUE(WIFEXITED(r.status)) << c.file << ": the command died of a signal: " << r.output;
-    EXPECT_EQ(WEXITSTATUS(r.status), 1) << c.file << ": " << r.output;
+    const test::CommandRun r = test::run_command(command, dir / "log.txt");
+    ASSERT_NE(r.code, -1) << c.file << ": the command died of a signal: " << r.output;
+    EXPECT_EQ(r.code, 1) << c.file << ": " << r.output;
     EXPECT_NE(r.output.find("error: "), std::string::npos) << c.file << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.file << "\n  expected: " << c.expect << "\n  got:      " << r.output;
     EXPECT_TRUE(fs::is_empty(dir / "out")) << c.file << ": the command left a file behind";

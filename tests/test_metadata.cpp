@@ -214,11 +214,9 @@ TEST(Metadata, BakedFilesCarryTheBakesNumbersExactly) {
   const std::string third = "0.3333333333333333";
   const std::string command = std::string(SHBAKE_BINARY) + " " + test::source_dir() + "/scenes/furnace/furnace-050.obj --out " +
                               ply.string() + " --out " + vdb.string() + " --report " + report.string() + " --voxel " + third +
-                              " --max-edge " + third + " --paths 64 --seed 3 --threads 2 --quiet > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  std::stringstream out;
-  out << std::ifstream(log).rdbuf();
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command << "\n" << out.str();
+                              " --max-edge " + third + " --paths 64 --seed 3 --threads 2 --quiet";
+  const test::CommandRun run = test::run_command(command, log);
+  ASSERT_EQ(run.code, 0) << command << "\n" << run.output;
   std::ifstream in(report);
   const auto j = nlohmann::json::parse(in);
   const ShMesh mesh = read_sh_ply(ply.string());

@@ -1,9 +1,14 @@
 // Helpers shared by the end-to-end tests: bake a scene file in-process, locate ../shared.
 #pragma once
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <memory>
 #include <string>
+
+#include <sys/wait.h>
 
 #include "run_bake.h"
 
@@ -47,6 +52,22 @@ inline BakedScene bake_file(const std::string& path, double max_edge, const Bake
 }
 
 inline std::string source_dir() { return SHBAKE_SOURCE_DIR; }
+
+/// What a command printed (stdout and stderr together) and its exit status (-1 if it did not exit).
+struct CommandRun {
+  int code;
+  std::string output;
+};
+
+/// Runs `command` through the shell, its output into `log` (a path of the test's own), as a user
+/// would run it: the one runner of the tests that drive shbake, shdering and shview.
+inline CommandRun run_command(const std::string& command, const std::filesystem::path& log) {
+  const int status = std::system((command + " > " + log.string() + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
 /// ../shared beside the checkout, or "" when it is absent (tests that need it skip).
 inline std::string shared_dir() {
   const std::filesystem::path p = std::filesystem::path(SHBAKE_SOURCE_DIR) / ".." / "shared";
