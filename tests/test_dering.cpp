@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "rng.h"
-#include "sampling.h"
 #include "sh.h"
 #include "sh_dering.h"
 #include "sh_ply.h"
@@ -133,8 +132,8 @@ TEST(Dering, FibonacciDirectionsAreUnitAndCoverTheSphere) {
   const auto d = fibonacci_directions(n);
   double sx = 0, sy = 0, sz = 0;
   for (size_t j = 0; j < n; ++j) {
-    EXPECT_NEAR(d[j].x * d[j].x + d[j].y * d[j].y + d[j].z * d[j].z, 1.0, 1e-12);
-    sx += d[j].x, sy += d[j].y, sz += d[j].z;
+    EXPECT_NEAR(d[3 * j] * d[3 * j] + d[3 * j + 1] * d[3 * j + 1] + d[3 * j + 2] * d[3 * j + 2], 1.0, 1e-12);
+    sx += d[3 * j], sy += d[3 * j + 1], sz += d[3 * j + 2];
   }
   // Equal-area points: the centroid is near the origin (|mean| ~ 1/N for this lattice).
   EXPECT_LT(std::sqrt(sx * sx + sy * sy + sz * sz) / n, 5.0 / n);
@@ -143,7 +142,7 @@ TEST(Dering, FibonacciDirectionsAreUnitAndCoverTheSphere) {
   double worst = 0;
   for (const auto& w : random_directions(20000, 11)) {
     double best = -1;
-    for (size_t j = 0; j < n; ++j) best = std::max(best, w[0] * d[j].x + w[1] * d[j].y + w[2] * d[j].z);
+    for (size_t j = 0; j < n; ++j) best = std::max(best, w[0] * d[3 * j] + w[1] * d[3 * j + 1] + w[2] * d[3 * j + 2]);
     worst = std::max(worst, std::acos(std::min(1.0, best)));
   }
   EXPECT_LT(worst, 3.0 / std::sqrt(double(n))) << "covering radius " << worst * std::sqrt(double(n)) << " / sqrt(N)";
