@@ -63,19 +63,11 @@ std::vector<double> point_side_errors(const BatchStatistics& s, const std::vecto
     }
   // Vertices (outgoing radiance) and probes (incident radiance) are judged each on their own scale.
   for (const auto& [begin, end] : {std::pair<size_t, size_t>{0, points.surface_count}, {points.surface_count, points.size()}}) {
-    // Lit means: received light. A side's own emission is exact, and a lamp's (a tiny one has a
-    // huge Ke) must not make every reflector look dark next to it.
-    double max_recv2 = 0;
-    for (size_t j = 2 * begin; j < 2 * end; ++j) max_recv2 = std::max(max_recv2, recv2[j]);
-    auto is_lit = [&](size_t j) { return recv2[j] > kLitFraction * max_recv2; };
-    std::vector<double> lit;
+    // Lit means: received light (recv2 leaves a side's own emission out: a lamp's, a tiny one's
+    // huge Ke, must not make every reflector look dark next to it; lit_sides, estimator.h).
+    const LitSides sides = lit_sides(recv2, val2, begin, end);
     for (size_t j = 2 * begin; j < 2 * end; ++j)
-      if (is_lit(j)) lit.push_back(val2[j]);
-    if (lit.empty()) continue;
-    std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
-    const double eps = kErrorFloor * kErrorFloor * lit[lit.size() / 2];
-    for (size_t j = 2 * begin; j < 2 * end; ++j)
-      if (is_lit(j)) out[j] = std::sqrt(err2[j] / (val2[j] + eps));
+      if (sides.lit[j]) out[j] = std::sqrt(err2[j] / (val2[j] + sides.eps));
   }
   return out;
 }

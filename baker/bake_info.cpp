@@ -21,10 +21,6 @@ namespace {
 
 using Metadata = std::vector<std::pair<std::string, std::string>>;
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 /// The keys describe_bake_file gives fields of their own; every other key is a setting.
 bool is_named_key(const std::string& key) {
   static const std::set<std::string> named = {"sh_function", "sh_basis", "units", "scene", "paths", "estimated_relative_error"};
@@ -120,7 +116,7 @@ const char* bake_file_kind_name(BakeFileKind kind) { return kind == BakeFileKind
 
 BakeFileInfo describe_bake_file(const std::string& path) {
   namespace fs = std::filesystem;
-  const bool ply = ends_with(path, ".ply"), vdb = ends_with(path, ".vdb");
+  const bool ply = path.ends_with(".ply"), vdb = path.ends_with(".vdb");
   if (!ply && !vdb) throw InputError(path, "expected a .ply (vertices) or .vdb (probes) file");
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw InputError(path, "is a directory, not a baked file");

@@ -15,10 +15,6 @@ namespace shbake {
 
 namespace {
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 void print_stats(const char* program, const DeringStats& s, double total_seconds) {
   std::printf("%s: %zu points, %zu changed (%zu channels), %zu not converged\n", program, s.points, s.points_changed, s.channels_changed,
               s.not_converged);
@@ -76,12 +72,12 @@ void add_dering_options(CLI::App& app, DeringCommandOptions& o) {
 
 int run_dering_command(const DeringCommandOptions& o) {
   const char* program = o.program.c_str();
-  const bool ply = ends_with(o.in_path, ".ply"), vdb = ends_with(o.in_path, ".vdb");
+  const bool ply = o.in_path.ends_with(".ply"), vdb = o.in_path.ends_with(".vdb");
   if (!ply && !vdb) {
     std::fprintf(stderr, "%s: %s: expected a .ply or .vdb file\n", program, o.in_path.c_str());
     return 2;
   }
-  if (!ends_with(o.out_path, ply ? ".ply" : ".vdb")) {
+  if (!o.out_path.ends_with(ply ? ".ply" : ".vdb")) {
     std::fprintf(stderr, "%s: %s: the output must be a %s like the input\n", program, o.out_path.c_str(), ply ? ".ply" : ".vdb");
     return 2;
   }

@@ -223,7 +223,7 @@ std::string emissive_mirror_box(bool lamp_below) {
 // mirror's back copy (it is lit from behind) shows no Ke: emission is one-sided.
 TEST(Transport, EmissiveMirrorShowsItsKeFromTheFrontOnly) {
   constexpr double kExact = 1e-5;
-  constexpr double kKe = 2.0, kTwoSqrtPi = 3.5449077018110318;
+  constexpr double kKe = 2.0;
   test::BakeSpec spec;
   {
     const std::string scene = emissive_mirror_box(false);
