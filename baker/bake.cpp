@@ -271,7 +271,7 @@ class BakeRun {
       result_.std_error[j] = stats_.std_error(j);
     }
     result_.point_side_error = point_side_errors(stats_, emission_, points_);
-    result_.emission = emission_;
+    result_.emission = std::move(emission_);  // summarise is the last stage: the run needs it no more
     st.relative_error = relative_error(result_.point_side_error);
     st.vertex_error = relative_error(result_.point_side_error, 0, points_.surface_count);
     st.probe_error = relative_error(result_.point_side_error, points_.surface_count, points_.size());
