@@ -28,7 +28,7 @@ set -- $verts
   echo "Command: \`bash bench/bake_cornell_box.sh $max_edge\` (each row: \`out/bin/shbake scenes/cornell-box/cornell-box.obj --out box.ply --max-edge $max_edge --time T --report r.json\`)."
   echo
   echo "Machine: $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')), $3 threads; $(date -u +%Y-%m-%d)."
-  echo "Scene: $2 triangles after \`--max-edge $max_edge\` (mm), $1 sample vertices, order 2, default clamp radius (5% of the diagonal)."
+  echo "Scene: $2 triangles after \`--max-edge $max_edge\` (mm), $1 sample vertices, order 2, default clamp radius (20% of the diagonal), Embree in robust mode."
   echo
   echo "| --time (s) | bake time (s) | paths | paths/s | shadow rays/s (M) | all rays/s (M) | estimated error | median vertex error | 95th percentile vertex error |"
   echo "|---|---|---|---|---|---|---|---|---|"
