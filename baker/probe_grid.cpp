@@ -6,21 +6,11 @@
 
 #include <tbb/parallel_for.h>
 
+#include "sphere_lattice.h"
+
 namespace shbake {
 
 namespace {
-
-/// Spherical Fibonacci points: n near-uniform unit directions (Marques et al. 2013).
-std::vector<Vec3> fibonacci_directions(int n) {
-  std::vector<Vec3> dirs;
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / n;
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    dirs.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
-  }
-  return dirs;
-}
 
 enum class Verdict { Valid, Moved, NoGeometry, InsideSolid, TooClose };
 
@@ -123,7 +113,7 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   if (count > double(1 << 27))
     throw std::invalid_argument("voxel size " + std::to_string(params.voxel) + " gives " + std::to_string(count) +
                                 " probe candidates (more than 2^27); use a larger --voxel");
-  const std::vector<Vec3> dirs = fibonacci_directions(params.test_rays);
+  const std::vector<Vec3> dirs = fibonacci_directions(size_t(params.test_rays));
   const int64_t nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, nz = hi[2] - lo[2] + 1;
   const size_t total = count > 0 ? size_t(nx * ny * nz) : 0;
   std::vector<Probe> probes(total);

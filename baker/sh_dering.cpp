@@ -43,11 +43,13 @@
 
 #include <ceres/ceres.h>
 #include <tbb/blocked_range.h>
-#include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "rng.h"
 #include "sh.h"
+#include "sphere_lattice.h"
 
 namespace shbake {
 
@@ -149,6 +151,14 @@ std::vector<double> basis_table(int order, const std::vector<double>& dirs) {
   return b;
 }
 
+/// Directions as x y z triples, the layout of the basis tables.
+std::vector<double> flatten(const std::vector<Vec3>& dirs) {
+  std::vector<double> d;
+  d.reserve(3 * dirs.size());
+  for (const Vec3& v : dirs) d.insert(d.end(), {v.x, v.y, v.z});
+  return d;
+}
+
 /// Seeded uniform directions on the sphere (z uniform in [-1, 1], phi uniform: Archimedes).
 std::vector<double> random_directions(size_t count, uint64_t seed) {
   Pcg32 rng(seed, 7);
@@ -165,28 +175,11 @@ std::vector<double> random_directions(size_t count, uint64_t seed) {
 
 }  // namespace
 
-std::vector<double> fibonacci_directions(size_t count) {
-  // Golden-ratio (Fibonacci) spiral: equal-area bands in z, azimuth advancing by 2 pi / phi
-  // (Gonzalez 2010, "Measurement of areas on a sphere using Fibonacci and latitude-longitude
-  // lattices"; Swinbank and Purser 2006).
-  const double golden = 0.5 * (1.0 + std::sqrt(5.0));
-  std::vector<double> d(3 * count);
-  for (size_t j = 0; j < count; ++j) {
-    const double z = 1.0 - (2.0 * j + 1.0) / double(count);
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    const double phi = 2.0 * std::numbers::pi * std::fmod(double(j) / golden, 1.0);
-    d[3 * j] = r * std::cos(phi);
-    d[3 * j + 1] = r * std::sin(phi);
-    d[3 * j + 2] = z;
-  }
-  return d;
-}
-
 ShDeringer::ShDeringer(int order, const DeringParams& params) : order_(order), count_(sh_count(order)) {
   if (order < 0 || order > kMaxDeringOrder) throw std::invalid_argument("ShDeringer: order must be in 0.." + std::to_string(kMaxDeringOrder));
   if (!(params.directions_per_coefficient > 0)) throw std::invalid_argument("ShDeringer: directions_per_coefficient must be positive");
   const size_t nd = std::max(kMinDeringDirections, static_cast<size_t>(std::ceil(params.directions_per_coefficient * count_)));
-  directions_ = fibonacci_directions(nd);
+  directions_ = flatten(fibonacci_directions(nd));
   basis_ = basis_table(order, directions_);
 }
 
@@ -200,6 +193,119 @@ double ShDeringer::min_on_directions(std::span<const double> c) const {
   const std::vector<double> g = values_on_directions(c);
   return *std::min_element(g.begin(), g.end());
 }
+
+namespace {
+
+/// Ceres settings for the inner problems. The scaled problem has values of order 1; these stop
+/// the inner solves near 1e-12 of that, well inside kKktTolerance. The inner problem is piecewise
+/// quadratic, so a wide trust region (nearly Gauss-Newton steps, that is semismooth Newton on the
+/// active piece) converges fastest.
+ceres::Solver::Options inner_solver_options() {
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  options.num_threads = 1;
+  options.max_num_iterations = 200;
+  options.function_tolerance = 1e-12;
+  options.gradient_tolerance = 1e-13;
+  options.parameter_tolerance = 1e-12;
+  options.initial_trust_region_radius = 1e12;
+  options.max_trust_region_radius = 1e32;
+  return options;
+}
+
+/// The method of multipliers on the working set (see the header comment), in units of the
+/// function's scale: g holds a_j . x for every direction, and the working set's rows and mu grow
+/// with the violators and shrink with the satisfied directions that carry no multiplier.
+class MultiplierIteration {
+ public:
+  MultiplierIteration(const std::vector<double>& basis, int n, size_t directions)
+      : basis_(basis), n_(n), in_set_(directions, 0),
+        row_norm2_(double(n) / (4.0 * std::numbers::pi)),  // |a_j|^2, addition theorem
+        row_norm_(std::sqrt(row_norm2_)), rho_(kInitialPenalty / row_norm2_) {}
+
+  /// Directions violated at g join the working set with a zero multiplier.
+  void add_violators(const std::vector<double>& g) {
+    for (size_t j = 0; j < g.size(); ++j)
+      if (g[j] < 0 && !in_set_[j]) {
+        in_set_[j] = 1;
+        rows_.push_back(j);
+        mu_.push_back(0.0);
+      }
+  }
+
+  /// Minimises the augmented Lagrangian for the current mu and rho from x (in place); returns the
+  /// number of Ceres iterations.
+  int solve_inner(const ceres::Solver::Options& options, const std::vector<double>& c, std::vector<double>& x) const {
+    ceres::Problem::Options popts;
+    popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(popts);
+    problem.AddResidualBlock(new ProximityCost(c), nullptr, x.data());
+    problem.AddResidualBlock(new MultiplierCost(basis_.data(), n_, rows_, mu_, rho_), nullptr, x.data());
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    return static_cast<int>(summary.iterations.size());
+  }
+
+  /// Multiplier update mu_j <- max(0, mu_j - rho g_j); returns the complementarity
+  /// max |min(g_j, |a_j| mu_j)| (both in function units: |a_j| mu_j is the size of the change the
+  /// constraint causes).
+  double update_multipliers(const std::vector<double>& g) {
+    double complementarity = 0;
+    for (size_t i = 0; i < rows_.size(); ++i) {
+      mu_[i] = std::max(0.0, mu_[i] - rho_ * g[rows_[i]]);
+      complementarity = std::max(complementarity, std::abs(std::min(g[rows_[i]], row_norm_ * mu_[i])));
+    }
+    return complementarity;
+  }
+
+  /// Drops the directions that are satisfied and carry no multiplier: their terms are zero here,
+  /// and they rejoin if an iterate violates them again. Keeps the Ceres problem near the size of
+  /// the active set instead of every direction ever violated.
+  void prune(const std::vector<double>& g) {
+    size_t kept = 0;
+    for (size_t i = 0; i < rows_.size(); ++i) {
+      if (mu_[i] == 0 && g[rows_[i]] > 0) {
+        in_set_[rows_[i]] = 0;
+        continue;
+      }
+      rows_[kept] = rows_[i];
+      mu_[kept++] = mu_[i];
+    }
+    rows_.resize(kept);
+    mu_.resize(kept);
+  }
+
+  /// The penalty grows tenfold, up to kMaxPenalty, when the violation fell by less than 4x.
+  void adapt_penalty(double violation) {
+    if (violation > 0.25 * last_violation_) rho_ = std::min(rho_ * 10.0, kMaxPenalty / row_norm2_);
+    last_violation_ = violation;
+  }
+
+  size_t active_directions() const {
+    size_t active = 0;
+    for (double m : mu_) active += m > 0;
+    return active;
+  }
+
+ private:
+  const std::vector<double>& basis_;
+  int n_;
+  std::vector<size_t> rows_;  // working set
+  std::vector<double> mu_;    // multipliers of the working set
+  std::vector<char> in_set_;
+  double row_norm2_, row_norm_, rho_;
+  double last_violation_ = 1e300;
+};
+
+double max_violation(const std::vector<double>& g) {
+  double violation = 0;
+  for (double v : g) violation = std::max(violation, -v);
+  return violation;
+}
+
+}  // namespace
 
 DeringResult ShDeringer::dering(std::span<const double> c_in, std::span<double> out) const {
   const int n = count_;
@@ -222,80 +328,23 @@ DeringResult ShDeringer::dering(std::span<const double> c_in, std::span<double> 
   for (int k = 0; k < n; ++k) c[k] = x[k] = c_in[k] / scale;
   for (double& v : g) v /= scale;
 
-  const double row_norm2 = double(n) / (4.0 * std::numbers::pi);  // |a_j|^2, addition theorem
-  const double row_norm = std::sqrt(row_norm2);
-  double rho = kInitialPenalty / row_norm2;
-  std::vector<size_t> rows;            // working set
-  std::vector<double> mu;              // multipliers of the working set
-  std::vector<char> in_set(g.size(), 0);
-  double last_violation = 1e300;
+  const ceres::Solver::Options options = inner_solver_options();
+  MultiplierIteration it(basis_, n, g.size());
   double violation = 0, complementarity = 0;
-
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  options.logging_type = ceres::SILENT;
-  options.minimizer_progress_to_stdout = false;
-  options.num_threads = 1;
-  options.max_num_iterations = 200;
-  // The scaled problem has values of order 1; these stop the inner solves near 1e-12 of that,
-  // well inside kKktTolerance. The inner problem is piecewise quadratic, so a wide trust region
-  // (nearly Gauss-Newton steps, that is semismooth Newton on the active piece) converges fastest.
-  options.function_tolerance = 1e-12;
-  options.gradient_tolerance = 1e-13;
-  options.parameter_tolerance = 1e-12;
-  options.initial_trust_region_radius = 1e12;
-  options.max_trust_region_radius = 1e32;
-
   for (int outer = 0; outer < kMaxOuterIterations; ++outer) {
-    for (size_t j = 0; j < g.size(); ++j)
-      if (g[j] < 0 && !in_set[j]) {
-        in_set[j] = 1;
-        rows.push_back(j);
-        mu.push_back(0.0);
-      }
-    ceres::Problem::Options popts;
-    popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(popts);
-    problem.AddResidualBlock(new ProximityCost(c), nullptr, x.data());
-    problem.AddResidualBlock(new MultiplierCost(basis_.data(), n, rows, mu, rho), nullptr, x.data());
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    r.ceres_iterations += static_cast<int>(summary.iterations.size());
+    it.add_violators(g);
+    r.ceres_iterations += it.solve_inner(options, c, x);
     ++r.outer_iterations;
-
     eval_all(basis_, n, x, g);
-    violation = 0;
-    for (double v : g) violation = std::max(violation, -v);
-    // Multiplier update and complementarity |min(g_j, |a_j| mu_j)| (both in function units:
-    // |a_j| mu_j is the size of the change the constraint causes).
-    complementarity = 0;
-    for (size_t i = 0; i < rows.size(); ++i) {
-      mu[i] = std::max(0.0, mu[i] - rho * g[rows[i]]);
-      complementarity = std::max(complementarity, std::abs(std::min(g[rows[i]], row_norm * mu[i])));
-    }
+    violation = max_violation(g);
+    complementarity = it.update_multipliers(g);
     if (violation <= kKktTolerance && complementarity <= kKktTolerance) break;
-    // Drop the directions that are satisfied and carry no multiplier: their terms are zero here,
-    // and they rejoin if an iterate violates them again. Keeps the Ceres problem near the size of
-    // the active set instead of every direction ever violated.
-    {
-      size_t kept = 0;
-      for (size_t i = 0; i < rows.size(); ++i) {
-        if (mu[i] == 0 && g[rows[i]] > 0) {
-          in_set[rows[i]] = 0;
-          continue;
-        }
-        rows[kept] = rows[i];
-        mu[kept++] = mu[i];
-      }
-      rows.resize(kept);
-      mu.resize(kept);
-    }
-    if (violation > 0.25 * last_violation) rho = std::min(rho * 10.0, kMaxPenalty / row_norm2);
-    last_violation = violation;
+    it.prune(g);
+    it.adapt_penalty(violation);
   }
   r.converged = violation <= kKktTolerance && complementarity <= kKktTolerance;
   r.kkt_residual = std::max(violation, complementarity);
-  for (double m : mu) r.active_directions += m > 0;
+  r.active_directions = it.active_directions();
   // Remove what is left of the violation with a constant (see the header comment).
   if (violation > 0) x[0] += violation / kY00;
   double change2 = 0;
@@ -359,12 +408,12 @@ DeringStats dering_points(int order, std::span<float> coeffs, size_t point_count
       }
     }
   };
-  {
-    std::unique_ptr<tbb::global_control> limit;
-    if (params.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, params.threads);
+  // An arena of its own holds the thread count: the library sets no process-wide state.
+  tbb::task_arena arena(params.threads > 0 ? params.threads : tbb::info::default_concurrency());
+  arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, point_count, 1),
                       [&](const tbb::blocked_range<size_t>& range) { work(range.begin(), range.end()); });
-  }
+  });
 
   DeringStats s;
   s.points = point_count;

@@ -78,10 +78,6 @@ class ShDeringer {
   std::vector<double> directions_, basis_;
 };
 
-/// N unit directions of the spherical Fibonacci set (x y z each): z_j = 1 - (2j + 1)/N,
-/// phi_j = 2 pi j / golden ratio. Equal areas per point; covering radius about 2.6 / sqrt(N) radians (measured).
-std::vector<double> fibonacci_directions(size_t n);
-
 /// Totals over a file's points (all three channels).
 struct DeringStats {
   size_t points = 0, points_changed = 0, channels_changed = 0, not_converged = 0;

@@ -13,6 +13,7 @@
 #include "sh.h"
 #include "sh_dering.h"
 #include "sh_ply.h"
+#include "sphere_lattice.h"
 #include "test_util.h"
 
 #include <unistd.h>  // getpid: a folder per test process, so that ctest -j runs do not collide
@@ -130,19 +131,19 @@ std::vector<double> hildreth(const ShDeringer& d, const std::vector<double>& c, 
 TEST(Dering, FibonacciDirectionsAreUnitAndCoverTheSphere) {
   const size_t n = 400;
   const auto d = fibonacci_directions(n);
-  double sx = 0, sy = 0, sz = 0;
-  for (size_t j = 0; j < n; ++j) {
-    EXPECT_NEAR(d[3 * j] * d[3 * j] + d[3 * j + 1] * d[3 * j + 1] + d[3 * j + 2] * d[3 * j + 2], 1.0, 1e-12);
-    sx += d[3 * j], sy += d[3 * j + 1], sz += d[3 * j + 2];
+  shbake::Vec3 sum(0.0);
+  for (const shbake::Vec3& v : d) {
+    EXPECT_NEAR(glm::dot(v, v), 1.0, 1e-12);
+    sum += v;
   }
   // Equal-area points: the centroid is near the origin (|mean| ~ 1/N for this lattice).
-  EXPECT_LT(std::sqrt(sx * sx + sy * sy + sz * sz) / n, 5.0 / n);
+  EXPECT_LT(glm::length(sum) / double(n), 5.0 / n);
   // Covering radius: every random direction has a lattice point within 2.5 / sqrt(N) radians
   // (measured: 2.6 / sqrt(N); a set with a gap, e.g. one hemisphere, fails this).
   double worst = 0;
   for (const auto& w : random_directions(20000, 11)) {
     double best = -1;
-    for (size_t j = 0; j < n; ++j) best = std::max(best, w[0] * d[3 * j] + w[1] * d[3 * j + 1] + w[2] * d[3 * j + 2]);
+    for (const shbake::Vec3& v : d) best = std::max(best, w[0] * v.x + w[1] * v.y + w[2] * v.z);
     worst = std::max(worst, std::acos(std::min(1.0, best)));
   }
   EXPECT_LT(worst, 3.0 / std::sqrt(double(n))) << "covering radius " << worst * std::sqrt(double(n)) << " / sqrt(N)";
