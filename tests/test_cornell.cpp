@@ -13,7 +13,7 @@ namespace shbake {
 // The acceptance bound. It has to hold the reference's own error (about 0.3%), our Monte
 // Carlo error and the linear interpolation across triangles of at most kMaxEdge. At kPaths the
 // bake's median per-vertex standard error is about 0.8% (measured at the default 20% clamp: 0.68%
-// at 40k paths, so 0.78% at 30k; at the old 5% clamp 0.8% took 40k), so 3% is about 3.7 sigma:
+// at 40k paths, so 0.78% at 30k), so 3% is about 3.7 sigma:
 // over the 24 comparisons (8 points x RGB) a false alarm has odds of about 0.5%.
 // The seed is fixed, so a given build gives the same verdict every run.
 constexpr double kReferenceTolerance = 0.03;

@@ -149,13 +149,9 @@ TEST(Transport, MirrorWallCornellBoxLocalAgreesWithForward) {
 // the side walls along T-junctions (tests/scenes/two-rooms.obj); the lamp is in one room. Nothing
 // can reach the other room, so anything a bake puts there came through a contact. Transport without
 // leaks gives exactly 0 there; kLeakBound allows for round-off in the connections of the wall's
-// edge-on vertices. Measured before the fix: at 20 s and --max-edge 0.1 the dark room's brightest
-// side received 1.7e-4 (local) and 6.5e-5 (forward) of the lit room's mean; at this test's settings
-// (the same seed, through the command line) 4.0e-5 (local, 546 dark sides lit) and 8.6e-6
-// (forward, one rare path). Two mechanisms: shadow rays whose last 1e-4 of length was never tested
-// (a node that near the wall's foot was connected through it), and rays that slipped between the
-// two triangles of a quad (Embree's non-robust edge test; 5.4e-5 with the first fixed alone).
-// After both fixes: 0 and 0.
+// edge-on vertices. The two mechanisms this catches (shadow rays whose last stretch was never
+// tested, and rays that slip between the two triangles of a quad) and what each let through are in
+// docs/STABILITY.md, section 7.
 TEST(Transport, NoLightThroughContacts) {
   constexpr double kLeakBound = 1e-6;
   const std::string scene = test::source_dir() + "/tests/scenes/two-rooms.obj";
