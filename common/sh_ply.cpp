@@ -137,223 +137,305 @@ struct Element {
   long line = 0;  // of its header line, for messages
 };
 
+/// Reads one file: the header first (elements, properties, order, comments), then the body in
+/// header order. Every check throws InputError naming the file.
+class PlyReader {
+ public:
+  explicit PlyReader(const std::string& path) : path_(path), in_(path, std::ios::binary) {}
+
+  ShMesh read() {
+    if (!in_) throw InputError(path_, "cannot open file");
+    if (!next_line() || line_ != "ply") throw InputError(path_, 1, "not a PLY file (expected 'ply' on the first line)");
+    mesh_.order = -1;
+    read_header();
+    check_header();
+    for (const Element& e : elements_) {
+      if (e.name == "vertex")
+        read_vertices(e);
+      else if (e.name == "face")
+        read_faces(e);
+      else
+        skip_element(e);
+    }
+    return std::move(mesh_);
+  }
+
+ private:
+  // Destination of each vertex property: 0..5 position and normal, 6 + 3k + c the SH, and two
+  // negative markers that no SH slot can reach (the highest order, kMaxShOrder, has 12,681 SH
+  // slots); kUnusedSlot for a property we do not keep.
+  static constexpr int kUnusedSlot = -1, kKindSlot = -2, kRelErrorSlot = -3;
+
+  /// The next header line, without a trailing CR; false at the end of the file.
+  bool next_line() {
+    if (!std::getline(in_, line_)) return false;
+    ++line_no_;
+    if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+    return true;
+  }
+
+  /// Reads the header lines up to end_header.
+  void read_header() {
+    while (true) {
+      if (!next_line()) throw InputError(path_, line_no_, "header ends before 'end_header'");
+      std::istringstream ls(line_);
+      std::string word;
+      ls >> word;
+      if (word == "end_header") break;
+      if (word == "format") {
+        std::string fmt;
+        ls >> fmt;
+        if (fmt != "binary_little_endian")
+          throw InputError(path_, line_no_, "format '" + fmt + "' is not supported (expected binary_little_endian)");
+        format_ok_ = true;
+      } else if (word == "comment") {
+        read_comment(ls);
+      } else if (word == "element") {
+        read_element(ls);
+      } else if (word == "property") {
+        read_property(ls);
+      } else if (word != "obj_info") {
+        throw InputError(path_, line_no_, "unexpected header line '" + line_ + "'");
+      }
+    }
+  }
+
+  /// A comment line: sh_order sets the order, shbake_format is dropped, any other is metadata.
+  void read_comment(std::istringstream& ls) {
+    std::string key, value;
+    ls >> key;
+    std::getline(ls, value);
+    if (!value.empty() && value.front() == ' ') value.erase(0, 1);
+    if (key == "sh_order") {
+      try {
+        mesh_.order = std::stoi(value);
+      } catch (...) {
+        throw InputError(path_, line_no_, "sh_order is not an integer");
+      }
+      if (mesh_.order < 0 || mesh_.order > kMaxShOrder)
+        throw InputError(path_, line_no_, "sh_order out of range 0.." + std::to_string(kMaxShOrder));
+    } else if (key != "shbake_format") {
+      mesh_.metadata.emplace_back(key, value);
+    }
+  }
+
+  /// An element line: its name and count.
+  void read_element(std::istringstream& ls) {
+    Element e;
+    long long count = -1;
+    ls >> e.name >> count;
+    if (!ls || count < 0) throw InputError(path_, line_no_, "malformed element line");
+    e.count = static_cast<size_t>(count);
+    e.line = line_no_;
+    elements_.push_back(e);
+  }
+
+  /// A property line, scalar or list, added to the last element.
+  void read_property(std::istringstream& ls) {
+    if (elements_.empty()) throw InputError(path_, line_no_, "property before any element");
+    Property p;
+    std::string t;
+    ls >> t;
+    if (t == "list") {
+      std::string ct, it;
+      ls >> ct >> it >> p.name;
+      p.is_list = true;
+      p.count_type = parse_type(path_, line_no_, ct);
+      p.type = parse_type(path_, line_no_, it);
+    } else {
+      p.type = parse_type(path_, line_no_, t);
+      ls >> p.name;
+    }
+    if (p.name.empty()) throw InputError(path_, line_no_, "property without a name");
+    elements_.back().props.push_back(p);
+  }
+
+  /// What the whole header must have: a format, an sh_order, and the vertices before the faces.
+  void check_header() const {
+    if (!format_ok_) throw InputError(path_, "PLY header has no format line");
+    if (mesh_.order < 0) throw InputError(path_, "not an SH file: no 'comment sh_order' in the header (a plain mesh?)");
+    // The body is read in header order and faces are checked against the vertices read so far: without
+    // a vertex element a file of faces was read as an empty mesh (or its faces called out of range),
+    // and faces declared first were all out of range. Say what is wrong instead.
+    const auto vertex_element =
+        std::find_if(elements_.begin(), elements_.end(), [](const Element& e) { return e.name == "vertex"; });
+    if (vertex_element == elements_.end())
+      throw InputError(path_, "no 'element vertex' in the header (expected element vertex, then element face)");
+    for (auto e = elements_.begin(); e != vertex_element; ++e)
+      if (e->name == "face") throw InputError(path_, e->line, "element face comes before element vertex (expected the vertices first)");
+  }
+
+  /// Maps each vertex property to its destination slot and adds up the bytes of a vertex in `row`.
+  std::vector<int> vertex_slots(const Element& e, size_t& row) const {
+    const int nk = mesh_.coeff_count();
+    std::vector<int> slot(e.props.size(), kUnusedSlot);
+    row = 0;
+    for (size_t i = 0; i < e.props.size(); ++i) {
+      const Property& p = e.props[i];
+      if (p.is_list) throw InputError(path_, "vertex property '" + p.name + "' is a list");
+      row += type_size(p.type);
+      static const char* base[] = {"x", "y", "z", "nx", "ny", "nz"};
+      for (int j = 0; j < 6; ++j)
+        if (p.name == base[j]) slot[i] = j;
+      if (p.name == "sample_kind") slot[i] = kKindSlot;
+      if (p.name == "rel_error") slot[i] = kRelErrorSlot;
+      for (int c = 0; c < 3; ++c) {
+        const std::string prefix = std::string("sh_") + "rgb"[c] + "_";
+        if (p.name.rfind(prefix, 0) == 0) {
+          int k = -1;
+          try {
+            k = std::stoi(p.name.substr(prefix.size()));
+          } catch (...) {
+          }
+          if (k < 0 || k >= nk)
+            throw InputError(path_, "property '" + p.name + "' does not fit sh_order " + std::to_string(mesh_.order));
+          slot[i] = 6 + 3 * k + c;
+        }
+      }
+    }
+    return slot;
+  }
+
+  /// Every position, normal and SH slot must have a property.
+  void check_slots_filled(const std::vector<int>& slot) const {
+    std::vector<bool> seen(6 + 3 * mesh_.coeff_count(), false);
+    for (int s : slot)
+      if (s >= 0) seen[s] = true;
+    for (size_t s = 0; s < seen.size(); ++s)
+      if (!seen[s])
+        throw InputError(path_, s < 6 ? "vertex lacks position or normal properties"
+                                      : "vertex lacks SH property for coefficient " + std::to_string((s - 6) / 3) +
+                                            " (a PLY of plain mesh, or the wrong sh_order?)");
+  }
+
+  /// Checks the declared count against the bytes that are there before allocating for it: a
+  /// corrupt or hostile count (4e9 vertices) would otherwise ask for tens of gigabytes.
+  void check_vertex_bytes(const Element& e, size_t row) {
+    const auto here = in_.tellg();
+    in_.seekg(0, std::ios::end);
+    const auto end = in_.tellg();
+    in_.seekg(here);
+    const double available = here >= 0 && end >= here ? double(end - here) : 0.0;
+    if (double(e.count) * double(row) > available)
+      throw InputError(path_, "element vertex declares " + std::to_string(e.count) + " vertices of " + std::to_string(row) +
+                                  " bytes, but only " + std::to_string(static_cast<long long>(available)) +
+                                  " bytes follow the header (truncated file or wrong count)");
+  }
+
+  /// Reads the vertex element into the mesh's arrays.
+  void read_vertices(const Element& e) {
+    size_t row = 0;
+    const std::vector<int> slot = vertex_slots(e, row);
+    check_slots_filled(slot);
+    check_vertex_bytes(e, row);
+    const int nk = mesh_.coeff_count();
+    mesh_.positions.resize(e.count);
+    mesh_.normals.resize(e.count);
+    mesh_.coeffs.assign(e.count * nk * 3, 0.0f);
+    mesh_.kinds.assign(e.count, 0);
+    mesh_.rel_errors.assign(e.count, 0.0f);
+    std::vector<char> buf(row);
+    for (size_t v = 0; v < e.count; ++v) {
+      if (!in_.read(buf.data(), static_cast<std::streamsize>(row)))
+        throw InputError(path_, "file truncated in vertex " + std::to_string(v) + " of " + std::to_string(e.count));
+      size_t off = 0;
+      for (size_t i = 0; i < e.props.size(); ++i) {
+        const double val = decode(e.props[i].type, buf.data() + off);
+        off += type_size(e.props[i].type);
+        if (slot[i] == kUnusedSlot) continue;
+        if (!std::isfinite(val))
+          throw InputError(path_, "vertex " + std::to_string(v) + ": property '" + e.props[i].name + "' is not finite");
+        store_vertex_value(v, slot[i], val);
+      }
+    }
+  }
+
+  /// Puts one finite property value of vertex v into its slot.
+  void store_vertex_value(size_t v, int s, double val) {
+    if (s == kKindSlot) {
+      if (!(val == 0 || val == 1 || val == 2)) {
+        std::ostringstream msg;
+        msg << "vertex " << v << ": sample_kind " << val << " (expected 0 outgoing, 1 mirror or 2 probe)";
+        throw InputError(path_, msg.str());
+      }
+      mesh_.kinds[v] = static_cast<uint8_t>(val);
+    } else if (s == kRelErrorSlot) {
+      mesh_.rel_errors[v] = static_cast<float>(val);
+    } else if (s < 3) {
+      mesh_.positions[v][s] = static_cast<float>(val);
+    } else if (s < 6) {
+      mesh_.normals[v][s - 3] = static_cast<float>(val);
+    } else {
+      mesh_.coeffs[v * mesh_.coeff_count() * 3 + (s - 6)] = static_cast<float>(val);
+    }
+  }
+
+  /// Reads the face element: polygons of vertex_indices (or vertex_index) become a fan of
+  /// triangles; other properties are read past.
+  void read_faces(const Element& e) {
+    for (size_t f = 0; f < e.count; ++f) {
+      for (const Property& p : e.props) {
+        if (!p.is_list) {
+          char tmp[8];
+          if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path_, "file truncated in faces");
+          continue;
+        }
+        const std::vector<int32_t> idx = read_face_list(f, p);
+        if (p.name != "vertex_indices" && p.name != "vertex_index") continue;
+        const long n = static_cast<long>(idx.size());
+        for (long j = 0; j < n; ++j)
+          if (idx[j] < 0 || static_cast<size_t>(idx[j]) >= mesh_.positions.size())
+            throw InputError(path_, "face " + std::to_string(f) + " has a vertex index out of range");
+        for (long j = 1; j + 1 < n; ++j) mesh_.faces.push_back({idx[0], idx[j], idx[j + 1]});
+      }
+    }
+  }
+
+  /// One list property of face f: its count, then that many values.
+  std::vector<int32_t> read_face_list(size_t f, const Property& p) {
+    char tmp[8];
+    if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path_, "file truncated in faces");
+    const double count = decode(p.count_type, tmp);
+    // A face of more than 1000 corners is not a mesh we wrote; a negative count is corrupt.
+    if (!(count >= 0 && count <= 1000))
+      throw InputError(path_, "face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) +
+                                  " corners (expected 0 to 1000)");
+    const long n = static_cast<long>(count);
+    std::vector<int32_t> idx(n);
+    for (long j = 0; j < n; ++j) {
+      if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path_, "file truncated in faces");
+      idx[j] = static_cast<int32_t>(decode(p.type, tmp));
+    }
+    return idx;
+  }
+
+  /// Skips an element we do not use.
+  void skip_element(const Element& e) {
+    for (size_t r = 0; r < e.count; ++r)
+      for (const Property& p : e.props) {
+        char tmp[8];
+        if (!p.is_list) {
+          if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path_, "file truncated in element '" + e.name + "'");
+        } else {
+          if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path_, "file truncated");
+          const double n = decode(p.count_type, tmp);
+          if (!(n >= 0)) throw InputError(path_, "negative list length in element '" + e.name + "'");
+          in_.ignore(static_cast<std::streamsize>(n * double(type_size(p.type))));
+        }
+      }
+  }
+
+  const std::string& path_;
+  std::ifstream in_;
+  std::string line_;
+  long line_no_ = 0;
+  ShMesh mesh_;
+  std::vector<Element> elements_;
+  bool format_ok_ = false;
+};
+
 }  // namespace
 
-ShMesh read_sh_ply(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  std::string line;
-  long line_no = 0;
-  auto next_line = [&]() -> bool {
-    if (!std::getline(in, line)) return false;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    return true;
-  };
-  if (!next_line() || line != "ply") throw InputError(path, 1, "not a PLY file (expected 'ply' on the first line)");
-  ShMesh mesh;
-  mesh.order = -1;
-  std::vector<Element> elements;
-  bool format_ok = false;
-  while (true) {
-    if (!next_line()) throw InputError(path, line_no, "header ends before 'end_header'");
-    std::istringstream ls(line);
-    std::string word;
-    ls >> word;
-    if (word == "end_header") break;
-    if (word == "format") {
-      std::string fmt;
-      ls >> fmt;
-      if (fmt != "binary_little_endian")
-        throw InputError(path, line_no, "format '" + fmt + "' is not supported (expected binary_little_endian)");
-      format_ok = true;
-    } else if (word == "comment") {
-      std::string key, value;
-      ls >> key;
-      std::getline(ls, value);
-      if (!value.empty() && value.front() == ' ') value.erase(0, 1);
-      if (key == "sh_order") {
-        try {
-          mesh.order = std::stoi(value);
-        } catch (...) {
-          throw InputError(path, line_no, "sh_order is not an integer");
-        }
-        if (mesh.order < 0 || mesh.order > kMaxShOrder)
-          throw InputError(path, line_no, "sh_order out of range 0.." + std::to_string(kMaxShOrder));
-      } else if (key != "shbake_format") {
-        mesh.metadata.emplace_back(key, value);
-      }
-    } else if (word == "element") {
-      Element e;
-      long long count = -1;
-      ls >> e.name >> count;
-      if (!ls || count < 0) throw InputError(path, line_no, "malformed element line");
-      e.count = static_cast<size_t>(count);
-      e.line = line_no;
-      elements.push_back(e);
-    } else if (word == "property") {
-      if (elements.empty()) throw InputError(path, line_no, "property before any element");
-      Property p;
-      std::string t;
-      ls >> t;
-      if (t == "list") {
-        std::string ct, it;
-        ls >> ct >> it >> p.name;
-        p.is_list = true;
-        p.count_type = parse_type(path, line_no, ct);
-        p.type = parse_type(path, line_no, it);
-      } else {
-        p.type = parse_type(path, line_no, t);
-        ls >> p.name;
-      }
-      if (p.name.empty()) throw InputError(path, line_no, "property without a name");
-      elements.back().props.push_back(p);
-    } else if (word != "obj_info") {
-      throw InputError(path, line_no, "unexpected header line '" + line + "'");
-    }
-  }
-  if (!format_ok) throw InputError(path, "PLY header has no format line");
-  if (mesh.order < 0) throw InputError(path, "not an SH file: no 'comment sh_order' in the header (a plain mesh?)");
-  // The body is read in header order and faces are checked against the vertices read so far: without
-  // a vertex element a file of faces was read as an empty mesh (or its faces called out of range),
-  // and faces declared first were all out of range. Say what is wrong instead.
-  const auto vertex_element = std::find_if(elements.begin(), elements.end(), [](const Element& e) { return e.name == "vertex"; });
-  if (vertex_element == elements.end())
-    throw InputError(path, "no 'element vertex' in the header (expected element vertex, then element face)");
-  for (auto e = elements.begin(); e != vertex_element; ++e)
-    if (e->name == "face") throw InputError(path, e->line, "element face comes before element vertex (expected the vertices first)");
-  const int nk = mesh.coeff_count();
-
-  for (const Element& e : elements) {
-    if (e.name == "vertex") {
-      // Map property index to a destination slot.
-      // Destination of each property: 0..5 position and normal, 6 + 3k + c the SH, and two negative
-      // markers that no SH slot can reach (the highest order, kMaxShOrder, has 12,681 SH slots).
-      constexpr int kKindSlot = -2, kRelErrorSlot = -3;
-      std::vector<int> slot(e.props.size(), -1);
-      size_t row = 0;
-      for (size_t i = 0; i < e.props.size(); ++i) {
-        const Property& p = e.props[i];
-        if (p.is_list) throw InputError(path, "vertex property '" + p.name + "' is a list");
-        row += type_size(p.type);
-        static const char* base[] = {"x", "y", "z", "nx", "ny", "nz"};
-        for (int j = 0; j < 6; ++j)
-          if (p.name == base[j]) slot[i] = j;
-        if (p.name == "sample_kind") slot[i] = kKindSlot;
-        if (p.name == "rel_error") slot[i] = kRelErrorSlot;
-        for (int c = 0; c < 3; ++c) {
-          const std::string prefix = std::string("sh_") + "rgb"[c] + "_";
-          if (p.name.rfind(prefix, 0) == 0) {
-            int k = -1;
-            try {
-              k = std::stoi(p.name.substr(prefix.size()));
-            } catch (...) {
-            }
-            if (k < 0 || k >= nk)
-              throw InputError(path, "property '" + p.name + "' does not fit sh_order " + std::to_string(mesh.order));
-            slot[i] = 6 + 3 * k + c;
-          }
-        }
-      }
-      std::vector<bool> seen(6 + 3 * nk, false);
-      for (int s : slot)
-        if (s >= 0) seen[s] = true;
-      for (size_t s = 0; s < seen.size(); ++s)
-        if (!seen[s])
-          throw InputError(path, s < 6 ? "vertex lacks position or normal properties"
-                                       : "vertex lacks SH property for coefficient " + std::to_string((s - 6) / 3) +
-                                             " (a PLY of plain mesh, or the wrong sh_order?)");
-      // Check the declared count against the bytes that are there before allocating for it: a
-      // corrupt or hostile count (4e9 vertices) would otherwise ask for tens of gigabytes.
-      const auto here = in.tellg();
-      in.seekg(0, std::ios::end);
-      const auto end = in.tellg();
-      in.seekg(here);
-      const double available = here >= 0 && end >= here ? double(end - here) : 0.0;
-      if (double(e.count) * double(row) > available)
-        throw InputError(path, "element vertex declares " + std::to_string(e.count) + " vertices of " + std::to_string(row) +
-                                   " bytes, but only " + std::to_string(static_cast<long long>(available)) +
-                                   " bytes follow the header (truncated file or wrong count)");
-      mesh.positions.resize(e.count);
-      mesh.normals.resize(e.count);
-      mesh.coeffs.assign(e.count * nk * 3, 0.0f);
-      mesh.kinds.assign(e.count, 0);
-      mesh.rel_errors.assign(e.count, 0.0f);
-      std::vector<char> buf(row);
-      for (size_t v = 0; v < e.count; ++v) {
-        if (!in.read(buf.data(), static_cast<std::streamsize>(row)))
-          throw InputError(path, "file truncated in vertex " + std::to_string(v) + " of " + std::to_string(e.count));
-        size_t off = 0;
-        for (size_t i = 0; i < e.props.size(); ++i) {
-          const double val = decode(e.props[i].type, buf.data() + off);
-          off += type_size(e.props[i].type);
-          const int s = slot[i];
-          if (s == -1) continue;
-          if (!std::isfinite(val))
-            throw InputError(path, "vertex " + std::to_string(v) + ": property '" + e.props[i].name + "' is not finite");
-          if (s == kKindSlot) {
-            if (!(val == 0 || val == 1 || val == 2)) {
-              std::ostringstream msg;
-              msg << "vertex " << v << ": sample_kind " << val << " (expected 0 outgoing, 1 mirror or 2 probe)";
-              throw InputError(path, msg.str());
-            }
-            mesh.kinds[v] = static_cast<uint8_t>(val);
-          } else if (s == kRelErrorSlot) {
-            mesh.rel_errors[v] = static_cast<float>(val);
-          } else if (s < 3) {
-            mesh.positions[v][s] = static_cast<float>(val);
-          } else if (s < 6) {
-            mesh.normals[v][s - 3] = static_cast<float>(val);
-          } else {
-            mesh.coeffs[v * nk * 3 + (s - 6)] = static_cast<float>(val);
-          }
-        }
-      }
-    } else if (e.name == "face") {
-      for (size_t f = 0; f < e.count; ++f) {
-        for (const Property& p : e.props) {
-          if (!p.is_list) {
-            char tmp[8];
-            if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path, "file truncated in faces");
-            continue;
-          }
-          char tmp[8];
-          if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path, "file truncated in faces");
-          const double count = decode(p.count_type, tmp);
-          // A face of more than 1000 corners is not a mesh we wrote; a negative count is corrupt.
-          if (!(count >= 0 && count <= 1000))
-            throw InputError(path, "face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) +
-                                       " corners (expected 0 to 1000)");
-          const long n = static_cast<long>(count);
-          std::vector<int32_t> idx(n);
-          for (long j = 0; j < n; ++j) {
-            if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path, "file truncated in faces");
-            idx[j] = static_cast<int32_t>(decode(p.type, tmp));
-          }
-          if (p.name != "vertex_indices" && p.name != "vertex_index") continue;
-          for (long j = 0; j < n; ++j)
-            if (idx[j] < 0 || static_cast<size_t>(idx[j]) >= mesh.positions.size())
-              throw InputError(path, "face " + std::to_string(f) + " has a vertex index out of range");
-          for (long j = 1; j + 1 < n; ++j) mesh.faces.push_back({idx[0], idx[j], idx[j + 1]});
-        }
-      }
-    } else {
-      // Skip an element we do not use.
-      for (size_t r = 0; r < e.count; ++r)
-        for (const Property& p : e.props) {
-          char tmp[8];
-          if (!p.is_list) {
-            if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path, "file truncated in element '" + e.name + "'");
-          } else {
-            if (!in.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path, "file truncated");
-            const double n = decode(p.count_type, tmp);
-            if (!(n >= 0)) throw InputError(path, "negative list length in element '" + e.name + "'");
-            in.ignore(static_cast<std::streamsize>(n * double(type_size(p.type))));
-          }
-        }
-    }
-  }
-  return mesh;
-}
+ShMesh read_sh_ply(const std::string& path) { return PlyReader(path).read(); }
 
 }  // namespace shbake
