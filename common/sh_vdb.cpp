@@ -128,12 +128,19 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
   return stats;
 }
 
-ShVolume read_sh_vdb(const std::string& path) {
-  initialize_openvdb();
-  if (!std::filesystem::exists(path)) throw InputError(path, "cannot open file");
-  if (std::filesystem::is_regular_file(path) && std::filesystem::file_size(path) == 0) throw InputError(path, "empty file (expected OpenVDB)");
+namespace {
+
+/// The grids and file metadata of an OpenVDB file, as io::Stream reads them.
+struct VdbContents {
   openvdb::GridPtrVecPtr grids;
   openvdb::MetaMap::Ptr file_meta;
+};
+
+/// Reads the whole file; a missing, empty, truncated or unreadable file is an InputError.
+VdbContents read_vdb_contents(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path, "cannot open file");
+  if (std::filesystem::is_regular_file(path) && std::filesystem::file_size(path) == 0) throw InputError(path, "empty file (expected OpenVDB)");
+  VdbContents contents;
   try {
     // Read through a stream that throws at the end of the file: OpenVDB does not check its reads,
     // so on a truncated file it took garbage past the end for string lengths (a 35 s, 450 MB
@@ -143,8 +150,8 @@ ShVolume read_sh_vdb(const std::string& path) {
     in.exceptions(std::ios::failbit | std::ios::badbit);
     try {
       openvdb::io::Stream stream(in, /*delayLoad=*/false);
-      grids = stream.getGrids();
-      file_meta = stream.getMetadata();
+      contents.grids = stream.getGrids();
+      contents.file_meta = stream.getMetadata();
     } catch (const std::ios_base::failure&) {
       throw InputError(path, "not a readable OpenVDB file: truncated (it ends inside the data)");
     }
@@ -157,20 +164,26 @@ ShVolume read_sh_vdb(const std::string& path) {
     if (what.size() > 160) what = what.substr(0, what.find_last_not_of(' ', 160) + 1) + " ... (corrupt or truncated file)";
     throw InputError(path, "not a readable OpenVDB file: " + what);
   }
-  std::map<std::string, openvdb::GridBase::Ptr> by_name;
-  for (const auto& g : *grids) by_name[g->getName()] = g;
-  auto it0 = by_name.find("sh_0");
-  if (it0 == by_name.end()) throw InputError(path, "no sh_0 grid: not an SH probe volume (expected grids sh_0 .. sh_N)");
-  ShVolume v;
-  const openvdb::Metadata::Ptr order_any = (*file_meta)["sh_order"];
+  return contents;
+}
+
+/// Sets v.order from the file's sh_order (an integer in range) and v.metadata from its string metadata.
+void read_order_and_metadata(const std::string& path, openvdb::MetaMap& file_meta, ShVolume& v) {
+  const openvdb::Metadata::Ptr order_any = file_meta["sh_order"];
   if (!order_any) throw InputError(path, "no sh_order metadata");
-  if (const auto i32 = file_meta->getMetadata<openvdb::Int32Metadata>("sh_order")) v.order = i32->value();
-  else if (const auto i64 = file_meta->getMetadata<openvdb::Int64Metadata>("sh_order"))
+  if (const auto i32 = file_meta.getMetadata<openvdb::Int32Metadata>("sh_order")) v.order = i32->value();
+  else if (const auto i64 = file_meta.getMetadata<openvdb::Int64Metadata>("sh_order"))
     v.order = static_cast<int>(std::clamp<int64_t>(i64->value(), -1, 1000));
   else throw InputError(path, "sh_order metadata is a " + order_any->typeName() + " ('" + order_any->str() + "'), expected an integer");
   if (v.order < 0 || v.order > kMaxShOrder) throw InputError(path, "sh_order out of range 0.." + std::to_string(kMaxShOrder));
-  for (auto m = file_meta->beginMeta(); m != file_meta->endMeta(); ++m)
+  for (auto m = file_meta.beginMeta(); m != file_meta.endMeta(); ++m)
     if (m->second->typeName() == openvdb::StringMetadata::staticTypeName()) v.metadata.emplace_back(m->first, m->second->str());
+}
+
+using GridsByName = std::map<std::string, openvdb::GridBase::Ptr>;
+
+/// The grids sh_0 .. sh_<count - 1>, each a Vec3SGrid.
+std::vector<openvdb::Vec3SGrid::Ptr> sh_grids(const std::string& path, const GridsByName& by_name, const ShVolume& v) {
   const int nk = v.coeff_count();
   std::vector<openvdb::Vec3SGrid::Ptr> sh(nk);
   for (int k = 0; k < nk; ++k) {
@@ -179,6 +192,12 @@ ShVolume read_sh_vdb(const std::string& path) {
     sh[k] = openvdb::gridPtrCast<openvdb::Vec3SGrid>(it->second);
     if (!sh[k]) throw InputError(path, "grid sh_" + std::to_string(k) + " is not a Vec3SGrid");
   }
+  return sh;
+}
+
+/// Takes the probes (the active voxels of sh_0) and their coefficients; sizes the other per-probe arrays.
+void read_coefficients(const std::string& path, const std::vector<openvdb::Vec3SGrid::Ptr>& sh, ShVolume& v) {
+  const int nk = v.coeff_count();
   v.voxel = sh[0]->voxelSize()[0];
   for (auto iter = sh[0]->cbeginValueOn(); iter; ++iter) {
     const openvdb::Coord c = iter.getCoord();
@@ -199,8 +218,13 @@ ShVolume read_sh_vdb(const std::string& path) {
       }
     }
   }
-  // rel_error and probe_offset are checked like the coefficients: a NaN here went on into the
-  // viewer's probe texture and, in a --reference, into the noise reported beside the true error.
+}
+
+// rel_error and probe_offset are checked like the coefficients: a NaN here went on into the
+// viewer's probe texture and, in a --reference, into the noise reported beside the true error.
+
+/// Each probe's relative error from the rel_error grid, where there is one (a FloatGrid).
+void read_rel_errors(const std::string& path, const GridsByName& by_name, ShVolume& v) {
   if (auto it = by_name.find("rel_error"); it != by_name.end())
     if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(it->second)) {
       auto acc = g->getConstAccessor();
@@ -211,6 +235,10 @@ ShVolume read_sh_vdb(const std::string& path) {
         v.rel_errors[p] = e;
       }
     }
+}
+
+/// The moved probes' offsets from the probe_offset grid, where there is one (a Vec3SGrid).
+void read_offsets(const std::string& path, const GridsByName& by_name, ShVolume& v) {
   if (auto it = by_name.find("probe_offset"); it != by_name.end())
     if (auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(it->second)) {
       auto acc = g->getConstAccessor();
@@ -226,6 +254,23 @@ ShVolume read_sh_vdb(const std::string& path) {
         }
       }
     }
+}
+
+}  // namespace
+
+ShVolume read_sh_vdb(const std::string& path) {
+  initialize_openvdb();
+  const VdbContents contents = read_vdb_contents(path);
+  GridsByName by_name;
+  for (const auto& g : *contents.grids) by_name[g->getName()] = g;
+  auto it0 = by_name.find("sh_0");
+  if (it0 == by_name.end()) throw InputError(path, "no sh_0 grid: not an SH probe volume (expected grids sh_0 .. sh_N)");
+  ShVolume v;
+  read_order_and_metadata(path, *contents.file_meta, v);
+  const std::vector<openvdb::Vec3SGrid::Ptr> sh = sh_grids(path, by_name, v);
+  read_coefficients(path, sh, v);
+  read_rel_errors(path, by_name, v);
+  read_offsets(path, by_name, v);
   return v;
 }
 
