@@ -142,16 +142,13 @@ std::string material_location(const std::string& obj_path, const std::string& na
 
 Vec3 to_vec(const tinyobj::real_t* v) { return Vec3(v[0], v[1], v[2]); }
 
-}  // namespace
-
-Scene load_obj_scene(const std::string& path) {
-  const std::vector<Vec3> exact_positions = check_obj_lines(path);
-  for (const std::string& lib : material_libraries(path)) check_material_lines(lib);
+/// Runs tinyobjloader on the OBJ (triangulating) and turns its errors, and the warnings that
+/// mean a missing MTL file or an undefined material, into InputErrors.
+void parse_obj(const std::string& path, tinyobj::ObjReader& reader) {
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;
   config.mtl_search_path = directory_of(path);
-  tinyobj::ObjReader reader;
   const bool ok = reader.ParseFromFile(path, config);
   const std::string& warn = reader.Warning();
   if (!ok) {
@@ -167,46 +164,44 @@ Scene load_obj_scene(const std::string& path) {
     std::string w = warn.substr(warn.find("material"));
     throw InputError(path, "usemtl names an undefined material: " + w.substr(0, w.find('\n')));
   }
+}
 
-  Scene scene;
-  scene.path = path;
-  const auto& attrib = reader.GetAttrib();
-  const size_t nverts = attrib.vertices.size() / 3;
-  // The positions as written (double), where the loader saw the same vertices; else its float ones.
-  if (exact_positions.size() == nverts)
-    scene.positions = exact_positions;
-  else
-    for (size_t i = 0; i < nverts; ++i) scene.positions.push_back(to_vec(&attrib.vertices[3 * i]));
-
-  for (const auto& m : reader.GetMaterials()) {
-    Material mat;
-    mat.name = m.name;
-    mat.kd = to_vec(m.diffuse);
-    mat.ks = to_vec(m.specular);
-    mat.ke = to_vec(m.emission);
-    mat.ns = m.shininess;
-    mat.mirror = (m.illum == 3 || m.illum == 5);
-    // The MTL line is looked up only when there is something to report: it re-reads the files.
-    auto where = [&] { return material_location(path, m.name); };
-    for (int c = 0; c < 3; ++c) {
-      if (mat.kd[c] < 0 || mat.ks[c] < 0 || mat.ke[c] < 0 || !std::isfinite(mat.kd[c]) || !std::isfinite(mat.ks[c]) ||
-          !std::isfinite(mat.ke[c]))
-        throw InputError(where(), "material '" + m.name + "': Kd, Ks and Ke must be finite and non-negative");
-      const double sum = mat.mirror ? mat.ks[c] : mat.kd[c] + mat.ks[c];
-      if (sum > 1.0 + 1e-6) {
-        std::ostringstream s;
-        s << "material '" << m.name << "': " << (mat.mirror ? "Ks" : "Kd + Ks") << " = " << sum << " > 1 in channel "
-          << "RGB"[c] << " (it would create energy; lower Kd or Ks)";
-        throw InputError(where(), s.str());
-      }
+/// One MTL material as shbake uses it, checked: finite non-negative Kd, Ks, Ke that create no
+/// energy, and Ns in range where it matters. Messages name the material's line in the MTL.
+Material make_material(const std::string& path, const tinyobj::material_t& m) {
+  Material mat;
+  mat.name = m.name;
+  mat.kd = to_vec(m.diffuse);
+  mat.ks = to_vec(m.specular);
+  mat.ke = to_vec(m.emission);
+  mat.ns = m.shininess;
+  mat.mirror = (m.illum == 3 || m.illum == 5);
+  // The MTL line is looked up only when there is something to report: it re-reads the files.
+  auto where = [&] { return material_location(path, m.name); };
+  for (int c = 0; c < 3; ++c) {
+    if (mat.kd[c] < 0 || mat.ks[c] < 0 || mat.ke[c] < 0 || !std::isfinite(mat.kd[c]) || !std::isfinite(mat.ks[c]) ||
+        !std::isfinite(mat.ke[c]))
+      throw InputError(where(), "material '" + m.name + "': Kd, Ks and Ke must be finite and non-negative");
+    const double sum = mat.mirror ? mat.ks[c] : mat.kd[c] + mat.ks[c];
+    if (sum > 1.0 + 1e-6) {
+      std::ostringstream s;
+      s << "material '" << m.name << "': " << (mat.mirror ? "Ks" : "Kd + Ks") << " = " << sum << " > 1 in channel "
+        << "RGB"[c] << " (it would create energy; lower Kd or Ks)";
+      throw InputError(where(), s.str());
     }
-    if (mat.has_phong() && !(mat.ns >= 0 && mat.ns <= 1e6))
-      throw InputError(where(), "material '" + m.name + "': Ns must be in [0, 1e6]");
-    if (mat.mirror) mat.kd = Vec3(0.0);  // a perfect mirror has no diffuse part (DESIGN.md)
-    scene.materials.push_back(mat);
   }
-  int default_material = -1;
+  if (mat.has_phong() && !(mat.ns >= 0 && mat.ns <= 1e6))
+    throw InputError(where(), "material '" + m.name + "': Ns must be in [0, 1e6]");
+  if (mat.mirror) mat.kd = Vec3(0.0);  // a perfect mirror has no diffuse part (DESIGN.md)
+  return mat;
+}
 
+/// Adds the triangles of every shape to the scene with their materials (faces without one get a
+/// default material, added once) and the bounds; degenerate (zero-area) triangles are skipped
+/// and counted in a warning.
+void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Scene& scene) {
+  const size_t nverts = scene.positions.size();
+  int default_material = -1;
   size_t degenerate = 0;
   for (const auto& shape : reader.GetShapes()) {
     const auto& mesh = shape.mesh;
@@ -244,6 +239,28 @@ Scene load_obj_scene(const std::string& path) {
     }
   }
   if (degenerate > 0) scene.warnings.push_back("skipped " + std::to_string(degenerate) + " degenerate (zero-area) triangles");
+}
+
+}  // namespace
+
+Scene load_obj_scene(const std::string& path) {
+  const std::vector<Vec3> exact_positions = check_obj_lines(path);
+  for (const std::string& lib : material_libraries(path)) check_material_lines(lib);
+  tinyobj::ObjReader reader;
+  parse_obj(path, reader);
+
+  Scene scene;
+  scene.path = path;
+  const auto& attrib = reader.GetAttrib();
+  const size_t nverts = attrib.vertices.size() / 3;
+  // The positions as written (double), where the loader saw the same vertices; else its float ones.
+  if (exact_positions.size() == nverts)
+    scene.positions = exact_positions;
+  else
+    for (size_t i = 0; i < nverts; ++i) scene.positions.push_back(to_vec(&attrib.vertices[3 * i]));
+  for (const auto& m : reader.GetMaterials()) scene.materials.push_back(make_material(path, m));
+
+  add_triangles(path, reader, scene);
   if (scene.triangles.empty()) throw InputError(path, "the scene has no (non-degenerate) triangles");
   bool has_emitter = false;
   for (size_t t = 0; t < scene.triangles.size(); ++t) has_emitter |= scene.material_of(t).is_emitter();
