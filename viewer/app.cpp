@@ -79,174 +79,251 @@ void save_screenshot(const Renderer& r, const gl::RenderTarget& linear, const Vi
   }
 }
 
+/// shview draws SH of up to kMaxViewerOrder; a file of a higher order is refused.
+void check_order(const std::string& path, int order) {
+  if (order > kMaxViewerOrder)
+    throw shbake::InputError(path, "SH order " + std::to_string(order) + " is more than shview renders (up to " +
+                                       std::to_string(kMaxViewerOrder) + ")");
+}
+
+/// What the command line names: the per-vertex PLY, or the probe volume and the scene it is drawn
+/// in (either may be empty).
+struct Files {
+  std::unique_ptr<shbake::ShMesh> mesh;
+  std::unique_ptr<shbake::ShVolume> volume;
+  std::unique_ptr<SceneMesh> scene;
+};
+
+/// Reads the PLY: it must have faces, hold outgoing radiance and have an order shview renders.
+std::unique_ptr<shbake::ShMesh> load_mesh(const std::string& path, void (*say)(const std::string&, bool)) {
+  say("reading " + path, true);
+  auto mesh = std::make_unique<shbake::ShMesh>(shbake::read_sh_ply(path));
+  if (mesh->faces.empty()) throw shbake::InputError(path, "the PLY has no faces to draw");
+  for (const auto& [k, v] : mesh->metadata)
+    if (k == "sh_function" && v != "outgoing radiance")
+      throw shbake::InputError(path, "sh_function is '" + v + "', expected 'outgoing radiance'");
+  check_order(path, mesh->order);
+  say(path + ": " + std::to_string(mesh->vertex_count()) + " vertices, " + std::to_string(mesh->faces.size()) + " faces, order " +
+          std::to_string(mesh->order),
+      true);
+  return mesh;
+}
+
+/// Reads the volume (it must have probes, a positive voxel and an order shview renders), then the
+/// scene, with a warning when the volume was baked from a scene of another name.
+void load_volume_and_scene(const AppOptions& o, void (*say)(const std::string&, bool), Files& files) {
+  say("reading " + o.vdb_path, true);
+  files.volume = std::make_unique<shbake::ShVolume>(shbake::read_sh_vdb(o.vdb_path));
+  const shbake::ShVolume& volume = *files.volume;
+  if (volume.probe_count() == 0) throw shbake::InputError(o.vdb_path, "the volume has no active (valid) probe");
+  if (!(volume.voxel > 0)) throw shbake::InputError(o.vdb_path, "the volume's voxel size is not positive");
+  check_order(o.vdb_path, volume.order);
+  say(o.vdb_path + ": " + std::to_string(volume.probe_count()) + " probes at voxel " + std::to_string(volume.voxel) + ", order " +
+          std::to_string(volume.order),
+      true);
+  say("reading " + o.scene_path, true);
+  files.scene = std::make_unique<SceneMesh>(load_scene_mesh(o.scene_path));
+  for (const auto& w : files.scene->warnings) say(o.scene_path + ": warning: " + w, true);
+  const std::string baked = std::filesystem::path(volume.meta("scene")).filename().string();
+  if (!baked.empty() && baked != std::filesystem::path(o.scene_path).filename().string())
+    say(o.vdb_path + ": warning: baked from " + volume.meta("scene") + ", drawn with " + o.scene_path, true);
+}
+
+/// Renders one frame offscreen from `start` and writes it to o.screenshot.
+void take_screenshot(const AppOptions& o, const Renderer& renderer, const ViewSettings& settings, const shbake::Camera& start,
+                     const std::string& shader_dir, void (*say)(const std::string&, bool)) {
+  gl::RenderTarget linear(o.width, o.height, gl::RenderTarget::Format::Float);
+  renderer.render_linear(linear, start, settings);
+  std::unique_ptr<Hud> hud;
+  if (o.hud_in_screenshot) hud = std::make_unique<Hud>(shader_dir);
+  save_screenshot(renderer, linear, settings, o.screenshot, hud.get(), hud_line(0, settings, renderer.order(settings.mode)));
+  say("wrote " + o.screenshot, false);
+}
+
+/// Renders o.benchmark_frames offscreen frames from `start` (after one warm-up frame) and reports
+/// the frame rate, with progress about once a second.
+void run_benchmark(const AppOptions& o, const Renderer& renderer, const ViewSettings& settings, const shbake::Camera& start,
+                   void (*say)(const std::string&, bool)) {
+  gl::RenderTarget linear(o.width, o.height, gl::RenderTarget::Format::Float);
+  gl::RenderTarget bytes(o.width, o.height, gl::RenderTarget::Format::Byte);
+  auto frame = [&] {
+    renderer.render_linear(linear, start, settings);
+    bytes.bind();
+    renderer.tone_map(linear, settings);
+    gl::finish();
+  };
+  frame();  // warm-up: shader compilation and first uploads are not frames
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  for (int i = 0; i < o.benchmark_frames; ++i) {
+    frame();
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last).count() > 1.0) {
+      say("benchmark: frame " + std::to_string(i + 1) + " of " + std::to_string(o.benchmark_frames), true);
+      last = now;
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "benchmark: %d frames at %dx%d, %s mode, order %d: %.3f s, %.2f frames per second", o.benchmark_frames,
+                o.width, o.height, mode_name(settings.mode), renderer.order(settings.mode), seconds, o.benchmark_frames / seconds);
+  say(buf, false);
+}
+
+/// The length of the diagonal of the renderer's bounds.
+double bounds_diagonal(const Renderer& renderer) {
+  const auto& lo = renderer.bounds_lo();
+  const auto& hi = renderer.bounds_hi();
+  return std::sqrt(double(hi[0] - lo[0]) * (hi[0] - lo[0]) + double(hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                   double(hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+/// The interactive fly-through: keys change the settings, WASD/QE, the mouse and the scroll wheel
+/// move the camera, and the heads-up line and the title show the frame rate.
+class Interactive {
+ public:
+  Interactive(const AppOptions& o, Window& window, const Renderer& renderer, const ViewSettings& settings, const shbake::Camera& start,
+              const std::string& shader_dir, void (*say)(const std::string&, bool))
+      : o_(o),
+        window_(window),
+        renderer_(renderer),
+        settings_(settings),
+        say_(say),
+        fly_(start, 0.25 * bounds_diagonal(renderer)),
+        hud_(shader_dir),
+        last_time_(window.time_seconds()),
+        fps_time_(last_time_) {}
+
+  void run() {
+    window_.set_title(hud_line(0, settings_, renderer_.order(settings_.mode)));
+    while (!window_.should_close()) {
+      window_.poll_events();
+      for (Key k : window_.presses()) press(k);
+      const double now = move();
+      if (!draw()) continue;  // minimised
+      ++fps_frames_;
+      if (o_.quit_after_frames > 0 && ++frames_ >= o_.quit_after_frames) window_.request_close();
+      if (now - fps_time_ > 0.5) {
+        fps_ = fps_frames_ / (now - fps_time_);
+        fps_frames_ = 0;
+        fps_time_ = now;
+        window_.set_title(hud_line(fps_, settings_, renderer_.order(settings_.mode)));
+      }
+    }
+  }
+
+ private:
+  /// What a key press does (the list in key_help).
+  void press(Key k) {
+    ViewSettings& s = settings_;
+    switch (k) {
+      case Key::Escape: window_.request_close(); break;
+      case Key::Tab: {
+        const Mode other = s.mode == Mode::Vertex ? Mode::Volume : Mode::Vertex;
+        if (renderer_.has(other)) s.mode = other;
+        break;
+      }
+      case Key::I: s.display = s.display == Display::Irradiance ? Display::Radiance : Display::Irradiance; break;
+      case Key::P: s.probes = !s.probes; break;
+      case Key::V:
+        s.display = s.display == Display::Validity ? Display::Radiance : Display::Validity;
+        if (s.display == Display::Validity) s.probes = true;
+        break;
+      case Key::X:
+        s.display = s.display == Display::Error ? Display::Radiance : Display::Error;
+        if (s.display == Display::Error && s.mode == Mode::Volume) s.probes = true;  // the error lives on the probes
+        break;
+      case Key::N: s.window = ShWindow((int(s.window) + 1) % 3); break;
+      case Key::T: s.tone = ToneMap((int(s.tone) + 1) % 3); break;
+      case Key::LeftBracket: s.exposure_stops -= 0.5; break;
+      case Key::RightBracket: s.exposure_stops += 0.5; break;
+      case Key::Minus: fly_.scale_speed(1 / 1.25); break;
+      case Key::Equal: fly_.scale_speed(1.25); break;
+      case Key::F1: show_hud_ = !show_hud_; break;
+      case Key::H: say_("--camera " + shbake::format_camera(fly_.camera()), false); break;
+      case Key::F12:
+        if (linear_) {
+          save_screenshot(renderer_, *linear_, s, "shview-screenshot.png");
+          save_screenshot(renderer_, *linear_, s, "shview-screenshot.exr");
+          say_("wrote shview-screenshot.png and shview-screenshot.exr (--camera " + shbake::format_camera(fly_.camera()) + ")", false);
+        }
+        break;
+      default: break;
+    }
+  }
+
+  /// Moves the camera by the scroll wheel, the keys held down and the mouse drag since the last
+  /// frame; returns the time it moved to.
+  double move() {
+    const double scroll = window_.take_scroll();
+    if (scroll != 0) fly_.scale_speed(std::pow(1.25, scroll));
+    FlyInput in;
+    in.forward = (window_.key_down(Key::W) ? 1 : 0) - (window_.key_down(Key::S) ? 1 : 0);
+    in.right = (window_.key_down(Key::D) ? 1 : 0) - (window_.key_down(Key::A) ? 1 : 0);
+    in.up = (window_.key_down(Key::E) ? 1 : 0) - (window_.key_down(Key::Q) ? 1 : 0);
+    in.fast = window_.key_down(Key::Shift);
+    window_.take_mouse_drag(in.look_dx, in.look_dy);
+    const double now = window_.time_seconds();
+    fly_.update(in, now - last_time_);
+    last_time_ = now;
+    return now;
+  }
+
+  /// Draws a frame into the window; false (nothing drawn) while it is minimised.
+  bool draw() {
+    int w = 0, h = 0;
+    window_.framebuffer_size(w, h);
+    if (w <= 0 || h <= 0) return false;
+    if (!linear_ || linear_->width() != w || linear_->height() != h)
+      linear_ = std::make_unique<gl::RenderTarget>(w, h, gl::RenderTarget::Format::Float);
+    renderer_.render_linear(*linear_, fly_.camera(), settings_);
+    gl::bind_window_framebuffer(w, h);
+    renderer_.tone_map(*linear_, settings_);
+    if (show_hud_) hud_.draw(hud_line(fps_, settings_, renderer_.order(settings_.mode)), w, h);
+    window_.swap_buffers();
+    return true;
+  }
+
+  const AppOptions& o_;
+  Window& window_;
+  const Renderer& renderer_;
+  ViewSettings settings_;
+  void (*say_)(const std::string&, bool);
+  FlyCamera fly_;
+  const Hud hud_;
+  bool show_hud_ = true;
+  std::unique_ptr<gl::RenderTarget> linear_;
+  double last_time_, fps_time_, fps_ = 0;
+  int fps_frames_ = 0, frames_ = 0;
+};
+
 }  // namespace
 
 void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
   // Files first: a bad file must fail before any window opens.
-  std::unique_ptr<shbake::ShMesh> mesh;
-  std::unique_ptr<shbake::ShVolume> volume;
-  std::unique_ptr<SceneMesh> scene;
-  auto check_order = [](const std::string& path, int order) {
-    if (order > kMaxViewerOrder)
-      throw shbake::InputError(path, "SH order " + std::to_string(order) + " is more than shview renders (up to " +
-                                         std::to_string(kMaxViewerOrder) + ")");
-  };
-  if (!o.ply_path.empty()) {
-    say("reading " + o.ply_path, true);
-    mesh = std::make_unique<shbake::ShMesh>(shbake::read_sh_ply(o.ply_path));
-    if (mesh->faces.empty()) throw shbake::InputError(o.ply_path, "the PLY has no faces to draw");
-    for (const auto& [k, v] : mesh->metadata)
-      if (k == "sh_function" && v != "outgoing radiance")
-        throw shbake::InputError(o.ply_path, "sh_function is '" + v + "', expected 'outgoing radiance'");
-    check_order(o.ply_path, mesh->order);
-    say(o.ply_path + ": " + std::to_string(mesh->vertex_count()) + " vertices, " + std::to_string(mesh->faces.size()) +
-            " faces, order " + std::to_string(mesh->order),
-        true);
-  }
-  if (!o.vdb_path.empty()) {
-    say("reading " + o.vdb_path, true);
-    volume = std::make_unique<shbake::ShVolume>(shbake::read_sh_vdb(o.vdb_path));
-    if (volume->probe_count() == 0) throw shbake::InputError(o.vdb_path, "the volume has no active (valid) probe");
-    if (!(volume->voxel > 0)) throw shbake::InputError(o.vdb_path, "the volume's voxel size is not positive");
-    check_order(o.vdb_path, volume->order);
-    say(o.vdb_path + ": " + std::to_string(volume->probe_count()) + " probes at voxel " + std::to_string(volume->voxel) +
-            ", order " + std::to_string(volume->order),
-        true);
-    say("reading " + o.scene_path, true);
-    scene = std::make_unique<SceneMesh>(load_scene_mesh(o.scene_path));
-    for (const auto& w : scene->warnings) say(o.scene_path + ": warning: " + w, true);
-    const std::string baked = std::filesystem::path(volume->meta("scene")).filename().string();
-    if (!baked.empty() && baked != std::filesystem::path(o.scene_path).filename().string())
-      say(o.vdb_path + ": warning: baked from " + volume->meta("scene") + ", drawn with " + o.scene_path, true);
-  }
+  Files files;
+  if (!o.ply_path.empty()) files.mesh = load_mesh(o.ply_path, say);
+  if (!o.vdb_path.empty()) load_volume_and_scene(o, say, files);
 
   const bool headless = !o.screenshot.empty() || o.benchmark_frames > 0;
   Window window(o.width, o.height, "shview", !headless);
   const gl::ContextInfo info = gl::context_info();
   say("OpenGL " + info.version + " on " + info.renderer, true);
   const std::string shader_dir = find_shader_dir(o.argv0);
-  Renderer renderer(shader_dir, mesh.get(), volume.get(), scene.get());
+  Renderer renderer(shader_dir, files.mesh.get(), files.volume.get(), files.scene.get());
   ViewSettings settings = o.settings;
   if (!renderer.has(settings.mode)) settings.mode = renderer.has(Mode::Vertex) ? Mode::Vertex : Mode::Volume;
   const shbake::Camera start = o.camera ? *o.camera : default_camera(renderer.bounds_lo(), renderer.bounds_hi());
 
   if (!o.screenshot.empty()) {
-    gl::RenderTarget linear(o.width, o.height, gl::RenderTarget::Format::Float);
-    renderer.render_linear(linear, start, settings);
-    std::unique_ptr<Hud> hud;
-    if (o.hud_in_screenshot) hud = std::make_unique<Hud>(shader_dir);
-    save_screenshot(renderer, linear, settings, o.screenshot, hud.get(), hud_line(0, settings, renderer.order(settings.mode)));
-    say("wrote " + o.screenshot, false);
+    take_screenshot(o, renderer, settings, start, shader_dir, say);
     return;
   }
   if (o.benchmark_frames > 0) {
-    gl::RenderTarget linear(o.width, o.height, gl::RenderTarget::Format::Float);
-    gl::RenderTarget bytes(o.width, o.height, gl::RenderTarget::Format::Byte);
-    auto frame = [&] {
-      renderer.render_linear(linear, start, settings);
-      bytes.bind();
-      renderer.tone_map(linear, settings);
-      gl::finish();
-    };
-    frame();  // warm-up: shader compilation and first uploads are not frames
-    const auto t0 = std::chrono::steady_clock::now();
-    auto last = t0;
-    for (int i = 0; i < o.benchmark_frames; ++i) {
-      frame();
-      const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last).count() > 1.0) {
-        say("benchmark: frame " + std::to_string(i + 1) + " of " + std::to_string(o.benchmark_frames), true);
-        last = now;
-      }
-    }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "benchmark: %d frames at %dx%d, %s mode, order %d: %.3f s, %.2f frames per second", o.benchmark_frames,
-                  o.width, o.height, mode_name(settings.mode), renderer.order(settings.mode), seconds, o.benchmark_frames / seconds);
-    say(buf, false);
+    run_benchmark(o, renderer, settings, start, say);
     return;
   }
-
-  // Interactive.
-  const auto& lo = renderer.bounds_lo();
-  const auto& hi = renderer.bounds_hi();
-  const double diag = std::sqrt(double(hi[0] - lo[0]) * (hi[0] - lo[0]) + double(hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                double(hi[2] - lo[2]) * (hi[2] - lo[2]));
-  FlyCamera fly(start, 0.25 * diag);
-  const Hud hud(shader_dir);
-  bool show_hud = true;
-  std::unique_ptr<gl::RenderTarget> linear;
-  double last_time = window.time_seconds(), fps_time = last_time, fps = 0;
-  int fps_frames = 0, frames = 0;
-  window.set_title(hud_line(0, settings, renderer.order(settings.mode)));
-  while (!window.should_close()) {
-    window.poll_events();
-    for (Key k : window.presses()) {
-      switch (k) {
-        case Key::Escape: window.request_close(); break;
-        case Key::Tab: {
-          const Mode other = settings.mode == Mode::Vertex ? Mode::Volume : Mode::Vertex;
-          if (renderer.has(other)) settings.mode = other;
-          break;
-        }
-        case Key::I: settings.display = settings.display == Display::Irradiance ? Display::Radiance : Display::Irradiance; break;
-        case Key::P: settings.probes = !settings.probes; break;
-        case Key::V:
-          settings.display = settings.display == Display::Validity ? Display::Radiance : Display::Validity;
-          if (settings.display == Display::Validity) settings.probes = true;
-          break;
-        case Key::X:
-          settings.display = settings.display == Display::Error ? Display::Radiance : Display::Error;
-          if (settings.display == Display::Error && settings.mode == Mode::Volume) settings.probes = true;  // the error lives on the probes
-          break;
-        case Key::N: settings.window = ShWindow((int(settings.window) + 1) % 3); break;
-        case Key::T: settings.tone = ToneMap((int(settings.tone) + 1) % 3); break;
-        case Key::LeftBracket: settings.exposure_stops -= 0.5; break;
-        case Key::RightBracket: settings.exposure_stops += 0.5; break;
-        case Key::Minus: fly.scale_speed(1 / 1.25); break;
-        case Key::Equal: fly.scale_speed(1.25); break;
-        case Key::F1: show_hud = !show_hud; break;
-        case Key::H: say("--camera " + shbake::format_camera(fly.camera()), false); break;
-        case Key::F12:
-          if (linear) {
-            save_screenshot(renderer, *linear, settings, "shview-screenshot.png");
-            save_screenshot(renderer, *linear, settings, "shview-screenshot.exr");
-            say("wrote shview-screenshot.png and shview-screenshot.exr (--camera " + shbake::format_camera(fly.camera()) + ")", false);
-          }
-          break;
-        default: break;
-      }
-    }
-    const double scroll = window.take_scroll();
-    if (scroll != 0) fly.scale_speed(std::pow(1.25, scroll));
-    FlyInput in;
-    in.forward = (window.key_down(Key::W) ? 1 : 0) - (window.key_down(Key::S) ? 1 : 0);
-    in.right = (window.key_down(Key::D) ? 1 : 0) - (window.key_down(Key::A) ? 1 : 0);
-    in.up = (window.key_down(Key::E) ? 1 : 0) - (window.key_down(Key::Q) ? 1 : 0);
-    in.fast = window.key_down(Key::Shift);
-    window.take_mouse_drag(in.look_dx, in.look_dy);
-    const double now = window.time_seconds();
-    fly.update(in, now - last_time);
-    last_time = now;
-
-    int w = 0, h = 0;
-    window.framebuffer_size(w, h);
-    if (w <= 0 || h <= 0) continue;  // minimised
-    if (!linear || linear->width() != w || linear->height() != h) linear = std::make_unique<gl::RenderTarget>(w, h, gl::RenderTarget::Format::Float);
-    renderer.render_linear(*linear, fly.camera(), settings);
-    gl::bind_window_framebuffer(w, h);
-    renderer.tone_map(*linear, settings);
-    if (show_hud) hud.draw(hud_line(fps, settings, renderer.order(settings.mode)), w, h);
-    window.swap_buffers();
-    ++fps_frames;
-    if (o.quit_after_frames > 0 && ++frames >= o.quit_after_frames) window.request_close();
-    if (now - fps_time > 0.5) {
-      fps = fps_frames / (now - fps_time);
-      fps_frames = 0;
-      fps_time = now;
-      window.set_title(hud_line(fps, settings, renderer.order(settings.mode)));
-    }
-  }
+  Interactive(o, window, renderer, settings, start, shader_dir, say).run();
 }
 
 }  // namespace shview
