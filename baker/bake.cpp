@@ -161,7 +161,18 @@ class BakeRun {
     return false;
   }
 
-  /// Pilot of an adaptive estimator: kPilotRounds rounds of kPilotBatches batches of half the size
+  /// What the estimator's adapt() is told of a pilot.
+  PilotSummary pilot_summary(const BatchStatistics& pilot) const {
+    PilotSummary ps;
+    ps.point_side_error = point_side_errors(pilot, emission_, points_);
+    ps.received_c0.assign(2 * points_.size(), 0.0);
+    for (uint32_t i = 0; i < points_.size(); ++i)
+      for (int side = 0; side < points_.sides[i]; ++side)
+        for (int c = 0; c < 3; ++c) ps.received_c0[2 * i + side] += pilot.mean(points_.slot(i, side, 0, c));
+    return ps;
+  }
+
+  /// Pilot of an adaptive estimator: pilot_rounds() rounds of kPilotBatches batches of half the size
   /// (each round 1/16 of a 64-batch bake), from their own random streams. Only the per-point
   /// errors they measure are used: the first round's under the plain allocation, the second's
   /// under the first's (which corrects the first's noise and its model of what more effort buys).
@@ -169,22 +180,22 @@ class BakeRun {
   /// pilot's weight depending on its own values would bias the mean). False when interrupted.
   bool run_pilots(uint32_t batch_paths) {
     constexpr uint64_t kPilotBatches = 8;
-    constexpr int kPilotRounds = 2;
+    const int rounds = estimator_->pilot_rounds();
     const uint32_t pilot_paths = std::max<uint32_t>(1, batch_paths / 2);
     const uint64_t pilot_seed = splitmix64(params_.seed ^ 0x0D1CE5EEDULL);
-    for (int round = 0; round < kPilotRounds; ++round) {
+    for (int round = 0; round < rounds; ++round) {
       BatchStatistics pilot(slots_);
       for (uint64_t b = 0; b < kPilotBatches; b += window_) {
         const size_t w = static_cast<size_t>(std::min<uint64_t>(window_, kPilotBatches - b));
         run_window(pilot_seed, round * kPilotBatches + b, w, pilot_paths, pilot, result_.stats.pilot);
         BakeProgress p;
         p.paths = result_.stats.pilot.paths;
-        p.target_paths = uint64_t(kPilotRounds) * kPilotBatches * pilot_paths;
+        p.target_paths = uint64_t(rounds) * kPilotBatches * pilot_paths;
         p.elapsed = seconds_since(t0_);
         p.pilot_round = round + 1;
         if (!report(p)) return false;
       }
-      result_.stats.adaptation = estimator_->adapt(point_side_errors(pilot, emission_, points_));
+      result_.stats.adaptation = estimator_->adapt(pilot_summary(pilot));
     }
     return true;
   }

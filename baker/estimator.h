@@ -14,6 +14,8 @@ struct BatchCounts {
   /// traced this many), so that --paths means "samples per point" there.
   uint64_t paths = 0;
   uint64_t nodes = 0, path_rays = 0, shadow_rays = 0, gather_rays = 0;
+  /// Connections the connection roulette skipped (each would have cost a shadow ray).
+  uint64_t roulette_skipped = 0;
   /// What the connections and the compensation gathers added to the C_0 of all points (channels
   /// summed, per path of the batch): the compensation's share of the energy is the second over
   /// their sum. 0 for the forward estimator.
@@ -26,6 +28,7 @@ struct BatchCounts {
     path_rays += o.path_rays;
     shadow_rays += o.shadow_rays;
     gather_rays += o.gather_rays;
+    roulette_skipped += o.roulette_skipped;
     return *this;
   }
   uint64_t rays() const { return path_rays + shadow_rays + gather_rays; }
@@ -36,10 +39,20 @@ struct BatchCounts {
 
 /// What Estimator::adapt changed: how many points get more effort, how many of those are
 /// estimated from their own side alone, and the mean multiplier of the effort over the points it
-/// adapts (the probes, for the local estimator).
+/// adapts (the probes, for the local estimator); and how many point sides got a connection
+/// roulette threshold (LocalEstimator, KernelParams::connection_roulette).
 struct Adaptation {
   size_t boosted = 0, gathers_only = 0;
   double mean_boost = 1.0;
+  size_t roulette_sides = 0;
+};
+
+/// What a pilot measured, per point side (index 2 i + side): the relative standard error (-1
+/// where dark; bake.cpp's point_side_errors), and the mean C_0 the side received per path, summed
+/// over the channels, its own emission left out.
+struct PilotSummary {
+  std::vector<double> point_side_error;
+  std::vector<double> received_c0;
 };
 
 class Estimator {
@@ -49,13 +62,15 @@ class Estimator {
   /// alone). Adds into `accum` (size points.slot_count, zeroed by the caller) the batch's estimate
   /// of every coefficient, without the points' own emission.
   virtual BatchCounts run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const = 0;
-  /// Told, before the bake proper, each point side's relative standard error after a pilot (index
-  /// 2 i + side, -1 where dark; bake.cpp): an estimator may spend its effort unevenly on that basis.
-  /// The pilot's paths are not used in the estimate, so every batch after it has the same
-  /// distribution and the mean and its standard error stay as for a fixed allocation.
-  virtual Adaptation adapt(const std::vector<double>& /*point_side_error*/) { return {}; }
-  /// Whether adapt() would use a pilot at all.
-  virtual bool adapts() const { return false; }
+  /// Told, before the bake proper, what a pilot measured at each point side: an estimator may
+  /// spend its effort unevenly on that basis. The pilot's paths are not used in the estimate, so
+  /// every batch after it has the same distribution and the mean and its standard error stay as
+  /// for a fixed allocation.
+  virtual Adaptation adapt(const PilotSummary& /*pilot*/) { return {}; }
+  /// Pilot rounds adapt() wants before the bake (0: none); each round's adapt() sees the pilot run
+  /// under the previous round's allocation.
+  virtual int pilot_rounds() const { return 0; }
+  bool adapts() const { return pilot_rounds() > 0; }
 };
 
 /// The floors of the error figures (docs/ERROR.md), shared by the estimated error (bake.cpp) and

@@ -16,12 +16,24 @@ struct PathNode {
   int depth = 0;
 };
 
+/// The first random numbers of a light path, when they come from a randomized quasi-Monte Carlo
+/// point (sobol.h) instead of the path's stream: u[0], u[1] the point on the emitter triangle,
+/// u[2] the triangle, u[3], u[4] the emission direction, u[5..7] the first bounce. The emitter's
+/// point takes Sobol' dimensions 0 and 1, the pair that forms a (0, m, 2)-net: the set of a
+/// batch's emitter points is then stratified over the lights, for every sample point at once.
+struct LightPathDims {
+  static constexpr int kCount = 8;
+  double u[kCount];
+};
+
 /// Traces one light path: emitter triangle by power, point uniform on it, cosine direction; then
 /// BSDF sampling with Russian roulette. Calls visit(node) for every node a shadow ray can reach
-/// (the emitter point and every non-delta surface hit). Returns the number of rays traced.
+/// (the emitter point and every non-delta surface hit). Returns the number of rays traced. With
+/// `dims`, the emission and the first bounce use its numbers (the rest, and Russian roulette,
+/// draw from rng); without, everything draws from rng.
 template <class Visit>
-int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
-  const Pcg32::Draw3 ue = rng.uniform3();
+int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const LightPathDims* dims = nullptr) {
+  const Pcg32::Draw3 ue = dims ? Pcg32::Draw3{dims->u[2], dims->u[0], dims->u[1]} : rng.uniform3();
   const EmitterSample e = ctx.emitters.sample(ue.u1, ue.u2, ue.u3);
   PathNode node;
   node.position = e.position;
@@ -34,7 +46,7 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
   visit(node);
   const Vec3 beta0 = node.beta;
   Vec3 throughput(1.0);  // product of the f cos / pdf factors and roulette weights
-  const Pcg32::Draw2 ud = rng.uniform2();
+  const Pcg32::Draw2 ud = dims ? Pcg32::Draw2{dims->u[3], dims->u[4]} : rng.uniform2();
   Vec3 dir = Frame(e.normal).to_world(sample_cosine_hemisphere(ud.u1, ud.u2));
   Vec3 origin = e.position + e.normal * ctx.tracer.epsilon();
   int rays = 0;
@@ -51,7 +63,7 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit) {
     node.depth = depth;
     if (!m.reflects()) break;
     if (!m.mirror) visit(node);
-    const Pcg32::Draw3 ub = rng.uniform3();
+    const Pcg32::Draw3 ub = dims && depth == 1 ? Pcg32::Draw3{dims->u[5], dims->u[6], dims->u[7]} : rng.uniform3();
     const BsdfSample b = bsdf_sample(m, node.normal, node.wi, ub.u1, ub.u2, ub.u3);
     if (!b.valid) break;
     throughput *= b.weight;

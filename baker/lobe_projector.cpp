@@ -51,4 +51,12 @@ double LobeProjector::deposit(uint32_t i, int side, const Vec3& value, const Vec
   return c0;
 }
 
+Vec3 LobeProjector::band0_weight(uint32_t i) const {
+  if (pts_.kind[i] != SampleKind::Outgoing) return Vec3(kY00);
+  const Material& m = scene_.materials[pts_.material[i]];
+  Vec3 w = m.kd * kTwoOverSqrtPi;
+  if (m.has_phong()) w += m.ks * (phong_factor_[pts_.material[i]][0] * kY00);
+  return w;
+}
+
 }  // namespace shbake

@@ -22,6 +22,9 @@ class LobeProjector {
   /// accum[slot(i, side, k, c)] += value[c] * B_k(i, w). `sh` is scratch of at least sh_count(order).
   /// Returns what it added to C_0, summed over the channels (a measure of the energy deposited).
   double deposit(uint32_t i, int side, const Vec3& value, const Vec3& w, std::vector<double>& accum, std::span<double> sh) const;
+  /// B_0(i, w) per channel, which does not depend on w (Y_00 is a constant): what deposit() adds
+  /// to point i's C_0 per unit of value, so that deposit returns dot(value, band0_weight(i)).
+  Vec3 band0_weight(uint32_t i) const;
 
  private:
   const Scene& scene_;

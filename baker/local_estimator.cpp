@@ -17,6 +17,7 @@
 
 #include "radiance_estimate.h"
 #include "sh.h"
+#include "sobol.h"
 
 namespace shbake {
 
@@ -39,6 +40,8 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
   mean_nodes_ = double(nodes) / kPilotPaths;
   if (kernel.connected_nodes_per_path > 0)
     stride_ = static_cast<uint32_t>(std::clamp(std::floor(mean_nodes_ / kernel.connected_nodes_per_path), 1.0, 1e6));
+  band0_weight_.resize(points.size());
+  for (uint32_t i = 0; i < points.size(); ++i) band0_weight_[i] = lobes_.band0_weight(i);
 }
 
 void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
@@ -80,9 +83,23 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
       side = cos_p > 0 ? 0 : 1;
       g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b(i));
     }
+    Vec3 value = node.beta * f * (g * weight);
+    // Connection roulette: survive with probability c / t, weighted t / c (c < t), so that
+    // E[value] is unchanged; a connection with c >= t is always traced.
+    if (!roulette_.empty()) {
+      const double t = roulette_[2 * i + side];
+      const double c = glm::dot(value, band0_weight_[i]);
+      if (c < t) {
+        if (!(rng.uniform() * t < c)) {
+          ++counts.roulette_skipped;
+          continue;
+        }
+        value *= t / c;
+      }
+    }
     const Vec3 side_normal = (cos_p >= 0 ? 1.0 : -1.0) * pts_.normal[i];
     rays.push_back(shadow_ray_between(ctx_, p + side_normal * eps, node_org));
-    pending.push_back({i, static_cast<uint8_t>(side), node.beta * f * (g * weight), w});
+    pending.push_back({i, static_cast<uint8_t>(side), value, w});
     if (rays.size() == kRayChunk) flush(rays, pending, accum, sh, counts);
   }
 }
@@ -219,9 +236,34 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
 // 0.75 times the plain allocation's figure of merit; docs/ERROR.md).
 // Unbiased for any m_i: the allocation is fixed before the batches that are kept (bake.cpp throws
 // the pilots' estimates away).
-Adaptation LocalEstimator::adapt(const std::vector<double>& point_side_error) {
+// Connection roulette. A connection of unoccluded band-0 value c (what it adds to C_0 if the
+// shadow ray passes) traced with probability q = min(1, c / t) and weighted 1 / q has the same
+// mean and an added variance of c^2 v (1/q - 1) <= c t v (v its visibility): the sum over a point's
+// roulette-able connections adds at most t times what the point receives, per path. With
+// t = kappa E (E the side's mean C_0 per path from the pilot), the added variance is at most kappa
+// E^2 per path against the side's own variance, which the pilot measured as (e^2 n) E^2 per path
+// (e its relative error after n paths): so kappa of the order of that relative variance per path
+// (1 to 10 on the scenes measured, docs/PERFORMANCE.md) costs a fraction of the variance, and
+// saves the shadow rays of every connection that carries little of the point's light: far,
+// grazing, dim (deep in a path) or through a BSDF that sends little toward the point. The rule
+// q proportional to c is the one that minimises variance per ray for a fixed total number of rays
+// (Lagrange: d/dq [c^2 (1/q - 1) + lambda q] = 0 gives q = c / sqrt(lambda)). t is fixed before the
+// kept batches (the pilot is thrown away), so they stay independent and unbiased. A side that
+// received nothing in the pilot gets t = 0 (never rouletted: it may yet be lit).
+void LocalEstimator::set_roulette_thresholds(const std::vector<double>& received_c0) {
+  roulette_.assign(2 * pts_.size(), 0.0f);
+  for (size_t j = 0; j < roulette_.size() && j < received_c0.size(); ++j)
+    if (received_c0[j] > 0) roulette_[j] = static_cast<float>(kernel_.connection_roulette * received_c0[j]);
+}
+
+Adaptation LocalEstimator::adapt(const PilotSummary& pilot) {
   Adaptation a;
-  if (!adapts()) return a;
+  if (kernel_.connection_roulette > 0) {
+    set_roulette_thresholds(pilot.received_c0);
+    for (float t : roulette_) a.roulette_sides += t > 0;
+  }
+  if (!boosts_probes()) return a;
+  const std::vector<double>& point_side_error = pilot.point_side_error;
   const size_t n = pts_.size();
   std::vector<double> e(n, -1.0), lit;
   for (size_t i = pts_.surface_count; i < n; ++i) {
@@ -261,11 +303,21 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   rays.clear();
   pending.clear();
   sh.resize(sh_count(pts_.order));
+  // Randomized QMC: point `path` of the batch's own scramble of the Sobol' sequence (its first
+  // `paths` points), seeded from (seed, batch) apart from the PCG32 stream.
+  static_assert(LightPathDims::kCount <= kSobolDimensions);
+  const ScrambledSobol sobol(splitmix64(seed * 0xD1B54A32D192ED03ULL + batch) ^ 0x50B01ULL);
+  LightPathDims dims;
   for (uint32_t path = 0; path < paths; ++path) {
-    counts.path_rays += trace_light_path(ctx_, rng, [&](const PathNode& node) {
-      ++counts.nodes;
-      connect(node, rng, rays, pending, accum, sh, counts);
-    });
+    if (kernel_.sobol_light_paths)
+      for (int d = 0; d < LightPathDims::kCount; ++d) dims.u[d] = sobol.sample(path, d);
+    counts.path_rays += trace_light_path(
+        ctx_, rng,
+        [&](const PathNode& node) {
+          ++counts.nodes;
+          connect(node, rng, rays, pending, accum, sh, counts);
+        },
+        kernel_.sobol_light_paths ? &dims : nullptr);
     ++counts.paths;
   }
   flush(rays, pending, accum, sh, counts);

@@ -54,6 +54,16 @@ struct KernelParams {
   /// 0.1: 95th percentile 2.9% against 5.6%, and a lower mean) but costs a small grid (the built-in
   /// box at 100 mm: 1.4 to 3.6 times the relative MSE at 10 to 30 s).
   double max_gather_boost = 1;
+  /// Light paths take their emission and first bounce from an Owen-scrambled Sobol' set, one
+  /// scramble per batch (randomized quasi-Monte Carlo, sobol.h): every batch stays an independent,
+  /// unbiased estimate, and its emitter points are stratified for every sample point at once.
+  /// false: every number from the batch's PCG32 stream (the plain Monte Carlo estimator).
+  bool sobol_light_paths = true;
+  /// Connection roulette (kappa): after a pilot, a connection whose unoccluded band-0 value c
+  /// (what it would add to the point's C_0, channels summed) is below t = kappa times the mean C_0
+  /// that point side received per path is traced with probability c / t and weighted t / c
+  /// (unbiased; local_estimator.cpp). The shadow rays go where the light is. 0 turns it off.
+  double connection_roulette = 0;
 
   /// The clamp radii in scene units, for a scene of this diagonal.
   double clamp_radius(double diagonal) const { return clamp_fraction * diagonal; }
@@ -72,8 +82,11 @@ class LocalEstimator final : public Estimator {
 
   /// Spends more gathers on the probes that the light paths reach poorly (dark, occluded, or in a
   /// near field): see KernelParams::max_gather_boost and the .cpp.
-  Adaptation adapt(const std::vector<double>& point_side_error) override;
-  bool adapts() const override {
+  Adaptation adapt(const PilotSummary& pilot) override;
+  /// Two rounds for the adaptive probes (the second corrects the first's noise), one for the
+  /// connection roulette alone.
+  int pilot_rounds() const override { return boosts_probes() ? 2 : kernel_.connection_roulette > 0 ? 1 : 0; }
+  bool boosts_probes() const {
     return kernel_.max_gather_boost > 1 && kernel_.gathers_per_path > 0 && pts_.size() > pts_.surface_count;
   }
   /// The boost of a point's gathers (1 before adapt), and whether it is estimated by gathers alone.
@@ -108,6 +121,9 @@ class LocalEstimator final : public Estimator {
   uint32_t stride_ = 1;
   double mean_nodes_ = 0;
   std::vector<float> boost_;        // per point; empty: 1 everywhere
+  std::vector<float> roulette_;     // connection roulette threshold t per point side (2 i + side); empty or 0: off
+  std::vector<Vec3> band0_weight_;  // per point: C_0 added per unit of a connection's value, per channel
+  void set_roulette_thresholds(const std::vector<double>& received_c0);
   double clamp_b(uint32_t i) const { return gathers_only(i) ? 0.0 : pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
   LobeProjector lobes_;
 };

@@ -99,6 +99,20 @@ void add_bake_options(CLI::App& app, BakeCli& o) {
                  "gathers, and from 4 on is estimated by its gathers alone; 64 evens the probes out (1: off; docs/ERROR.md)")
       ->check(cli::between(1, 1e6))
       ->capture_default_str();
+  app.add_option("--connection-roulette", o.job.params.kernel.connection_roulette,
+                 "Connection roulette: after a pilot, a connection worth less than this times its point's mean received light "
+                 "per path is traced with probability value/threshold and weighted up (unbiased; 0: off)")
+      ->check(cli::non_negative())
+      ->capture_default_str();
+  app.add_option("--batch-paths", o.job.params.batch_paths,
+                 "Light paths per batch (0: about 1/64 of the budget; the error estimate needs 16 batches or more)")
+      ->check(cli::non_negative())
+      ->capture_default_str();
+  app.add_option("--light-paths", o.job.params.kernel.sobol_light_paths,
+                 "Light paths' emission and first bounce: sobol (Owen-scrambled Sobol' points, one scramble per batch) or "
+                 "independent (plain pseudo-random numbers)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"sobol", true}, {"independent", false}}))
+      ->default_str("sobol");
   app.add_flag("--dering", o.job.dering,
                "Make every point's radiance non-negative with the smallest L2 change of its coefficients before writing "
                "(Sloan 2017; docs/DERINGING.md; orders up to 32)");

@@ -200,6 +200,8 @@ TrueError true_error(const Reference& ref, const SamplePoints& points, const std
                      const std::vector<double>& side_errors) {
   TrueError t;
   double sum = 0, own = 0;
+  double part_sum[2] = {0, 0}, part_own[2] = {0, 0};  // vertices, probes
+  size_t part_sides[2] = {0, 0};
   for (size_t i = 0; i < points.size(); ++i)
     for (int s = 0; s < points.sides[i]; ++s) {
       const size_t j = 2 * i + s;
@@ -215,7 +217,21 @@ TrueError true_error(const Reference& ref, const SamplePoints& points, const std
       sum += e2 / (r2 + ref.eps[j]);
       own += ref.own_rel_var[j];
       ++t.sides;
+      const int part = points.is_probe(uint32_t(i)) ? 1 : 0;
+      part_sum[part] += e2 / (r2 + ref.eps[j]);
+      part_own[part] += ref.own_rel_var[j];
+      ++part_sides[part];
     }
+  t.vertex_sides = part_sides[0];
+  t.probe_sides = part_sides[1];
+  if (part_sides[0]) {
+    t.vertex_rel_mse = part_sum[0] / double(part_sides[0]);
+    t.vertex_reference_rel_mse = part_own[0] / double(part_sides[0]);
+  }
+  if (part_sides[1]) {
+    t.probe_rel_mse = part_sum[1] / double(part_sides[1]);
+    t.probe_reference_rel_mse = part_own[1] / double(part_sides[1]);
+  }
   if (t.sides) {
     t.rel_mse = sum / double(t.sides);
     t.reference_rel_mse = own / double(t.sides);

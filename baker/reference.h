@@ -43,6 +43,10 @@ struct TrueError {
   /// The same mean of the reference's own relative variance (0 when exact).
   double reference_rel_mse = 0;
   size_t sides = 0;
+  /// rel_mse and reference_rel_mse over the vertices' sides alone and over the probes alone (0,
+  /// with 0 sides, where there are none).
+  double vertex_rel_mse = 0, vertex_reference_rel_mse = 0, probe_rel_mse = 0, probe_reference_rel_mse = 0;
+  size_t vertex_sides = 0, probe_sides = 0;
 };
 
 /// The error of `mean` (per slot, emission included) against the reference. `side_errors` are the

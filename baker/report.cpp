@@ -29,9 +29,12 @@ nlohmann::json pilot_json(const BakeStats& st) {
           {"boosted_points", st.adaptation.boosted},
           {"gathers_only_points", st.adaptation.gathers_only},
           {"mean_gather_boost", st.adaptation.mean_boost},
+          {"roulette_sides", st.adaptation.roulette_sides},
           {"definition",
-           "a pilot of light paths, thrown away, measures each probe's error; probes above the median get up to "
-           "--max-gather-boost times the gathers, and the worst are estimated by their gathers alone"}};
+           "a pilot of light paths, thrown away, measures each point side's error and received light; with "
+           "--connection-roulette, each lit side's roulette threshold is kappa times its received C_0 per path; with "
+           "--max-gather-boost, probes above the median error get up to that many times the gathers, and the worst are "
+           "estimated by their gathers alone"}};
 }
 
 nlohmann::json truth_json(const TrueError& t, double seconds) {
@@ -39,6 +42,10 @@ nlohmann::json truth_json(const TrueError& t, double seconds) {
                       {"rel_mse", t.rel_mse},
                       {"reference_rel_mse", t.reference_rel_mse},
                       {"compared_sides", t.sides}};
+  if (t.vertex_sides)
+    j.update({{"vertex_rel_mse", t.vertex_rel_mse}, {"vertex_reference_rel_mse", t.vertex_reference_rel_mse}, {"vertex_compared_sides", t.vertex_sides}});
+  if (t.probe_sides)
+    j.update({{"probe_rel_mse", t.probe_rel_mse}, {"probe_reference_rel_mse", t.probe_reference_rel_mse}, {"probe_compared_sides", t.probe_sides}});
   if (t.rel_mse > 0 && seconds > 0) j["figure_of_merit"] = 1.0 / (t.rel_mse * seconds);
   return j;
 }
@@ -97,6 +104,8 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["shadow_rays"] = st.counts.shadow_rays;
   r["shadow_rays_per_second"] = st.counts.shadow_rays / st.seconds;
   r["path_rays"] = st.counts.path_rays;
+  r["connection_roulette"] = job.params.estimator == EstimatorKind::Local ? job.params.kernel.connection_roulette : 0.0;
+  r["roulette_skipped"] = st.counts.roulette_skipped;
   r["gather_rays"] = st.counts.gather_rays;
   r["rays_per_second"] = rays / st.seconds;
   r["clamp_radius"] = st.clamp_radius;
@@ -108,6 +117,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["rr_threshold"] = st.rr_threshold;
   r["max_depth"] = st.max_depth;
   r["probe_clamp_radius"] = st.probe_clamp_radius;
+  r["light_paths"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.sobol_light_paths ? "sobol" : "independent") : "independent";
   r["pilot"] = pilot_json(st);
   r["estimated_relative_error"] = st.relative_error;
   if (job.vertices) r["vertex_estimated_relative_error"] = st.vertex_error;

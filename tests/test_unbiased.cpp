@@ -1,0 +1,117 @@
+// The local estimator's variance levers keep it unbiased: randomized quasi-Monte Carlo light paths
+// (Owen-scrambled Sobol', KernelParams::sobol_light_paths) and the connection roulette
+// (KernelParams::connection_roulette), each alone and together, against exact answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "test_util.h"
+
+namespace shbake {
+
+namespace {
+
+// Overall false-alarm rate of each test's z-tests (Sidak over all of them).
+constexpr double kFamilyAlpha = 1e-3;
+// Independent bakes per configuration: their spread gives the standard error of their mean
+// (Student's t at kBakes - 1 degrees of freedom), independent of the bake's own error estimate.
+constexpr int kBakes = 24;
+
+struct Lever {
+  const char* name;
+  bool sobol;
+  double roulette;  // kappa; 0: off
+};
+// kappa 4 is well above the default's, so that most connections are rouletted: a wrong weight
+// would show.
+const Lever kLevers[] = {{"sobol", true, 0.0}, {"roulette", false, 4.0}, {"sobol+roulette", true, 4.0}};
+
+/// Mean over the bakes and the t statistic of the mean, per entry of `values` (bake-major).
+struct Pooled {
+  std::vector<double> mean, t;
+};
+Pooled pool(const std::vector<std::vector<double>>& values, const std::vector<double>& exact) {
+  const size_t n = exact.size();
+  Pooled p{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
+  for (size_t j = 0; j < n; ++j) {
+    double s = 0, s2 = 0;
+    for (const auto& v : values) s += v[j];
+    const double m = s / double(values.size());
+    for (const auto& v : values) s2 += (v[j] - m) * (v[j] - m);
+    const double se = std::sqrt(s2 / double(values.size() - 1) / double(values.size()));
+    p.mean[j] = m;
+    p.t[j] = se > 0 ? (m - exact[j]) / se : (m == exact[j] ? 0.0 : INFINITY);
+  }
+  return p;
+}
+
+}  // namespace
+
+// The furnace of albedo 0.5 (every wall emits Le = 1: C_0 = 2 sqrt(pi) / (1 - rho) everywhere, for
+// vertices and probes; direct light, every bounce, the creases' compensation). Per point, the mean
+// C_0 of kBakes independent bakes must match within the Sidak-corrected t bound; and the mean over
+// all points of the relative deviation, per bake, a statistic that a small systematic bias shared
+// by the points would move far more than any one point, must be zero within the t bound of a
+// single test (the points' errors are correlated, as they share light paths, but the bakes are
+// independent, so its spread over bakes is honest).
+TEST(Unbiased, SobolAndConnectionRouletteInAFurnace) {
+  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - 0.5);
+  for (const Lever& lever : kLevers) {
+    SCOPED_TRACE(lever.name);
+    std::vector<std::vector<double>> c0;
+    std::vector<double> global;
+    size_t roulette_sides = 0;
+    uint64_t skipped = 0;
+    for (int k = 0; k < kBakes; ++k) {
+      BakeParams params;
+      params.order = 1;
+      params.paths = 640;
+      params.seed = 1000 + uint64_t(k);
+      params.kernel.sobol_light_paths = lever.sobol;
+      params.kernel.connection_roulette = lever.roulette;
+      test::BakeSpec spec;
+      spec.max_edge = 0.25;
+      spec.voxel = 0.2;
+      const test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-050.obj", spec, params);
+      const SamplePoints& pts = *b.points;
+      std::vector<double> v(pts.size());
+      double dev = 0;
+      for (size_t i = 0; i < pts.size(); ++i) {
+        v[i] = b.result.mean[pts.slot(i, 0, 0, 0)];
+        dev += v[i] / exact_c0 - 1.0;
+      }
+      c0.push_back(std::move(v));
+      global.push_back(dev / double(pts.size()));
+      roulette_sides = b.result.stats.adaptation.roulette_sides;
+      skipped += b.result.stats.counts.roulette_skipped;
+    }
+    if (lever.roulette > 0) {
+      EXPECT_GT(roulette_sides, 0u);
+      EXPECT_GT(skipped, 0u) << "the roulette never acted: the test would not see a wrong weight";
+    }
+    const Pooled p = pool(c0, std::vector<double>(c0[0].size(), exact_c0));
+    const double t_points = test::student_bound(test::sidak_z(kFamilyAlpha, p.t.size()), kBakes - 1);
+    double worst = 0;
+    for (size_t i = 0; i < p.t.size(); ++i) {
+      worst = std::max(worst, std::abs(p.t[i]));
+      EXPECT_LT(std::abs(p.t[i]), t_points) << "point " << i << ": mean C_0 " << p.mean[i] << ", exact " << exact_c0;
+    }
+    double s = 0, s2 = 0;
+    for (double d : global) s += d;
+    const double m = s / kBakes;
+    for (double d : global) s2 += (d - m) * (d - m);
+    const double se = std::sqrt(s2 / (kBakes - 1) / kBakes);
+    const double t_global = test::student_bound(test::sidak_z(kFamilyAlpha, 1), kBakes - 1);
+    EXPECT_LT(std::abs(m / se), t_global) << "mean relative deviation over all points " << m << " +- " << se;
+    std::printf("  %s: worst |t| over %zu points %.2f (bound %.2f); mean deviation %+.4f%% +- %.4f%% (|t| %.2f, bound %.2f); "
+                "%llu connections rouletted away\n",
+                lever.name, p.t.size(), worst, t_points, 100 * m, 100 * se, std::abs(m / se), t_global,
+                static_cast<unsigned long long>(skipped));
+  }
+}
+
+}  // namespace shbake
