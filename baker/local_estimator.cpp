@@ -217,25 +217,6 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   counts.compensated_c0 += lobes_.deposit(i, side, radiance * (scale * c / pdf), dir, accum, sh);
 }
 
-// Adaptive compensation, for probes. After each pilot (bake.cpp runs two), probe i's relative
-// error e_i is compared with the median e_med over lit probes, and its gathers are multiplied by
-//     m_i <- clamp(m_i (e_i / e_med)^2, 1, max_gather_boost)     (m_i = 1 before the first pilot),
-// which would bring e_i down to e_med if the gathers carried all of its variance (relative
-// variance ~ 1 / samples). The second pilot, run under the first's allocation, corrects the
-// first's noise, and gives a probe that went over to gathers alone (below), whose variance per
-// gather differs from the mixed estimate's, the effort it actually needs.
-// That spends the effort where the light paths are weak: a probe in deep shadow, behind an
-// occluder or in a near field sees few light-path nodes, each with a large weight, while a gather
-// from the probe itself finds what lights it (next-event estimation, the emitter sampled too).
-// From m_i >= kForwardBoost on, the probe's connections are dropped (clamp b = 0, so that
-// min(G, b) = 0 and the gathers' factor (1 - b/G)^+ = 1): it is estimated by its gathers alone, as
-// a per-probe path tracer would, and costs no more shadow rays.
-// The rule equalises relative error rather than minimising its mean: a demanding user looks at the
-// worst probe, not at the average. Vertices are left alone: there the connections are the
-// efficient strategy (on the built-in Cornell box's 568 vertices, 60 s, the rule with one pilot gave 0.65 to
-// 0.75 times the plain allocation's figure of merit; docs/ERROR.md).
-// Unbiased for any m_i: the allocation is fixed before the batches that are kept (bake.cpp throws
-// the pilots' estimates away).
 // Connection roulette. A connection of unoccluded band-0 value c (what it adds to C_0 if the
 // shadow ray passes) traced with probability q = min(1, c / t) and weighted 1 / q has the same
 // mean and an added variance of c^2 v (1/q - 1) <= c t v (v its visibility): the sum over a point's
@@ -256,42 +237,78 @@ void LocalEstimator::set_roulette_thresholds(const std::vector<double>& received
     if (received_c0[j] > 0) roulette_[j] = static_cast<float>(kernel_.connection_roulette * received_c0[j]);
 }
 
+// Adaptive compensation, for probes (and vertices with boost_vertices). After each pilot
+// (bake.cpp runs two), point i's relative error e_i is compared with the median e_med over the lit
+// points of its kind (times vertex_boost_tail for vertices), and its gathers are multiplied by
+//     m_i <- clamp(m_i (e_i / e_med)^a, 1, max_gather_boost)     (m_i = 1 before the first pilot).
+// If the gathers carried all of a point's variance (relative variance ~ 1 / samples), a = 2 would
+// bring every e_i down to e_med: it equalises the relative error. a = 1 (the default) is Neyman's
+// allocation (Neyman 1934): minimising sum_i v_i / n_i at a fixed sum_i n_i gives n_i proportional
+// to sqrt(v_i), that is to e_i at equal effort, the allocation of least mean relative MSE; it
+// spends less on the worst points and keeps more of the time for the light paths. Measured on the
+// built-in Cornell box (--max-edge 20 --voxel 50, 30 s, one thread; docs/PERFORMANCE.md): probes'
+// relative MSE 2.5e-3 plain, 1.4e-3 at a = 1, 1.0e-3 at a = 2; the vertices', which share the time,
+// 1.55e-3 plain, 1.61e-3 at a = 1, 2.0e-3 at a = 2.
+// The second pilot, run under the first's allocation, corrects the first's noise, and gives a
+// point that went over to gathers alone (below), whose variance per gather differs from the mixed
+// estimate's, the effort it actually needs.
+// That spends the effort where the light paths are weak: a probe in deep shadow, behind an
+// occluder or in a near field sees few light-path nodes, each with a large weight, while a gather
+// from the probe itself finds what lights it (next-event estimation, the emitter sampled too).
+// From m_i >= kForwardBoost on, the point's connections are dropped (clamp b = 0, so that
+// min(G, b) = 0 and the gathers' factor (1 - b/G)^+ = 1): it is estimated by its gathers alone, as
+// a per-point path tracer would, and costs no more shadow rays.
+// Vertices are left alone by default: there the connections are the efficient strategy (the same
+// box, 30 s: with boost_vertices at a tail of 4 and a = 2, 512 vertices went over to gathers alone
+// and the vertices' relative MSE rose from 1.6e-3 to 1.8e-3).
+// Unbiased for any m_i: the allocation is fixed before the batches that are kept (bake.cpp throws
+// the pilots' estimates away).
 Adaptation LocalEstimator::adapt(const PilotSummary& pilot) {
   Adaptation a;
   if (kernel_.connection_roulette > 0) {
     set_roulette_thresholds(pilot.received_c0);
     for (float t : roulette_) a.roulette_sides += t > 0;
   }
-  if (!boosts_probes()) return a;
-  const std::vector<double>& point_side_error = pilot.point_side_error;
+  if (!boosts_gathers()) return a;
   const size_t n = pts_.size();
-  std::vector<double> e(n, -1.0), lit;
-  for (size_t i = pts_.surface_count; i < n; ++i) {
-    e[i] = point_side_error[2 * i];
-    if (e[i] > 0) lit.push_back(e[i]);
-  }
-  if (lit.size() < 2) return a;
-  std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
-  const double median = lit[lit.size() / 2];
-  if (!(median > 0)) return a;
   std::vector<float> boost(n, 1.0f);
-  double sum = 0;  // over the probes
-  for (size_t i = pts_.surface_count; i < n; ++i) {
-    if (e[i] > 0) {
-      const double r = e[i] / median;
-      boost[i] = static_cast<float>(std::clamp(gather_boost(i) * r * r, 1.0, kernel_.max_gather_boost));
-    }
-    sum += boost[i];
-  }
+  double sum = 0;  // over the adapted points
+  size_t adapted = 0;
+  // Vertices (when asked) and probes, each against the median of its own kind.
+  if (kernel_.boost_vertices) adapted += boost_range(pilot.point_side_error, 0, pts_.surface_count, kernel_.vertex_boost_tail, boost, sum);
+  adapted += boost_range(pilot.point_side_error, pts_.surface_count, n, 1.0, boost, sum);
   boost_ = std::move(boost);
   for (size_t i = 0; i < n; ++i)
     if (boost_[i] > 1) {
       ++a.boosted;
       if (gathers_only(i)) ++a.gathers_only;
     }
-  a.mean_boost = sum / double(n - pts_.surface_count);
+  a.mean_boost = adapted ? sum / double(adapted) : 1.0;
   if (a.boosted == 0) boost_.clear();
   return a;
+}
+
+size_t LocalEstimator::boost_range(const std::vector<double>& point_side_error, size_t begin, size_t end, double tail,
+                                   std::vector<float>& boost, double& sum) const {
+  // A point's error is its worse side's (a probe has one).
+  std::vector<double> e(end - begin, -1.0), lit;
+  for (size_t i = begin; i < end; ++i) {
+    for (int side = 0; side < pts_.sides[i]; ++side) e[i - begin] = std::max(e[i - begin], point_side_error[2 * i + side]);
+    if (e[i - begin] > 0) lit.push_back(e[i - begin]);
+  }
+  if (lit.size() < 2) return 0;
+  std::nth_element(lit.begin(), lit.begin() + lit.size() / 2, lit.end());
+  const double median = tail * lit[lit.size() / 2];
+  if (!(median > 0)) return 0;
+  for (size_t i = begin; i < end; ++i) {
+    if (e[i - begin] > 0) {
+      const double r = e[i - begin] / median;
+      boost[i] = static_cast<float>(
+          std::clamp(gather_boost(uint32_t(i)) * std::pow(r, kernel_.gather_boost_exponent), 1.0, kernel_.max_gather_boost));
+    }
+    sum += boost[i];
+  }
+  return end - begin;
 }
 
 BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t paths, std::vector<double>& accum) const {

@@ -19,7 +19,7 @@ namespace shbake {
 inline constexpr double kDefaultClampFraction = 0.2;
 inline constexpr double kDefaultProbeClampFraction = 0.2;
 
-/// The gather boost that turns the adaptive allocation of probes on (--max-gather-boost's suggested
+/// The gather boost of the adaptive allocation of probes (--max-gather-boost's default
 /// value): a probe may get up to 64 times the gathers, 8 times the error reduction.
 inline constexpr double kAdaptiveGatherBoost = 64;
 
@@ -46,14 +46,22 @@ struct KernelParams {
   /// carries nearly all of its information at a fraction of the cost. m = 1 (all) for short paths.
   /// 0 turns it off.
   double connected_nodes_per_path = 32;
-  /// Adaptive compensation of probes (LocalEstimator::adapt): a probe whose relative error after
-  /// the pilots is e times the median gets min(e^2, this) times the gathers, and from kForwardBoost
-  /// on it is estimated by its gathers alone. 1 (the default) turns it off; kAdaptiveGatherBoost
-  /// turns it on. Off by default because it trades the mean error for the worst: measured
-  /// (docs/bench-adaptive-probes.md), it evens the probes out on a large grid (McGuire's box at
-  /// 0.1: 95th percentile 2.9% against 5.6%, and a lower mean) but costs a small grid (the built-in
-  /// box at 100 mm: 1.4 to 3.6 times the relative MSE at 10 to 30 s).
-  double max_gather_boost = 1;
+  /// Adaptive compensation (LocalEstimator::adapt): after two pilots, a probe whose relative error
+  /// is e times the median gets min(e^a, this) times the gathers (a = gather_boost_exponent), and
+  /// from kForwardBoost on it is estimated by its gathers alone. 1 turns it off. On by default
+  /// (kAdaptiveGatherBoost) since the Neyman rule a = 1 (local_estimator.cpp): on the built-in box
+  /// it lowers the probes' relative MSE 1.85x in a bake of vertices and probes (voxel 50, 30 s;
+  /// the vertices' 4% higher) and 1.13x in a bake of the 194 probes at voxel 100 alone (20 s),
+  /// where a = 2 was 1.3x worse than no boost (docs/PERFORMANCE.md).
+  double max_gather_boost = kAdaptiveGatherBoost;
+  /// The exponent a of the boost rule (e / e_median)^a: 1 is Neyman's allocation (least mean
+  /// relative MSE), 2 equalises the points' relative errors (local_estimator.cpp).
+  double gather_boost_exponent = 1;
+  /// The same adaptive allocation for the vertices (against their own median error), not only
+  /// the probes.
+  bool boost_vertices = false;
+  /// Vertices are boosted against this multiple of their median error (the tail only).
+  double vertex_boost_tail = 4;
   /// Light paths take their emission and first bounce from an Owen-scrambled Sobol' set, one
   /// scramble per batch (randomized quasi-Monte Carlo, sobol.h): every batch stays an independent,
   /// unbiased estimate, and its emitter points are stratified for every sample point at once.
@@ -85,9 +93,12 @@ class LocalEstimator final : public Estimator {
   Adaptation adapt(const PilotSummary& pilot) override;
   /// Two rounds for the adaptive probes (the second corrects the first's noise), one for the
   /// connection roulette alone.
-  int pilot_rounds() const override { return boosts_probes() ? 2 : kernel_.connection_roulette > 0 ? 1 : 0; }
-  bool boosts_probes() const {
-    return kernel_.max_gather_boost > 1 && kernel_.gathers_per_path > 0 && pts_.size() > pts_.surface_count;
+  int pilot_rounds() const override { return boosts_gathers() ? 2 : kernel_.connection_roulette > 0 ? 1 : 0; }
+  /// Whether adapt() spends gathers unevenly: on the probes, and on the vertices too with
+  /// KernelParams::boost_vertices.
+  bool boosts_gathers() const {
+    return kernel_.max_gather_boost > 1 && kernel_.gathers_per_path > 0 &&
+           (pts_.size() > pts_.surface_count || (kernel_.boost_vertices && pts_.surface_count > 0));
   }
   /// The boost of a point's gathers (1 before adapt), and whether it is estimated by gathers alone.
   double gather_boost(uint32_t i) const { return boost_.empty() ? 1.0 : boost_[i]; }
@@ -124,6 +135,10 @@ class LocalEstimator final : public Estimator {
   std::vector<float> roulette_;     // connection roulette threshold t per point side (2 i + side); empty or 0: off
   std::vector<Vec3> band0_weight_;  // per point: C_0 added per unit of a connection's value, per channel
   void set_roulette_thresholds(const std::vector<double>& received_c0);
+  /// The gather boosts of points [begin, end) from their pilot errors, against their median; adds
+  /// the boosts to sum and returns the number of points the range holds (0 when it has no median).
+  size_t boost_range(const std::vector<double>& point_side_error, size_t begin, size_t end, double tail, std::vector<float>& boost,
+                     double& sum) const;
   double clamp_b(uint32_t i) const { return gathers_only(i) ? 0.0 : pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
   LobeProjector lobes_;
 };

@@ -72,6 +72,20 @@ void add_bake_options(CLI::App& app, BakeCli& o) {
   app.add_option("--seed", o.job.params.seed, "Random seed; with --paths the result is the same for any --threads")->capture_default_str();
   app.add_option("--threads", o.job.params.threads, "Worker threads (0: all cores)")->check(cli::non_negative())->capture_default_str();
   app.add_option("--report", o.report_path, "Write a JSON report: paths, time, rays per second, estimated error");
+  app.add_flag("--dering", o.job.dering,
+               "Make every point's radiance non-negative with the smallest L2 change of its coefficients before writing "
+               "(Sloan 2017; docs/DERINGING.md; orders up to 32)");
+  app.add_option("--dering-directions", o.job.dering_params.directions_per_coefficient,
+                 "Deringing constraint directions per coefficient (more: smaller dips between them, slower)")
+      ->check(cli::between(1, 64))
+      ->capture_default_str();
+  app.add_flag("--no-compress", o.no_compress, "Write the .vdb without Blosc compression");
+  app.add_flag("--quiet,-q", o.quiet, "No progress bar or summary");
+}
+
+/// Registers the estimator's settings (kernel, paths, adaptive allocation), bound to the job's
+/// BakeParams (whose defaults are the bake's).
+void add_estimator_options(CLI::App& app, BakeCli& o) {
   app.add_option("--clamp-radius", o.job.params.kernel.clamp_fraction,
                  "Kernel clamp radius as a fraction of the scene's diagonal (Kollig-Keller compensation inside it; 0: off)")
       ->check(cli::non_negative())
@@ -95,8 +109,18 @@ void add_bake_options(CLI::App& app, BakeCli& o) {
       ->check(cli::non_negative())
       ->capture_default_str();
   app.add_option("--max-gather-boost", o.job.params.kernel.max_gather_boost,
-                 "Adaptive probes: after two pilots, a probe whose error is e times the median gets min(e^2, this) times the "
-                 "gathers, and from 4 on is estimated by its gathers alone; 64 evens the probes out (1: off; docs/ERROR.md)")
+                 "Adaptive probes: after two pilots, a probe whose error is e times the median gets min(e^a, this) times the "
+                 "gathers (a: --gather-boost-exponent), and from 4 on is estimated by its gathers alone (1: off; docs/ERROR.md)")
+      ->check(cli::between(1, 1e6))
+      ->capture_default_str();
+  app.add_option("--gather-boost-exponent", o.job.params.kernel.gather_boost_exponent,
+                 "With --max-gather-boost: a point e times the median error gets e^this times the gathers (1: least mean "
+                 "error, Neyman; 2: equal errors)")
+      ->check(cli::between(0.25, 4))
+      ->capture_default_str();
+  app.add_flag("--boost-vertices", o.job.params.kernel.boost_vertices,
+               "With --max-gather-boost: adapt the vertices' gathers too, against --vertex-boost-tail times the vertices' median error");
+  app.add_option("--vertex-boost-tail", o.job.params.kernel.vertex_boost_tail, "Vertices above this many times the median error get more gathers")
       ->check(cli::between(1, 1e6))
       ->capture_default_str();
   app.add_option("--connection-roulette", o.job.params.kernel.connection_roulette,
@@ -113,15 +137,6 @@ void add_bake_options(CLI::App& app, BakeCli& o) {
                  "independent (plain pseudo-random numbers)")
       ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"sobol", true}, {"independent", false}}))
       ->default_str("sobol");
-  app.add_flag("--dering", o.job.dering,
-               "Make every point's radiance non-negative with the smallest L2 change of its coefficients before writing "
-               "(Sloan 2017; docs/DERINGING.md; orders up to 32)");
-  app.add_option("--dering-directions", o.job.dering_params.directions_per_coefficient,
-                 "Deringing constraint directions per coefficient (more: smaller dips between them, slower)")
-      ->check(cli::between(1, 64))
-      ->capture_default_str();
-  app.add_flag("--no-compress", o.no_compress, "Write the .vdb without Blosc compression");
-  app.add_flag("--quiet,-q", o.quiet, "No progress bar or summary");
 }
 
 /// Checks what CLI11 cannot and completes the job; returns 0, or 2 with a message for a bad argument.
@@ -273,6 +288,7 @@ int main(int argc, char** argv) {
   CLI::App* bake = app.add_subcommand("bake", "Bake a scene: vertices to a .ply, probes to a .vdb, or both from the same light paths");
   BakeCli o;
   add_bake_options(*bake, o);
+  add_estimator_options(*bake, o);
   CLI::App* dering = app.add_subcommand("dering", std::string("Dering a baked file: ") + kDeringCommandDescription);
   DeringCommandOptions d;
   d.program = "shbake dering";

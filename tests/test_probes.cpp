@@ -209,7 +209,12 @@ TEST(Probes, CornellBoxMatchesMitsuba) {
   test::BakeSpec spec;
   spec.vertices = false;
   spec.voxel = 0.1;
-  spec.max_gather_boost = kAdaptiveGatherBoost;  // the adaptive allocation (--max-gather-boost 64)
+  // The adaptive allocation that equalises the probes' errors (--max-gather-boost 64
+  // --gather-boost-exponent 2): the compared probes include the worst one, in the shadow of the
+  // tall block at (0.6, 0.5, 0.6), which the default Neyman rule serves less (8% in band 2 at these
+  // paths, against 5% allowed).
+  spec.max_gather_boost = kAdaptiveGatherBoost;
+  params.kernel.gather_boost_exponent = 2;
   test::BakedScene b = test::bake_file(shared + "/scenes/cornell-box/CornellBox-Original.obj", spec, params);
   const ShVolume& v = b.volume;
   for (const auto& item : ref.at("probes").at("items")) {
