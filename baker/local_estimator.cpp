@@ -346,8 +346,18 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
     for (uint32_t i = 0; i < pts_.size(); ++i) {
       if (!std::isfinite(clamp_b(i)) && !has_mirrors_) continue;  // no clamp, nothing to compensate
       if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
-      const int gathers = std::max(1, static_cast<int>(std::lround(kernel_.gathers_per_path * gather_boost(i) * paths)));
-      const double scale = double(paths) / gathers;
+      // Expected gathers per side g = gathers_per_path * boost * paths (one per batch for mirrors
+      // when the compensation is off). The count is g rounded at random, floor(g) plus one with
+      // probability frac(g), and every gather weighs paths / g: by Wald's identity the sum keeps its
+      // mean for any g, so a batch of one path of a large scene costs a quarter of a gather per
+      // point, not one (rounding up to one per batch made the gathers 4x the asked rate there:
+      // Sponza at --max-edge 0.5, 0.7 paths/s, spent 80% of its rays in gathers).
+      double expected = kernel_.gathers_per_path * gather_boost(i) * paths;
+      if (!(expected > 0)) expected = 1;
+      int gathers = static_cast<int>(std::floor(expected));
+      const double frac = expected - gathers;
+      if (frac > 0 && rng.uniform() < frac) ++gathers;
+      const double scale = double(paths) / expected;
       for (int side = 0; side < pts_.sides[i]; ++side)
         for (int g = 0; g < gathers; ++g) gather(i, side, rng, scale, accum, sh, counts);
     }

@@ -24,11 +24,16 @@ constexpr int kBakes = 24;
 struct Lever {
   const char* name;
   bool sobol;
-  double roulette;  // kappa; 0: off
+  double roulette;       // kappa; 0: off
+  uint32_t batch_paths;  // 0: the bake's choice
 };
-// kappa 4 is well above the default's, so that most connections are rouletted: a wrong weight
-// would show.
-const Lever kLevers[] = {{"sobol", true, 0.0}, {"roulette", false, 4.0}, {"sobol+roulette", true, 4.0}};
+// kappa 4 is well above any useful one, so that most connections are rouletted: a wrong weight
+// would show. Batches of one path make a quarter of a gather per point and batch, so the
+// randomized count of gathers (LocalEstimator::run_batch) is tested too.
+const Lever kLevers[] = {{"sobol", true, 0.0, 0},
+                         {"roulette", false, 4.0, 0},
+                         {"sobol+roulette", true, 4.0, 0},
+                         {"one-path batches (random gather counts)", true, 0.0, 1}};
 
 /// Mean over the bakes and the t statistic of the mean, per entry of `values` (bake-major).
 struct Pooled {
@@ -73,6 +78,7 @@ TEST(Unbiased, SobolAndConnectionRouletteInAFurnace) {
       params.seed = 1000 + uint64_t(k);
       params.kernel.sobol_light_paths = lever.sobol;
       params.kernel.connection_roulette = lever.roulette;
+      params.batch_paths = lever.batch_paths;
       test::BakeSpec spec;
       spec.max_edge = 0.25;
       spec.voxel = 0.2;
