@@ -5,15 +5,16 @@
 # less the reference's own share; figure of merit; the ratio at equal time. Writes
 # docs/PERFORMANCE.md, and the reports and plots to docs/efficiency/.
 #
-#   bash bench/efficiency.sh [BUDGET_SECONDS=120] [REFERENCE_SECONDS=600]
+#   bash bench/efficiency.sh [BUDGETS="30 120"] [REFERENCE_SECONDS=600]
 #
-# ONLY="cornell sponza conference" picks scenes (those needing ../shared are skipped without it).
+# Every budget is a pair of bakes of its own (a longer bake's early checkpoints would overstate the
+# share its pilots take).
+# WORK=DIR keeps the references (DIR/SCENE/ref.*) for a rerun. ONLY="cornell sponza conference" picks scenes (those needing ../shared are skipped without it).
 # Both estimators run at once with one thread each, so they share the machine's load; the reference
-# runs alone on every core, with its own seed. Checkpoints at 30 and 120 s (and 480 s with a budget
-# that long) come from the same runs.
+# runs alone on every core, with its own seed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-T=${1:-120}
+BUDGETS=${1:-30 120}
 REF_T=${2:-600}
 OUT=docs/efficiency
 WORK=${WORK:-$(mktemp -d)}
@@ -32,46 +33,80 @@ scene_args() {  # name -> scene file and point settings
   esac
 }
 
-specs=()
+specs=()  # scene:budget:local report:forward report
 for name in $ONLY; do
   if [ "$name" != cornell ] && [ ! -d "$WORK/lit" ]; then echo "$name: ../shared/scenes absent, skipped"; continue; fi
   read -r -a args <<<"$(scene_args "$name")"
   d="$WORK/$name"
   mkdir -p "$d"
-  echo "$name: reference, $REF_T s on every core"
-  $B "${args[@]}" --out "$d/ref.ply" --out "$d/ref.vdb" --time "$REF_T" --seed 1000 --report "$OUT/$name-reference.json" --quiet
-  echo "$name: local and forward, $T s each, one thread each, side by side"
-  for e in local forward; do
-    $B "${args[@]}" --out "$d/$e.ply" --out "$d/$e.vdb" --estimator $e --time "$T" --threads 1 --seed 7 \
-       --reference "$d/ref.ply" --reference "$d/ref.vdb" --report "$OUT/$name-$e.json" --quiet &
+  if [ -f "$d/ref.ply" ] && [ -f "$d/ref.vdb" ] && [ -f "$OUT/$name-reference.json" ]; then
+    echo "$name: reusing the reference in $d (WORK=$WORK)"
+  else
+    echo "$name: reference, $REF_T s on every core"
+    $B "${args[@]}" --out "$d/ref.ply" --out "$d/ref.vdb" --time "$REF_T" --seed 1000 --report "$OUT/$name-reference.json" --quiet
+  fi
+  for b in $BUDGETS; do
+    echo "$name: local and forward, $b s each, one thread each, side by side"
+    for e in local forward; do
+      $B "${args[@]}" --out "$d/$e-$b.ply" --out "$d/$e-$b.vdb" --estimator $e --time "$b" --threads 1 --seed 7 \
+         --reference "$d/ref.ply" --reference "$d/ref.vdb" --report "$OUT/$name-$e-$b.json" --quiet &
+    done
+    wait
+    specs+=("$name:$b:$OUT/$name-local-$b.json:$OUT/$name-forward-$b.json")
   done
-  wait
-  specs+=("$name:$OUT/$name-local.json:$OUT/$name-forward.json")
 done
 
-budgets=30
-[ "$T" -ge 120 ] && budgets=30,120
-[ "$T" -ge 480 ] && budgets=30,120,480
 {
   echo "# Performance: the local estimate against per-point path tracing"
   echo
-  echo "Written by \`bash bench/efficiency.sh $T $REF_T\` on $(date -u +%Y-%m-%d) at commit $(git rev-parse --short HEAD),"
+  echo "Written by \`bash bench/efficiency.sh \"$BUDGETS\" $REF_T\` on $(date -u +%Y-%m-%d) at commit $(git rev-parse --short HEAD),"
   echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'). Each estimator ran with one thread while the other ran;"
   echo "relMSE is the true relative MSE against the reference less the reference's own estimated share."
   echo
-  $PY scripts/efficiency_table.py --budgets "$budgets" --plot-dir "$OUT" "${specs[@]}"
+  $PY scripts/efficiency_table.py --plot-dir "$OUT" "${specs[@]}"
   echo
-  echo "| scene | estimator | paths | seconds | shadow rays | gather rays | rays/s | light paths | connection roulette | clamp radius |"
+  echo "| scene (budget) | estimator | paths | seconds | shadow rays | gather rays | rays/s | light paths | connection roulette | clamp radius |"
   echo "|---|---|---|---|---|---|---|---|---|---|"
   for s in "${specs[@]}"; do
-    IFS=: read -r name lp fp <<<"$s"
+    IFS=: read -r name b lp fp <<<"$s"
     for f in "$lp" "$fp"; do
-      $PY -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"| {sys.argv[2]} | {r['estimator']} | {r['paths']:,} | {r['seconds']:.0f} | {r['shadow_rays']:.3g} | {r['gather_rays']:.3g} | {r['rays_per_second']:.3g} | {r.get('light_paths','')} | {r.get('connection_roulette',0)} | {r['clamp_radius']:.3g} |\")" "$f" "$name"
+      $PY -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"| {sys.argv[2]} ({sys.argv[3]} s) | {r['estimator']} | {r['paths']:,} | {r['seconds']:.0f} | {r['shadow_rays']:.3g} | {r['gather_rays']:.3g} | {r['rays_per_second']:.3g} | {r.get('light_paths','')} | {r.get('connection_roulette',0)} | {r['clamp_radius']:.3g} |\")" "$f" "$name" "$b"
     done
   done
+  cat <<'TEXT'
+
+## What the bake chose, and why
+
+Every scene ran with the defaults, with no per-scene setting:
+
+- light paths: emission and first bounce from an Owen-scrambled Sobol' set, one scramble per batch
+  (`--light-paths sobol`): it halves the vertices' relative MSE on the built-in box against plain
+  pseudo-random paths at equal time (30 s: 6.7e-4 against 1.53e-3 over the front vertices);
+- probes: the adaptive allocation of gathers after two pilots, with Neyman's rule (a probe e times
+  the median error gets e times the gathers, up to 64; docs/ERROR.md);
+- kernel clamp 20% of the diagonal with Kollig-Keller gathers at 0.25 per point and path, their
+  count randomly rounded per batch;
+- connection roulette off: at kappa 1 it skipped 44% of the shadow rays on the built-in box for 19%
+  more paths and no lower error (the gathers and the connection loop stay); kappa 4 was worse.
+
+The vertices' ratio is held down by a heavy tail: on the built-in box the worst 1% of vertices
+carry about half of their relative MSE, nearly all of them in the 0.5 mm gap between the light
+and the ceiling (docs/STABILITY.md, section 8; `scripts/point_errors.py REF.ply BAKE.ply` lists
+them). At the median vertex the local estimate's relative error is 0.73% against forward's 1.19%
+(120 s), 2.7 times lower in MSE.
+
+## Not yet measured here
+
+- Sponza lit through its roof (`bench/lit_scenes.sh`) at `--max-edge 0.5 --voxel 1` has 314,696
+  points: 32 light paths take 34 s on one thread (21 s without the pilots), so a bake of 120 s
+  traces about 100 paths and a reference of useful precision needs hours. The conference room
+  (312k vertices) is as slow. Both stay out of the table until the cost per path falls (the
+  connection loop over every point per node is the lever, issue 11).
+- The ray rate against a bare Embree loop, and the scaling against points and triangles.
+TEXT
   echo
   echo "Error against time, per scene (vertices blue, probes orange; local solid, forward faded):"
   echo
-  for s in "${specs[@]}"; do echo "![${s%%:*}](efficiency/${s%%:*}.png)"; done
+  for name in $(printf '%s\n' "${specs[@]}" | cut -d: -f1 | uniq); do echo "![$name](efficiency/$name.png)"; done
 } > docs/PERFORMANCE.md
 echo "wrote docs/PERFORMANCE.md and the plots in $OUT/"

@@ -1,14 +1,15 @@
 #!/usr/bin/python3
 """The local and forward estimators side by side, per scene, from shbake --report files.
 
-    /usr/bin/python3 scripts/efficiency_table.py --budgets 30,120 [--plot-dir DIR] SCENE:LOCAL.json:FORWARD.json ...
+    /usr/bin/python3 scripts/efficiency_table.py [--plot-dir DIR] SCENE:BUDGET:LOCAL.json:FORWARD.json ...
 
-For every scene, budget and kind of point (vertices, probes), the table gives each estimator's true
-relative MSE less the reference's own share (the reports' checkpoints, from a bake with
+For every scene, budget and kind of point (vertices, probes), from the pair of bakes of that
+budget (a bake's own end, not a checkpoint of a longer bake: the pilots of the adaptive allocation
+take a share of the budget, which a longer bake's early checkpoints overstate), the table gives each estimator's true
+relative MSE less the reference's own share (the reports' last checkpoint, from a bake with
 --reference), its figure of merit 1/(relMSE T) and the ratio forward/local of the relative MSE at
-equal time: above 1, the local estimate is better. A checkpoint counts for a budget when it lies
-within 0.7 to 1.05 of it (a bake of that budget would have given it). With --plot-dir, one plot of
-relative MSE against time per scene. Uses Debian's python3-matplotlib (run with /usr/bin/python3).
+equal time: above 1, the local estimate is better. With --plot-dir, one plot of relative MSE
+against time per scene, from its longest pair's checkpoints. Uses Debian's python3-matplotlib (run with /usr/bin/python3).
 """
 import argparse
 import json
@@ -24,14 +25,6 @@ def load(path):
         sys.exit(f"efficiency_table: {path}: {e}")
 
 
-def at_budget(cps, seconds):
-    best = None
-    for c in cps:
-        if c["seconds"] <= seconds * 1.05:
-            best = c
-    return best if best is not None and best["seconds"] >= 0.7 * seconds else None
-
-
 def corrected(c, part):
     """relMSE of `part` ('vertex' or 'probe') less the reference's share; None where absent."""
     if f"{part}_rel_mse" not in c:
@@ -39,20 +32,17 @@ def corrected(c, part):
     return c[f"{part}_rel_mse"] - c[f"{part}_reference_rel_mse"]
 
 
-def rows(scene, local, forward, budgets):
+def rows(scene, budget, local, forward):
     out = []
     for part, name in (("vertex", "vertices"), ("probe", "probes")):
-        for b in budgets:
-            a, f = at_budget(local["checkpoints"], b), at_budget(forward["checkpoints"], b)
-            if not a or not f:
-                continue
-            la, lf = corrected(a, part), corrected(f, part)
-            if la is None or lf is None:
-                continue
-            fom = lambda e, c: f"{1 / (e * c['seconds']):.3g}" if e > 0 else "n/a"
-            ratio = f"{lf / la:.2f}" if la > 0 and lf > 0 else "n/a"
-            out.append(f"| {scene} | {name} | {b} | {a['paths']:,} | {la:.3g} | {fom(la, a)} | {f['paths']:,} | {lf:.3g} | "
-                       f"{fom(lf, f)} | **{ratio}** |")
+        a, f = local["checkpoints"][-1], forward["checkpoints"][-1]
+        la, lf = corrected(a, part), corrected(f, part)
+        if la is None or lf is None:
+            continue
+        fom = lambda e, c: f"{1 / (e * c['seconds']):.3g}" if e > 0 else "n/a"
+        ratio = f"{lf / la:.2f}" if la > 0 and lf > 0 else "n/a"
+        out.append(f"| {scene} | {name} | {budget} | {a['paths']:,} | {la:.3g} | {fom(la, a)} | {f['paths']:,} | {lf:.3g} | "
+                   f"{fom(lf, f)} | **{ratio}** |")
     return out
 
 
@@ -81,20 +71,21 @@ def plot(scene, local, forward, path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("scenes", nargs="+", help="SCENE:LOCAL.json:FORWARD.json")
-    ap.add_argument("--budgets", default="30,120,480")
+    ap.add_argument("pairs", nargs="+", help="SCENE:BUDGET:LOCAL.json:FORWARD.json")
     ap.add_argument("--plot-dir")
     a = ap.parse_args()
-    budgets = [float(b) for b in a.budgets.split(",")]
-    budgets = [int(b) if b.is_integer() else b for b in budgets]
     print("| scene | points | budget (s) | local paths | local relMSE | local FOM | forward paths | forward relMSE | forward FOM | forward / local |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for spec in a.scenes:
-        scene, lp, fp = spec.split(":")
+    longest = {}
+    for spec in a.pairs:
+        scene, budget, lp, fp = spec.split(":")
         local, forward = load(lp), load(fp)
-        for r in rows(scene, local, forward, budgets):
+        for r in rows(scene, budget, local, forward):
             print(r)
-        if a.plot_dir:
+        if scene not in longest or float(budget) > longest[scene][0]:
+            longest[scene] = (float(budget), local, forward)
+    if a.plot_dir:
+        for scene, (_, local, forward) in longest.items():
             plot(scene, local, forward, os.path.join(a.plot_dir, f"{scene}.png"))
 
 
