@@ -48,7 +48,7 @@ fi
   echo "# Adaptive compensation of probes, measured"
   echo
   echo "Written by \`bash bench/adaptive_probes.sh $T $GT $REF_T\` on $(date -u +%Y-%m-%d), $(nproc) cores,"
-  echo "$(lscpu | sed -n 's/^Model name: *//p'). plain: the default (\`--max-gather-boost 1\`); adaptive: \`--max-gather-boost 64\`."
+  echo "$(lscpu | sed -n 's/^Model name: *//p'). plain: \`--max-gather-boost 1\`; adaptive: \`--max-gather-boost 64\` (the default, with the default \`--gather-boost-exponent\`)."
   echo "Each pair ran side by side, one thread each."
   echo
   echo "## Built-in Cornell box, probes at voxel 100 mm, order 2, against $REF_NOTE"
