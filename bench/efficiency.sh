@@ -9,6 +9,7 @@
 #
 # Every budget is a pair of bakes of its own (a longer bake's early checkpoints would overstate the
 # share its pilots take).
+# SPONZA_POINTS="--voxel 2" bakes Sponza's points coarser than the issue's --max-edge 0.5 --voxel 1.
 # WORK=DIR keeps the references (DIR/SCENE/ref.*) for a rerun. ONLY="cornell sponza conference" picks scenes (those needing ../shared are skipped without it).
 # Both estimators run at once with one thread each, so they share the machine's load; the reference
 # runs alone on every core, with its own seed.
@@ -28,7 +29,7 @@ if [ -d ../shared/scenes ]; then bash bench/lit_scenes.sh "$WORK/lit" >/dev/null
 scene_args() {  # name -> scene file and point settings
   case $1 in
     cornell) echo "scenes/cornell-box/cornell-box.obj --max-edge 20 --voxel 50 --order 2" ;;
-    sponza) echo "$WORK/lit/sponza/sponza.obj --max-edge 0.5 --voxel 1 --order 2" ;;
+    sponza) echo "$WORK/lit/sponza/sponza.obj ${SPONZA_POINTS:---max-edge 0.5 --voxel 1} --order 2" ;;
     conference) echo "$WORK/lit/conference/conference.obj --order 2" ;;
   esac
 }
@@ -97,11 +98,14 @@ them). At the median vertex the local estimate's relative error is 0.73% against
 
 ## Not yet measured here
 
-- Sponza lit through its roof (`bench/lit_scenes.sh`) at `--max-edge 0.5 --voxel 1` has 314,696
-  points: 32 light paths take 34 s on one thread (21 s without the pilots), so a bake of 120 s
-  traces about 100 paths and a reference of useful precision needs hours. The conference room
-  (312k vertices) is as slow. Both stay out of the table until the cost per path falls (the
-  connection loop over every point per node is the lever, issue 11).
+- Sponza above is lit through its roof (`bench/lit_scenes.sh`) and baked as loaded at `--voxel 2`
+  (`SPONZA_POINTS="--voxel 2"`: 63,658 vertices, 762 probes; its reference, 600 s on two cores,
+  12,528 paths, estimated error 22%). Neither estimator is near converged there in 120 s (relative
+  errors of 80% and more): the vertices are even (1.07), the probes 2.5x to 3.8x. At the issue's
+  `--max-edge 0.5 --voxel 1` it has 314,696 points, and 32 light paths take 34 s on one thread
+  (21 s without the pilots), so a reference of useful precision needs hours; the conference room
+  (312k vertices) is as slow. The cost per path (the connection loop over every point per node,
+  and the gathers) is the lever there (issue 11).
 - The ray rate against a bare Embree loop, and the scaling against points and triangles.
 TEXT
   echo
