@@ -40,8 +40,6 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
   mean_nodes_ = double(nodes) / kPilotPaths;
   if (kernel.connected_nodes_per_path > 0)
     stride_ = static_cast<uint32_t>(std::clamp(std::floor(mean_nodes_ / kernel.connected_nodes_per_path), 1.0, 1e6));
-  band0_weight_.resize(points.size());
-  for (uint32_t i = 0; i < points.size(); ++i) band0_weight_[i] = lobes_.band0_weight(i);
 }
 
 void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
@@ -232,6 +230,8 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
 // kept batches (the pilot is thrown away), so they stay independent and unbiased. A side that
 // received nothing in the pilot gets t = 0 (never rouletted: it may yet be lit).
 void LocalEstimator::set_roulette_thresholds(const std::vector<double>& received_c0) {
+  if (band0_weight_.empty())
+    for (uint32_t i = 0; i < pts_.size(); ++i) band0_weight_.push_back(lobes_.band0_weight(i));
   roulette_.assign(2 * pts_.size(), 0.0f);
   for (size_t j = 0; j < roulette_.size() && j < received_c0.size(); ++j)
     if (received_c0[j] > 0) roulette_[j] = static_cast<float>(kernel_.connection_roulette * received_c0[j]);

@@ -133,7 +133,7 @@ class LocalEstimator final : public Estimator {
   double mean_nodes_ = 0;
   std::vector<float> boost_;        // per point; empty: 1 everywhere
   std::vector<float> roulette_;     // connection roulette threshold t per point side (2 i + side); empty or 0: off
-  std::vector<Vec3> band0_weight_;  // per point: C_0 added per unit of a connection's value, per channel
+  std::vector<Vec3> band0_weight_;  // per point: C_0 added per unit of a connection's value, per channel (with the roulette only)
   void set_roulette_thresholds(const std::vector<double>& received_c0);
   /// The gather boosts of points [begin, end) from their pilot errors, against their median; adds
   /// the boosts to sum and returns the number of points the range holds (0 when it has no median).

@@ -214,11 +214,12 @@ TrueError true_error(const Reference& ref, const SamplePoints& points, const std
           e2 += d * d;
           r2 += ref.value[slot] * ref.value[slot];
         }
-      sum += e2 / (r2 + ref.eps[j]);
+      const double rel = e2 / (r2 + ref.eps[j]);
+      sum += rel;
       own += ref.own_rel_var[j];
       ++t.sides;
       const int part = points.is_probe(uint32_t(i)) ? 1 : 0;
-      part_sum[part] += e2 / (r2 + ref.eps[j]);
+      part_sum[part] += rel;
       part_own[part] += ref.own_rel_var[j];
       ++part_sides[part];
     }

@@ -35,13 +35,13 @@ const Lever kLevers[] = {{"sobol", true, 0.0, 0},
                          {"sobol+roulette", true, 4.0, 0},
                          {"one-path batches (random gather counts)", true, 0.0, 1}};
 
-/// Mean over the bakes and the t statistic of the mean, per entry of `values` (bake-major).
+/// Mean over the bakes, its standard error and its t statistic, per entry of `values` (bake-major).
 struct Pooled {
-  std::vector<double> mean, t;
+  std::vector<double> mean, se, t;
 };
 Pooled pool(const std::vector<std::vector<double>>& values, const std::vector<double>& exact) {
   const size_t n = exact.size();
-  Pooled p{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
+  Pooled p{std::vector<double>(n, 0.0), std::vector<double>(n, 0.0), std::vector<double>(n, 0.0)};
   for (size_t j = 0; j < n; ++j) {
     double s = 0, s2 = 0;
     for (const auto& v : values) s += v[j];
@@ -49,6 +49,7 @@ Pooled pool(const std::vector<std::vector<double>>& values, const std::vector<do
     for (const auto& v : values) s2 += (v[j] - m) * (v[j] - m);
     const double se = std::sqrt(s2 / double(values.size() - 1) / double(values.size()));
     p.mean[j] = m;
+    p.se[j] = se;
     p.t[j] = se > 0 ? (m - exact[j]) / se : (m == exact[j] ? 0.0 : INFINITY);
   }
   return p;
@@ -106,16 +107,16 @@ TEST(Unbiased, SobolAndConnectionRouletteInAFurnace) {
       worst = std::max(worst, std::abs(p.t[i]));
       EXPECT_LT(std::abs(p.t[i]), t_points) << "point " << i << ": mean C_0 " << p.mean[i] << ", exact " << exact_c0;
     }
-    double s = 0, s2 = 0;
-    for (double d : global) s += d;
-    const double m = s / kBakes;
-    for (double d : global) s2 += (d - m) * (d - m);
-    const double se = std::sqrt(s2 / (kBakes - 1) / kBakes);
+    // The bakes' mean deviations, one entry per bake, through the same t statistic.
+    std::vector<std::vector<double>> per_bake;
+    for (double d : global) per_bake.push_back({d});
+    const Pooled g = pool(per_bake, {0.0});
+    const double m = g.mean[0], se = g.se[0], t = g.t[0];
     const double t_global = test::student_bound(test::sidak_z(kFamilyAlpha, 1), kBakes - 1);
-    EXPECT_LT(std::abs(m / se), t_global) << "mean relative deviation over all points " << m << " +- " << se;
+    EXPECT_LT(std::abs(t), t_global) << "mean relative deviation over all points " << m << " +- " << se;
     std::printf("  %s: worst |t| over %zu points %.2f (bound %.2f); mean deviation %+.4f%% +- %.4f%% (|t| %.2f, bound %.2f); "
                 "%llu connections rouletted away\n",
-                lever.name, p.t.size(), worst, t_points, 100 * m, 100 * se, std::abs(m / se), t_global,
+                lever.name, p.t.size(), worst, t_points, 100 * m, 100 * se, std::abs(t), t_global,
                 static_cast<unsigned long long>(skipped));
   }
 }
