@@ -36,6 +36,7 @@ struct BakeCli {
   std::vector<std::string> outs;
   std::string report_path;
   bool quiet = false, no_compress = false;
+  std::string light_paths = "sobol";  // --light-paths, sobol or independent
   CLI::Option* paths_opt = nullptr;
 };
 
@@ -132,11 +133,11 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
                  "Light paths per batch (0: about 1/64 of the budget; the error estimate needs 16 batches or more)")
       ->check(cli::non_negative())
       ->capture_default_str();
-  app.add_option("--light-paths", o.job.params.kernel.sobol_light_paths,
+  app.add_option("--light-paths", o.light_paths,
                  "Light paths' emission and first bounce: sobol (Owen-scrambled Sobol' points, one scramble per batch) or "
                  "independent (plain pseudo-random numbers)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"sobol", true}, {"independent", false}}))
-      ->default_str("sobol");
+      ->check(CLI::IsMember({"sobol", "independent"}))
+      ->capture_default_str();
 }
 
 /// Checks what CLI11 cannot and completes the job; returns 0, or 2 with a message for a bad argument.
@@ -150,6 +151,7 @@ int finish_job(BakeCli& o) {
   }
   if (job.params.paths == 0 && job.params.seconds == 0 && job.params.target_error == 0) job.params.seconds = 10.0;
   job.params.estimator = job.estimator_name == "forward" ? EstimatorKind::Forward : EstimatorKind::Local;
+  job.params.kernel.sobol_light_paths = o.light_paths == "sobol";
   if (o.paths_opt->count() && job.params.paths == 0) {
     std::fprintf(stderr, "shbake: --paths must be at least 1\n");
     return kBadArgument;
