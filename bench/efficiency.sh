@@ -93,8 +93,8 @@ Every scene ran with the defaults, with no per-scene setting:
 The vertices' ratio is held down by a heavy tail: on the built-in box the worst 1% of vertices
 carry about half of their relative MSE, nearly all of them in the 0.5 mm gap between the light
 and the ceiling (docs/STABILITY.md, section 8; `scripts/point_errors.py REF.ply BAKE.ply` lists
-them). At the median vertex the local estimate's relative error is 0.73% against forward's 1.19%
-(120 s), 2.7 times lower in MSE.
+them). At the median vertex the local estimate's relative error is 0.72% against forward's 1.16%
+(the 120 s pair above, `scripts/point_errors.py`), 2.6 times lower in MSE.
 
 ## Not yet measured here
 
