@@ -50,6 +50,12 @@ endif()
 add_library(shbake_warnings INTERFACE)
 target_compile_options(shbake_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)
 
+# ---- MPI (optional) ------------------------------------------------------------------------
+# `mpirun -np N shbake bake ...` splits a bake's batches over the ranks (docs/DISTRIBUTED.md).
+# Built where CMake finds MPI (scripts/install-deps.sh installs Open MPI); found here, at the top,
+# so that baker/ links it and tests/ knows whether to test it.
+find_package(MPI COMPONENTS CXX)
+
 add_subdirectory(common)
 add_subdirectory(baker)
 if(SHBAKE_BUILD_VIEWER)

@@ -1,7 +1,7 @@
 # shbake_lib: scene loading, ray tracing (Embree, private), light paths and estimators.
 add_library(shbake_lib STATIC
   scene.cpp ray_tracer.cpp bsdf.cpp emitters.cpp sample_points.cpp probe_grid.cpp
-  radiance_estimate.cpp sobol.cpp lobe_projector.cpp estimator.cpp local_estimator.cpp forward_estimator.cpp reference.cpp bake.cpp)
+  radiance_estimate.cpp sobol.cpp exact_statistics.cpp lobe_projector.cpp estimator.cpp local_estimator.cpp forward_estimator.cpp reference.cpp bake.cpp)
 target_include_directories(shbake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree tinyobjloader::tinyobjloader shbake_warnings)
 # What a baked file holds (bake_info.h, `shbake info`); its JSON is nlohmann's.
@@ -10,7 +10,7 @@ target_link_libraries(shbake_lib PUBLIC nlohmann_json::nlohmann_json)
 
 # shbake_pipeline: the whole bake as one call (run_bake: load, place, bake, dering, write) and its
 # JSON report; what the command line, the tests and later drivers call.
-add_library(shbake_pipeline STATIC run_bake.cpp report.cpp)
+add_library(shbake_pipeline STATIC run_bake.cpp report.cpp fingerprint.cpp partial_file.cpp)
 target_include_directories(shbake_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shbake_pipeline PUBLIC shbake_lib shbake_dering nlohmann_json::nlohmann_json PRIVATE shbake_warnings)
 
@@ -36,3 +36,14 @@ target_link_libraries(shbake PRIVATE shbake_dering_command)
 add_executable(shdering dering_main.cpp)
 target_link_libraries(shdering PRIVATE shbake_dering_command shbake_warnings)
 install(TARGETS shdering RUNTIME DESTINATION bin)
+
+# MPI (optional, found by the top-level CMakeLists.txt): the ranks' collectives (mpi_collective.h).
+# The library itself never links MPI, only the command line does.
+if(MPI_CXX_FOUND)
+  target_sources(shbake PRIVATE mpi_collective.cpp)
+  target_link_libraries(shbake PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(shbake PRIVATE SHBAKE_WITH_MPI=1)
+  message(STATUS "shbake: MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): mpirun -np N shbake bake ... splits the batches")
+else()
+  message(STATUS "shbake: MPI not found: shbake is built without mpirun support (scripts/install-deps.sh installs Open MPI)")
+endif()

@@ -5,12 +5,15 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 #include <tbb/task_arena.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
-#include "batch_statistics.h"
+#include "collective.h"
+#include "exact_statistics.h"
 #include "forward_estimator.h"
 #include "rng.h"
 #include "sh.h"
@@ -43,7 +46,7 @@ constexpr double kMinSignalShare = 1e-2;
 /// eps (DESIGN.md's regulariser of the relative MSE) is kErrorFloor^2 times the median S over lit
 /// sides: a side darker than 1% of the median is judged against that 1%, so a faint leak of light
 /// into a closed solid does not read as a 100% error.
-std::vector<double> point_side_errors(const BatchStatistics& s, const std::vector<double>& emission, const SamplePoints& points) {
+std::vector<double> point_side_errors(const ExactStatistics& s, const std::vector<double>& emission, const SamplePoints& points) {
   std::vector<double> out(points.size() * 2, -1.0), val2(points.size() * 2, 0.0), err2(points.size() * 2, 0.0),
       recv2(points.size() * 2, 0.0);
   for (size_t i = 0; i < points.size(); ++i)
@@ -87,43 +90,167 @@ double relative_error(const std::vector<double>& side_errors, size_t begin = 0, 
 
 }  // namespace
 
+/// The exponent e of the exact statistics' scale 2^e (exact_statistics.h): a power of two near the
+/// scene's typical radiance, its emitted power spread over its whole area, Phi / (pi A) (the
+/// brightest channel), so that the fixed point's resolution, 2^(e-64), and its range, 2^(e+40),
+/// sit on the scene's own scale whatever its units: 1e-19 and 1e12 times that radiance. A tiny
+/// lamp of huge Ke has the power of any other, so its Ke does not move the scale.
+int statistics_scale_exponent(const TraceContext& ctx) {
+  double area = 0;
+  for (size_t t = 0; t < ctx.scene.triangles.size(); ++t) area += 0.5 * glm::length(ctx.scene.triangle_cross(t));
+  const Vec3 phi = ctx.emitters.total_power();
+  const double typical = std::max({phi.x, phi.y, phi.z}) / (3.141592653589793 * area);
+  return std::isfinite(typical) && typical > 0 ? std::ilogb(typical) : 0;
+}
+
 namespace {
 
+/// The collectives of a bake that is one process.
+const Collective kOneProcess;
+
 /// One bake, in named stages: choose the batch size, run an adaptive estimator's pilots, run the
-/// batches until the stop rule holds, and summarise. Batches run `window` at a time in parallel
-/// and are added in batch order, so the result does not depend on which thread ran which.
+/// batches until the stop rule holds, and summarise. Batches run `window` at a time in parallel;
+/// their sums are exact (exact_statistics.h), so the result does not depend on which thread ran
+/// which, nor on how the batches are split between partials, ranks or a resumed run.
 class BakeRun {
  public:
-  BakeRun(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress, int threads)
-      : ctx_(ctx), points_(points), params_(params), progress_(progress), threads_(threads), slots_(points.slot_count),
-        emission_(slots_, 0.0), current_(slots_), stats_(slots_), window_(static_cast<size_t>(threads) * 2),
-        buffers_(window_, std::vector<double>(slots_)), counts_(window_) {
+  BakeRun(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress,
+          const StateCallback& on_state, int threads)
+      : ctx_(ctx), points_(points), params_(params), progress_(progress), on_state_(on_state), threads_(threads),
+        coll_(params.collective ? *params.collective : kOneProcess), distributed_(coll_.size() > 1),
+        slots_(points.slot_count), emission_(slots_, 0.0), current_(slots_), scale_exponent_(statistics_scale_exponent(ctx)),
+        window_(static_cast<size_t>(threads) * 2), buffers_(window_, std::vector<double>(slots_)), counts_(window_) {
     if (params.estimator == EstimatorKind::Forward)
       estimator_ = std::make_unique<ForwardEstimator>(ctx, points);
     else
       estimator_ = std::make_unique<LocalEstimator>(ctx, points, params.kernel);
     add_point_emission(ctx.scene, points, emission_);
+    state_.stats = ExactStatistics(slots_, scale_exponent_);
   }
 
   BakeResult run() {
     t0_ = Clock::now();
-    const uint32_t batch_paths = choose_batch_paths();
+    if (params_.resume) start_from(*params_.resume);
+    // A time budget's batch size is measured; rank 0's measure is every rank's.
+    const uint32_t batch_paths =
+        state_.batch_paths != 0 ? state_.batch_paths : static_cast<uint32_t>(from_rank0({choose_batch_paths()})[0]);
+    state_.batch_paths = batch_paths;
     BakeStats& st = result_.stats;
     st.batch_paths = batch_paths;
     st.threads = threads_;
+    st.ranks = coll_.size();
     st.max_depth = ctx_.max_depth;
     st.rr_threshold = ctx_.rr_threshold;
     if (params_.estimator == EstimatorKind::Local) {
       st.clamp_radius = params_.kernel.clamp_radius(ctx_.scene.bounds.diagonal());
       st.probe_clamp_radius = params_.kernel.probe_clamp_radius(ctx_.scene.bounds.diagonal());
     }
-    if (estimator_->adapts() && !run_pilots(batch_paths)) return std::move(result_);
+    if (estimator_->adapts() && !run_pilots(batch_paths)) return interrupted();
     run_batches(batch_paths);
+    if (st.interrupted) return interrupted();
     summarise();
     return std::move(result_);
   }
 
+  /// The result of a state accumulated elsewhere (merged partials): summarise() alone.
+  BakeResult summarise_only(BakeState state) {
+    check_fits(state, "the merged partials");
+    state_ = std::move(state);
+    result_.stats.batch_paths = state_.batch_paths;
+    result_.stats.threads = threads_;
+    summarise();
+    result_.stats.seconds = state_.seconds;
+    result_.stats.stopped_by = "merge";
+    return std::move(result_);
+  }
+
  private:
+  void check_fits(const BakeState& s, const std::string& what) const {
+    if (s.stats.slots() != slots_ || s.stats.scale_exponent() != scale_exponent_)
+      throw std::invalid_argument(what + " hold " + std::to_string(s.stats.slots()) + " slots at scale 2^" +
+                                  std::to_string(s.stats.scale_exponent()) + ", this bake " + std::to_string(slots_) + " at 2^" +
+                                  std::to_string(scale_exponent_));
+  }
+
+  /// Continues from a checkpoint: its sums, counts and batches, and its clock.
+  void start_from(const BakeState& s) {
+    check_fits(s, "the checkpoint");
+    state_ = s;
+    if (coll_.rank() != 0) {  // rank 0 carries the checkpoint's sums; every rank skips its batches
+      state_.stats = ExactStatistics(slots_, scale_exponent_);
+      state_.counts = BatchCounts{};
+    }
+    t0_ -= std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s.seconds));
+  }
+
+  /// An interrupted bake: its state goes to the caller (a checkpoint to resume from), no summary.
+  BakeResult interrupted() {
+    if (on_state_) {
+      state_.seconds = seconds_since(t0_);
+      const BakeState& all = global_state();
+      if (coll_.rank() == 0) on_state_(all);
+    }
+    return std::move(result_);
+  }
+
+  /// Every rank's state summed (the rank's own when it is the only one): collective.
+  const BakeState& global_state() {
+    if (!distributed_) return state_;
+    global_ = state_;
+    {
+      CollectiveTimer timer(*this, true);
+      coll_.sum(global_.stats);
+    }
+    global_.counts = summed(state_.counts);
+    coll_.join(global_.done);
+    return global_;
+  }
+
+  /// Times a collective call (distributed runs only) into the stats.
+  class CollectiveTimer {
+   public:
+    /// `reduction`: a sum of the full statistics (counted apart: it scales with the slots).
+    explicit CollectiveTimer(BakeRun& run, bool reduction = false) : run_(run), reduction_(reduction), t0_(Clock::now()) {}
+    ~CollectiveTimer() {
+      if (!run_.distributed_) return;
+      BakeStats& st = run_.result_.stats;
+      const double s = seconds_since(t0_);
+      st.collective_seconds += s;
+      ++st.collectives;
+      if (reduction_) {
+        st.reduction_seconds += s;
+        ++st.reductions;
+        st.reduction_bytes = run_.slots_ * ExactStatistics::kLimbs * sizeof(uint64_t);
+      }
+    }
+
+   private:
+    BakeRun& run_;
+    const bool reduction_;
+    Clock::time_point t0_;
+  };
+
+  /// Counts summed over the ranks: collective.
+  BatchCounts summed(const BatchCounts& c) {
+    std::vector<uint64_t> n{c.paths, c.nodes, c.path_rays, c.shadow_rays, c.gather_rays, c.roulette_skipped};
+    std::vector<double> x{c.connected_c0, c.compensated_c0};
+    CollectiveTimer timer(*this);
+    coll_.sum(n);
+    coll_.sum(x);
+    BatchCounts out;
+    out.paths = n[0], out.nodes = n[1], out.path_rays = n[2], out.shadow_rays = n[3], out.gather_rays = n[4];
+    out.roulette_skipped = n[5];
+    out.connected_c0 = x[0], out.compensated_c0 = x[1];
+    return out;
+  }
+
+  /// Rank 0's flags, given to every rank: collective.
+  std::vector<uint64_t> from_rank0(std::vector<uint64_t> flags) {
+    CollectiveTimer timer(*this);
+    coll_.broadcast(flags);
+    return flags;
+  }
+
   /// Batch size. With a path budget it depends on the budget alone (never on the thread count), so
   /// the result is reproducible: about 64 batches, at most 1024 paths each. With a time budget, a
   /// short pilot measures the cost of a path, and a batch is made to take about 1/64 of the run
@@ -137,32 +264,36 @@ class BakeRun {
     estimator_->run_batch(params_.seed ^ 0xA5A5A5A5ULL, ~0ULL, kPilotPaths, pilot);
     const double per_path = std::max(1e-7, seconds_since(tp) / kPilotPaths);
     const double budget = params_.seconds > 0 ? params_.seconds : 10.0;  // a target error alone: as for 10 s
-    const double target = std::min(0.5, budget * threads_ / 64.0);
+    const double target = std::min(0.5, budget * threads_ * coll_.size() / 64.0);  // every rank's threads
     return static_cast<uint32_t>(std::clamp(target / per_path, 1.0, 65536.0));
   }
 
-  /// w batches in parallel from `first` on, added to `st` and `total` in batch order.
-  void run_window(uint64_t seed, uint64_t first, size_t w, uint32_t paths, BatchStatistics& st, BatchCounts& total) {
-    tbb::parallel_for(size_t(0), w, [&](size_t j) {
+  /// The batches `ids` in parallel, added to `st` and `total` (and their ids to `done`).
+  void run_window(uint64_t seed, const std::vector<uint64_t>& ids, uint32_t paths, ExactStatistics& st, BatchCounts& total,
+                  BatchSet* done) {
+    tbb::parallel_for(size_t(0), ids.size(), [&](size_t j) {
       std::fill(buffers_[j].begin(), buffers_[j].end(), 0.0);
-      counts_[j] = estimator_->run_batch(seed, first + j, paths, buffers_[j]);
+      counts_[j] = estimator_->run_batch(seed, ids[j], paths, buffers_[j]);
     });
-    for (size_t j = 0; j < w; ++j) {
+    for (size_t j = 0; j < ids.size(); ++j) {
       st.add(buffers_[j]);
       total += counts_[j];
+      if (done) done->add(ids[j]);
     }
   }
 
-  /// Tells the caller; false when it asks to stop (the result is then flagged as interrupted).
+  /// Tells the caller (rank 0's); false when it asks to stop (the result is then flagged as
+  /// interrupted). Collective: every rank stops when rank 0's caller says so.
   bool report(const BakeProgress& p) {
-    if (!progress_ || progress_(p)) return true;
+    const bool go_on = coll_.rank() != 0 || !progress_ || progress_(p);
+    if (from_rank0({go_on ? 1u : 0u})[0]) return true;
     result_.stats.interrupted = true;
     result_.stats.stopped_by = "interrupted";
     return false;
   }
 
   /// What the estimator's adapt() is told of a pilot.
-  PilotSummary pilot_summary(const BatchStatistics& pilot) const {
+  PilotSummary pilot_summary(const ExactStatistics& pilot) const {
     PilotSummary ps;
     ps.point_side_error = point_side_errors(pilot, emission_, points_);
     ps.received_c0.assign(2 * points_.size(), 0.0);
@@ -177,111 +308,177 @@ class BakeRun {
   /// errors they measure are used: the first round's under the plain allocation, the second's
   /// under the first's (which corrects the first's noise and its model of what more effort buys).
   /// Their estimates are thrown away, so that every kept batch has the same distribution (a
-  /// pilot's weight depending on its own values would bias the mean). False when interrupted.
+  /// pilot's weight depending on its own values would bias the mean). They depend only on the
+  /// seed and the batch size, so every partial and every resumed run adapts alike. False when
+  /// interrupted.
   bool run_pilots(uint32_t batch_paths) {
     constexpr uint64_t kPilotBatches = 8;
     const int rounds = estimator_->pilot_rounds();
     const uint32_t pilot_paths = std::max<uint32_t>(1, batch_paths / 2);
     const uint64_t pilot_seed = splitmix64(params_.seed ^ 0x0D1CE5EEDULL);
+    std::vector<uint64_t> ids;
     for (int round = 0; round < rounds; ++round) {
-      BatchStatistics pilot(slots_);
-      for (uint64_t b = 0; b < kPilotBatches; b += window_) {
-        const size_t w = static_cast<size_t>(std::min<uint64_t>(window_, kPilotBatches - b));
-        run_window(pilot_seed, round * kPilotBatches + b, w, pilot_paths, pilot, result_.stats.pilot);
+      ExactStatistics pilot(slots_, scale_exponent_);
+      for (uint64_t b = 0; b < kPilotBatches; b += window_ * coll_.size()) {
+        ids.clear();
+        for (uint64_t k = b; k < std::min<uint64_t>(b + window_ * coll_.size(), kPilotBatches); ++k)
+          if (int(k % coll_.size()) == coll_.rank()) ids.push_back(round * kPilotBatches + k);
+        run_window(pilot_seed, ids, pilot_paths, pilot, result_.stats.pilot, nullptr);
         BakeProgress p;
-        p.paths = result_.stats.pilot.paths;
+        p.paths = result_.stats.pilot.paths * coll_.size();
         p.target_paths = uint64_t(rounds) * kPilotBatches * pilot_paths;
         p.elapsed = seconds_since(t0_);
         p.pilot_round = round + 1;
         if (!report(p)) return false;
+      }
+      {
+        CollectiveTimer timer(*this, true);
+        coll_.sum(pilot);  // every rank adapts from all the pilot's batches, alike
       }
       result_.stats.adaptation = estimator_->adapt(pilot_summary(pilot));
     }
     return true;
   }
 
-  /// The state of the means now, against the reference if there is one.
-  Checkpoint checkpoint(double now, const std::vector<double>& side_errors) {
+  /// The state of the means now (of every rank's batches), against the reference if there is one.
+  Checkpoint checkpoint(double now, const ExactStatistics& stats, uint64_t paths, uint64_t rays, const std::vector<double>& side_errors) {
     Checkpoint c;
     c.seconds = now;
-    c.paths = result_.stats.counts.paths;
-    c.rays = result_.stats.counts.rays();
-    c.batches = stats_.count();
+    c.paths = paths;
+    c.rays = rays;
+    c.batches = stats.count();
     c.relative_error = relative_error(side_errors);
     if (params_.reference) {
-      for (size_t j = 0; j < slots_; ++j) current_[j] = stats_.mean(j) + emission_[j];
+      for (size_t j = 0; j < slots_; ++j) current_[j] = stats.mean(j) + emission_[j];
       c.truth = true_error(*params_.reference, points_, current_, side_errors);
       c.has_true_error = true;
     }
     return c;
   }
 
+  /// Whether batch `id` is this rank's: every size()-th of the plan (all of them for one process).
+  bool mine(uint64_t id) const { return distributed_ ? int(id % uint64_t(coll_.size())) == coll_.rank() : true; }
+
+  /// The next batch ids this rank runs, at most w: the plan's from `next` on, within the partial's
+  /// range, its own share, skipping those a resumed state holds. Empty when none is left.
+  std::vector<uint64_t> next_ids(size_t w, uint64_t& next, uint64_t end) const {
+    std::vector<uint64_t> ids;
+    for (; ids.size() < w && next < end; ++next)
+      if (mine(next) && !state_.done.contains(next)) ids.push_back(next);
+    return ids;
+  }
+  bool more_ids(uint64_t next, uint64_t end) const {
+    for (; next < end; ++next)
+      if (mine(next) && !state_.done.contains(next)) return true;
+    return false;
+  }
+
+  /// What every rank has done after a window, and rank 0's decisions on it (one of each per window).
+  struct WindowSums {
+    bool more = false;        // some rank has batches left
+    uint64_t batches = 0, paths = 0, rays = 0;
+  };
+  WindowSums window_sums(uint64_t next, uint64_t end) {
+    std::vector<uint64_t> v{more_ids(next, end) ? 1u : 0u, state_.stats.count(), state_.counts.paths, state_.counts.rays()};
+    CollectiveTimer timer(*this);
+    coll_.sum(v);
+    return {v[0] > 0, v[1], v[2], v[3]};
+  }
+
   /// The kept batches, until the path budget, the time or the target error ends them (or the
-  /// caller does), with a checkpoint at times spaced by params.checkpoint_ratio.
+  /// caller does), with a checkpoint at times spaced by params.checkpoint_ratio. With several
+  /// ranks, rank 0's clock and caller decide for all, and the error (which needs every rank's
+  /// sums) is measured at the checkpoints only (docs/DISTRIBUTED.md).
   void run_batches(uint32_t batch_paths) {
-    const uint64_t total_batches = params_.paths > 0 ? (params_.paths + batch_paths - 1) / batch_paths : ~0ULL;
+    const uint64_t plan = params_.paths > 0 ? (params_.paths + batch_paths - 1) / batch_paths : ~0ULL;
+    const uint64_t end = params_.last_batch < plan ? params_.last_batch + 1 : plan;
+    uint64_t next = params_.first_batch;
     double next_checkpoint = 0;  // the first window gives the first checkpoint
-    uint64_t batch = 0;
+    double next_state = params_.checkpoint_every > 0 ? seconds_since(t0_) + params_.checkpoint_every : 0;
+    double rel = 0, truth = -1;
     BakeStats& st = result_.stats;
     st.stopped_by = "paths";
-    while (batch < total_batches) {
-      if (params_.seconds > 0 && seconds_since(t0_) >= params_.seconds && stats_.count() >= 2) {
-        st.stopped_by = "time";
-        break;
-      }
-      const size_t w = static_cast<size_t>(std::min<uint64_t>(window_, total_batches - batch));
-      run_window(params_.seed, batch, w, batch_paths, stats_, st.counts);
-      batch += w;
+    if (!more_ids(next, end) && !distributed_) return;
+    while (true) {
+      const std::vector<uint64_t> ids = next_ids(window_, next, end);
+      run_window(params_.seed, ids, batch_paths, state_.stats, state_.counts, &state_.done);
+      const WindowSums sums = window_sums(next, end);
       const double now = seconds_since(t0_);
-      const std::vector<double> side_errors = point_side_errors(stats_, emission_, points_);
-      const double rel = relative_error(side_errors);
-      // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value
-      // from n batches: stop once the error is below the target by that margin, so that the true
-      // error is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
-      const double margin = stats_.count() >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * double(stats_.count() - 1)) : 2.0;
-      const bool reached =
-          params_.target_error > 0 && stats_.count() >= kMinBatchesForTarget && rel > 0 && rel * margin <= params_.target_error;
-      const bool last = batch >= total_batches || reached || (params_.seconds > 0 && now >= params_.seconds);
-      const bool at_checkpoint = now >= next_checkpoint || last;
-      double truth = -1;
-      if (at_checkpoint || (params_.reference && progress_)) {
-        const Checkpoint c = checkpoint(now, side_errors);
-        if (c.has_true_error) truth = c.truth.relative_error;
-        if (at_checkpoint) st.history.push_back(c);
+      const bool time_up = params_.seconds > 0 && now >= params_.seconds && sums.batches >= 2;
+      const std::vector<uint64_t> plan0 = from_rank0({time_up, now >= next_checkpoint, next_state > 0 && now >= next_state});
+      bool last = !sums.more || plan0[0];
+      // The error: from this rank's sums alone when it is the only one, else from all ranks' at checkpoints.
+      const bool measure = !distributed_ || plan0[1] || last;
+      bool reached = false;
+      if (measure) {
+        const ExactStatistics* stats = &state_.stats;
+        if (distributed_) {
+          global_.stats = state_.stats;
+          CollectiveTimer timer(*this, true);
+          coll_.sum(global_.stats);
+          stats = &global_.stats;
+        }
+        const std::vector<double> side_errors = point_side_errors(*stats, emission_, points_);
+        rel = relative_error(side_errors);
+        // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value
+        // from n batches: stop once the error is below the target by that margin, so that the true
+        // error is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
+        const double n = double(sums.batches);
+        const double margin = sums.batches >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * (n - 1)) : 2.0;
+        reached = params_.target_error > 0 && sums.batches >= kMinBatchesForTarget && rel > 0 && rel * margin <= params_.target_error;
+        last = last || reached;
+        const bool at_checkpoint = plan0[1] || last;
+        if (at_checkpoint || (params_.reference && progress_)) {
+          const Checkpoint c = checkpoint(now, *stats, sums.paths, sums.rays, side_errors);
+          if (c.has_true_error) truth = c.truth.relative_error;
+          if (at_checkpoint) st.history.push_back(c);
+        }
+        if (at_checkpoint) {
+          if (next_checkpoint == 0) next_checkpoint = now;
+          while (next_checkpoint <= now) next_checkpoint *= params_.checkpoint_ratio;
+        }
       }
-      if (at_checkpoint) {
-        if (next_checkpoint == 0) next_checkpoint = now;
-        while (next_checkpoint <= now) next_checkpoint *= params_.checkpoint_ratio;
+      if (plan0[2] && !last) {
+        state_.seconds = now;
+        const BakeState& all = global_state();
+        if (on_state_ && coll_.rank() == 0) on_state_(all);
+        next_state = seconds_since(t0_) + params_.checkpoint_every;
       }
       BakeProgress p;
-      p.paths = st.counts.paths;
+      p.paths = sums.paths;
       p.target_paths = params_.paths;
       p.elapsed = now;
       p.time_limit = params_.seconds;
       p.relative_error = rel;
       p.true_error = truth;
       p.target_error = params_.target_error;
-      p.batches = stats_.count();
+      p.batches = sums.batches;
       if (!report(p)) break;
-      if (reached) {
-        st.stopped_by = "target error";
-        break;
-      }
+      if (plan0[0]) st.stopped_by = "time";
+      if (reached) st.stopped_by = "target error";
+      if (last) break;
     }
   }
 
   /// Means (emission added), standard errors, the error figures and the truth at the end.
   void summarise() {
     BakeStats& st = result_.stats;
+    if (distributed_) {
+      state_ = BakeState(global_state());
+      st.pilot = summed(st.pilot);
+    }
+    const ExactStatistics& stats = state_.stats;
     st.seconds = seconds_since(t0_);
-    st.batches = stats_.count();
+    state_.seconds = st.seconds;
+    st.batches = stats.count();
+    st.counts = state_.counts;
     result_.mean.resize(slots_);
     result_.std_error.resize(slots_);
     for (size_t j = 0; j < slots_; ++j) {
-      result_.mean[j] = stats_.mean(j) + emission_[j];
-      result_.std_error[j] = stats_.std_error(j);
+      result_.mean[j] = stats.mean(j) + emission_[j];
+      result_.std_error[j] = stats.std_error(j);
     }
-    result_.point_side_error = point_side_errors(stats_, emission_, points_);
+    result_.point_side_error = point_side_errors(stats, emission_, points_);
     result_.emission = std::move(emission_);  // summarise is the last stage: the run needs it no more
     st.relative_error = relative_error(result_.point_side_error);
     st.vertex_error = relative_error(result_.point_side_error, 0, points_.surface_count);
@@ -298,17 +495,23 @@ class BakeRun {
       st.point_error_median = lit[lit.size() / 2];
       st.point_error_p95 = lit[std::min(lit.size() - 1, lit.size() * 95 / 100)];
     }
+    result_.state = std::move(state_);
   }
 
   const TraceContext& ctx_;
   const SamplePoints& points_;
   const BakeParams& params_;
   const ProgressCallback& progress_;
+  const StateCallback& on_state_;
   const int threads_;
+  const Collective& coll_;
+  const bool distributed_;
   const size_t slots_;
   std::unique_ptr<Estimator> estimator_;
   std::vector<double> emission_, current_;
-  BatchStatistics stats_;
+  const int scale_exponent_;
+  BakeState state_;
+  BakeState global_;  // every rank's sums (distributed only): at checkpoints, for the state callback, at the end
   const size_t window_;
   std::vector<std::vector<double>> buffers_;
   std::vector<BatchCounts> counts_;
@@ -316,14 +519,25 @@ class BakeRun {
   Clock::time_point t0_;
 };
 
+int bake_threads(const BakeParams& params) { return params.threads > 0 ? params.threads : tbb::info::default_concurrency(); }
+
 }  // namespace
 
-BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress) {
-  const int threads = params.threads > 0 ? params.threads : tbb::info::default_concurrency();
+BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress,
+                const StateCallback& on_state) {
+  const int threads = bake_threads(params);
   // The bake's workers run in an arena of their own: a limit on them, not a process-wide setting
   // (the library leaves tbb::global_control to its caller).
   tbb::task_arena arena(threads);
-  return arena.execute([&] { return BakeRun(ctx, points, params, progress, threads).run(); });
+  return arena.execute([&] { return BakeRun(ctx, points, params, progress, on_state, threads).run(); });
+}
+
+BakeResult summarise_state(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, BakeState state) {
+  const int threads = bake_threads(params);
+  tbb::task_arena arena(threads);
+  const ProgressCallback none;
+  const StateCallback no_state;
+  return arena.execute([&] { return BakeRun(ctx, points, params, none, no_state, threads).summarise_only(std::move(state)); });
 }
 
 ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {

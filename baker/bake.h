@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "bake_state.h"
 #include "local_estimator.h"
 #include "probe_grid.h"
 #include "reference.h"
@@ -37,6 +38,16 @@ struct BakeParams {
   /// --max-depth and --rr-threshold). bake() reads the TraceContext's, and BakeStats says what they were.
   int max_depth = 100000;   // safety net only
   double rr_threshold = 1.0;  // russian_roulette
+  /// Only batch ids in [first_batch, last_batch] run (a farm partial's share); the plan, and so
+  /// each batch's seed and size, are those of the whole bake.
+  uint64_t first_batch = 0, last_batch = ~uint64_t(0);
+  /// A checkpoint to continue from (not owned; null: start afresh): its batches are not run again,
+  /// its batch size is kept, and its seconds count towards --time.
+  const BakeState* resume = nullptr;
+  /// Seconds between calls of the state callback (0: none but the one when interrupted).
+  double checkpoint_every = 0;
+  /// The ranks of a bake split over processes (collective.h; not owned); null: one process.
+  const class Collective* collective = nullptr;
 };
 
 /// What the library tells its caller while it runs; the caller draws the progress bar.
@@ -52,6 +63,9 @@ struct BakeProgress {
 };
 /// Return false to stop the bake early (the result is then flagged as interrupted).
 using ProgressCallback = std::function<bool(const BakeProgress&)>;
+/// Given the bake's state every BakeParams::checkpoint_every seconds and once more when it is
+/// interrupted (between windows of batches, on the thread that called bake()).
+using StateCallback = std::function<void(const BakeState&)>;
 
 /// Batches whose spread the --target-error stop needs before it trusts the estimated error: the
 /// relative standard error of a standard deviation from n samples is about 1 / sqrt(2 (n - 1)),
@@ -73,6 +87,15 @@ struct BakeStats {
   BatchCounts counts;
   double seconds = 0;
   int threads = 1;
+  /// Processes the bake ran as (MPI ranks; 1 for one process), and the time and number of the
+  /// collectives this rank called (waiting for the other ranks included; 0 for one process).
+  int ranks = 1;
+  double collective_seconds = 0;
+  uint64_t collectives = 0;
+  /// The part of those that summed the full statistics (pilots, checkpoints of the error, state
+  /// saves, the end): its seconds, calls, and bytes this rank sent in each (48 per slot).
+  double reduction_seconds = 0;
+  uint64_t reductions = 0, reduction_bytes = 0;
   bool interrupted = false;
   /// What ended the bake: "paths", "time", "target error" or "interrupted".
   std::string stopped_by;
@@ -105,10 +128,20 @@ struct BakeResult {
   std::vector<double> std_error;  // standard error of each mean (0 when fewer than 2 batches)
   std::vector<double> point_side_error;  // relative standard error of point i's side s at 2 i + s; -1 if unlit
   BakeStats stats;
+  /// The sums the means come from, with the batches they hold: what a partial file stores.
+  BakeState state;
 };
 
 /// Bakes every sample point (vertices and probes) from the same light paths.
-BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress = {});
+BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress = {},
+                const StateCallback& on_state = {});
+
+/// The result of an accumulated state (merged partials), as bake() would have summarised it; no
+/// batch is run. Throws std::invalid_argument when the state does not fit the points.
+BakeResult summarise_state(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, BakeState state);
+
+/// The exponent e of the exact statistics' scale 2^e for a scene (bake.cpp).
+int statistics_scale_exponent(const TraceContext& ctx);
 
 /// Fills the file contract: vertices (with a flipped copy of every face whose back received
 /// light, and of every lit mirror face: bake.cpp), coefficients up to the order with zeros past

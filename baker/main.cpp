@@ -4,6 +4,7 @@
 // names the file and what was expected), 2 a bad argument (what was expected, in words), 130
 // interrupted (nothing written).
 #include <atomic>
+#include <memory>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -15,10 +16,17 @@
 #include "cli_checks.h"
 #include "dering_command.h"
 #include "error.h"
+#include "partial_file.h"
 #include "progress_bar.h"
 #include "report.h"
 #include "run_bake.h"
 #include "sh.h"
+
+#ifdef SHBAKE_WITH_MPI
+#include <mpi.h>
+
+#include "mpi_collective.h"
+#endif
 
 using namespace shbake;
 
@@ -37,12 +45,17 @@ struct BakeCli {
   std::string report_path;
   bool quiet = false, no_compress = false;
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
+  std::string batches;                // --batches A-B
   CLI::Option* paths_opt = nullptr;
+  CLI::Option* checkpoint_every_opt = nullptr;
 };
 
 /// Registers the bake's options on `app`, bound to the job's fields (whose defaults are the job's).
-void add_bake_options(CLI::App& app, BakeCli& o) {
-  app.add_option("scene", o.job.scene, "Scene to bake (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
+/// `check_scene` false leaves the scene's existence to the loader (shbake merge: a recorded
+/// command line's relative path is relative to where it ran).
+void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
+  CLI::Option* scene = app.add_option("scene", o.job.scene, "Scene to bake (Wavefront OBJ with its MTL)")->required();
+  if (check_scene) scene->check(CLI::ExistingFile);
   app.add_option("--out", o.outs,
                  "Output file: .ply bakes the mesh vertices (outgoing radiance), .vdb probes in free space (incident "
                  "radiance); give one of each to bake both from the same light paths")
@@ -82,6 +95,36 @@ void add_bake_options(CLI::App& app, BakeCli& o) {
       ->capture_default_str();
   app.add_flag("--no-compress", o.no_compress, "Write the .vdb without Blosc compression");
   app.add_flag("--quiet,-q", o.quiet, "No progress bar or summary");
+}
+
+/// Registers the options that split a bake over a farm or over time (docs/DISTRIBUTED.md).
+void add_distribution_options(CLI::App& app, BakeCli& o) {
+  app.add_option("--batches", o.batches,
+                 "Trace only batches A-B (inclusive, from 0) of the bake's plan, into --partial; needs --paths or "
+                 "--batch-paths, so that every partial has the same plan");
+  app.add_option("--partial", o.job.partial_path,
+                 "Write the batches' sums to this partial file for `shbake merge` instead of writing --out (which still "
+                 "says what is baked)");
+  app.add_option("--checkpoint", o.job.checkpoint_path,
+                 "Save the bake's state to this file every --checkpoint-every seconds and on Ctrl-C, for --resume");
+  o.checkpoint_every_opt = app.add_option("--checkpoint-every", o.job.params.checkpoint_every, "Seconds between checkpoints")
+                               ->check(cli::positive())
+                               ->default_val(60.0);
+  app.add_option("--resume", o.job.resume_path,
+                 "Continue from a checkpoint of this same bake (same scene and settings; --time counts the time before it)")
+      ->check(CLI::ExistingFile);
+}
+
+/// "A-B" or "A" into params.first_batch, last_batch; false if it is neither.
+bool parse_batches(const std::string& text, BakeParams& p) {
+  unsigned long long a = 0, b = 0;
+  char dash = 0, extra = 0;
+  const int n = std::sscanf(text.c_str(), "%llu%c%llu%c", &a, &dash, &b, &extra);
+  if (n == 1 && text.find_first_not_of("0123456789") == std::string::npos) b = a;
+  else if (!(n == 3 && dash == '-' && b >= a && text.find_first_not_of("0123456789-") == std::string::npos)) return false;
+  p.first_batch = a;
+  p.last_batch = b;
+  return true;
 }
 
 /// Registers the estimator's settings (kernel, paths, adaptive allocation), bound to the job's
@@ -171,6 +214,25 @@ int finish_job(BakeCli& o) {
   }
   job.vertices = !job.ply_path.empty();
   job.probes = !job.vdb_path.empty();
+  if (!o.batches.empty()) {
+    if (!parse_batches(o.batches, job.params)) {
+      std::fprintf(stderr, "shbake: --batches %s: expected A-B (first and last batch, A <= B) or A\n", o.batches.c_str());
+      return kBadArgument;
+    }
+    if (job.partial_path.empty()) {
+      std::fprintf(stderr, "shbake: --batches needs --partial FILE (a share of a bake is merged with `shbake merge`)\n");
+      return kBadArgument;
+    }
+    if (job.params.paths == 0 && job.params.batch_paths == 0) {
+      std::fprintf(stderr, "shbake: --batches needs --paths or --batch-paths: with a time budget each partial would choose its own batch size\n");
+      return kBadArgument;
+    }
+  }
+  if (!job.checkpoint_path.empty() && job.checkpoint_path == job.partial_path) {
+    std::fprintf(stderr, "shbake: --checkpoint and --partial must be different files\n");
+    return kBadArgument;
+  }
+  if (job.checkpoint_path.empty()) job.params.checkpoint_every = 0;
   return 0;
 }
 
@@ -184,6 +246,9 @@ void print_setup(const BakeJob& job, const BakeSetup& s) {
                  "geometry around, %llu too close to a surface; %llu moved off a surface)\n",
                  p->position.size(), s.voxel, (unsigned long long)p->candidates, (unsigned long long)p->inside_solid,
                  (unsigned long long)p->no_geometry, (unsigned long long)p->too_close, (unsigned long long)p->moved_count);
+  if (s.resumed_batches > 0)
+    std::fprintf(stderr, "shbake: resuming from %s: %llu batches (%llu paths) already done\n", job.resume_path.c_str(),
+                 (unsigned long long)s.resumed_batches, (unsigned long long)s.resumed_paths);
 }
 
 void print_summary(const BakeJob& job, const BakeOutcome& o) {
@@ -206,10 +271,12 @@ void print_summary(const BakeJob& job, const BakeOutcome& o) {
                  o.reference.description.c_str(), 100 * st.truth.relative_error, st.truth.rel_mse, st.truth.reference_rel_mse);
   const std::string& ply = job.ply_path;
   const std::string& vdb = job.vdb_path;
+  const std::string wrote = job.partial_path.empty()
+                                ? ply + (ply.empty() || vdb.empty() ? "" : " and ") + vdb
+                                : job.partial_path + " (partial: batches " + o.result.state.done.to_string() + ")";
   std::fprintf(stderr, "shbake: %llu paths in %.1f s (%.0f paths/s, %.2f M shadow rays/s), estimated error %.2f%%\nshbake: wrote %s\n",
                static_cast<unsigned long long>(st.counts.paths), st.seconds, st.counts.paths / st.seconds,
-               st.counts.shadow_rays / st.seconds * 1e-6, 100 * st.relative_error,
-               (ply + (ply.empty() || vdb.empty() ? "" : " and ") + vdb).c_str());
+               st.counts.shadow_rays / st.seconds * 1e-6, 100 * st.relative_error, wrote.c_str());
 }
 
 /// Runs a parsed bake command: 0 on success, 1 on bad input or a failure, 130 when interrupted.
@@ -230,8 +297,12 @@ int run_bake_command(const BakeCli& o) {
     const BakeOutcome outcome = run_bake(o.job, cb);
     bar.finish();
     if (outcome.interrupted()) {
-      std::fprintf(stderr, "shbake: interrupted after %llu paths; nothing written\n",
-                   static_cast<unsigned long long>(outcome.result.stats.counts.paths));
+      if (o.job.checkpoint_path.empty())
+        std::fprintf(stderr, "shbake: interrupted after %llu paths; nothing written\n",
+                     static_cast<unsigned long long>(outcome.result.stats.counts.paths));
+      else
+        std::fprintf(stderr, "shbake: interrupted; state saved to %s (the same command with --resume %s continues)\n",
+                     o.job.checkpoint_path.c_str(), o.job.checkpoint_path.c_str());
       return 130;
     }
     if (!o.report_path.empty()) write_bake_report(o.report_path, bake_report(o.job, outcome));
@@ -258,6 +329,83 @@ int run_info_command(const std::string& path, bool json) {
   }
 }
 
+/// What `shbake merge` is given.
+struct MergeCli {
+  std::vector<std::string> partials, outs;
+  std::string report_path;
+  bool allow_gaps = false, quiet = false;
+};
+
+/// The bake job a partial was made by: its recorded command line parsed as `shbake bake` parses
+/// it, with the merge's outputs in place of its own. 0, or 2 (a bad argument) with a message.
+int job_of_partial(const PartialFile& p, const MergeCli& m, BakeCli& o) {
+  CLI::App app{"shbake bake (as recorded in a partial)"};
+  add_bake_options(app, o, false);
+  add_estimator_options(app, o);
+  add_distribution_options(app, o);
+  std::vector<std::string> words{"shbake-bake"};
+  words.insert(words.end(), p.args.begin(), p.args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "shbake merge: %s: its recorded command line does not parse: %s\n", m.partials.front().c_str(), e.what());
+    return 1;
+  }
+  if (const int bad = finish_job(o)) return bad;
+  BakeJob& job = o.job;
+  const bool vertices = job.vertices, probes = job.probes;
+  job.ply_path.clear();
+  job.vdb_path.clear();
+  for (const std::string& out : m.outs) {
+    const bool ply = out.ends_with(".ply");
+    if (!ply && !out.ends_with(".vdb")) {
+      std::fprintf(stderr, "shbake merge: --out %s: expected a .ply (vertices) or .vdb (probes) file\n", out.c_str());
+      return kBadArgument;
+    }
+    if (ply ? !vertices : !probes) {
+      std::fprintf(stderr, "shbake merge: --out %s: the partials hold no %s\n", out.c_str(), ply ? "vertices" : "probes");
+      return kBadArgument;
+    }
+    (ply ? job.ply_path : job.vdb_path) = out;
+  }
+  job.partial_path.clear();
+  job.checkpoint_path.clear();
+  job.resume_path.clear();
+  job.references.clear();
+  job.command_line = p.args;
+  job.scene_dir = p.cwd;
+  return 0;
+}
+
+/// `shbake merge PART... --out FILE...`: adds farm partials into the files of one bake.
+int run_merge_command(const MergeCli& m) {
+  try {
+    const PartialFile first = read_partial(m.partials.front());
+    BakeCli o;
+    if (const int bad = job_of_partial(first, m, o)) return bad;
+    MergeReport report;
+    BakeCallbacks cb;
+    if (!m.quiet) cb.loaded = [&](const BakeSetup& s) { print_setup(o.job, s); };
+    const BakeOutcome outcome = merge_partials(o.job, m.partials, m.allow_gaps, report, cb);
+    if (!m.report_path.empty()) write_bake_report(m.report_path, bake_report(o.job, outcome));
+    if (!m.quiet) {
+      const BakeStats& st = outcome.result.stats;
+      std::fprintf(stderr, "shbake merge: %zu partials, batches %s (%llu paths), estimated error %.2f%%\n", m.partials.size(),
+                   report.merged.to_string().c_str(), static_cast<unsigned long long>(st.counts.paths), 100 * st.relative_error);
+      if (!report.missing.empty()) std::fprintf(stderr, "shbake merge: warning: batches %s are missing (--allow-gaps)\n", report.missing.to_string().c_str());
+      const std::string& ply = o.job.ply_path;
+      const std::string& vdb = o.job.vdb_path;
+      std::fprintf(stderr, "shbake merge: wrote %s\n", (ply + (ply.empty() || vdb.empty() ? "" : " and ") + vdb).c_str());
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shbake merge: error: %s\n", e.what());
+    return 1;
+  }
+}
+
 /// Help and version go to stdout with status 0; any other parse error is a bad argument: its
 /// message, where to find the options, and kBadArgument.
 int parse_failure(const CLI::App& app, const CLI::ParseError& e) {
@@ -273,14 +421,43 @@ std::vector<char*> with_default_subcommand(int argc, char** argv) {
   static char bake_word[] = "bake";
   std::vector<char*> args(argv, argv + argc);
   const std::string first = argc > 1 ? argv[1] : "";
-  const bool named = first == "bake" || first == "dering" || first == "info" || first == "--help" || first == "-h";
+  const bool named = first == "bake" || first == "merge" || first == "dering" || first == "info" || first == "--help" || first == "-h";
   if (argc > 1 && !named) args.insert(args.begin() + 1, bake_word);
   return args;
 }
 
 }  // namespace
 
+/// The MPI ranks when shbake runs under mpirun (null for a plain run, or a build without MPI).
+struct MpiSession {
+#ifdef SHBAKE_WITH_MPI
+  std::unique_ptr<MpiCollective> collective;
+  MpiSession(int& argc, char**& argv) {
+    if (!launched_by_mpi()) return;
+    int provided = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);  // only the main thread calls MPI
+    collective = std::make_unique<MpiCollective>();
+  }
+  ~MpiSession() {
+    if (collective) {
+      collective.reset();
+      MPI_Finalize();
+    }
+  }
+  /// Ends every rank: one rank's failure must not leave the others waiting in a collective.
+  void abort(int status) const {
+    if (collective && collective->size() > 1) MPI_Abort(MPI_COMM_WORLD, status);
+  }
+  const Collective* get() const { return collective.get(); }
+#else
+  MpiSession(int&, char**&) {}
+  void abort(int) const {}
+  const Collective* get() const { return nullptr; }
+#endif
+};
+
 int main(int argc, char** argv) {
+  MpiSession mpi(argc, argv);
   CLI::App app{"shbake: bakes the global illumination of an OBJ scene into spherical-harmonic coefficients of radiance,\n"
                "by Monte Carlo local estimates from light paths (README.md). `shbake SCENE --out ...` is short for\n"
                "`shbake bake SCENE --out ...`. Exit status: 0 done, 1 a bad file or a failure, 2 a bad argument,\n"
@@ -291,6 +468,14 @@ int main(int argc, char** argv) {
   BakeCli o;
   add_bake_options(*bake, o);
   add_estimator_options(*bake, o);
+  add_distribution_options(*bake, o);
+  CLI::App* merge = app.add_subcommand("merge", "Add farm partials (bake --batches A-B --partial FILE) into the files of one bake");
+  MergeCli m;
+  merge->add_option("partials", m.partials, "Partial files of one bake")->required()->check(CLI::ExistingFile);
+  merge->add_option("--out", m.outs, "Output files: a .ply and/or a .vdb, as the partials' bake baked")->required();
+  merge->add_flag("--allow-gaps", m.allow_gaps, "Merge even when some batches of the plan are in no partial");
+  merge->add_option("--report", m.report_path, "Write a JSON report of the merged bake");
+  merge->add_flag("--quiet,-q", m.quiet, "No summary");
   CLI::App* dering = app.add_subcommand("dering", std::string("Dering a baked file: ") + kDeringCommandDescription);
   DeringCommandOptions d;
   d.program = "shbake dering";
@@ -300,7 +485,7 @@ int main(int argc, char** argv) {
   bool info_json = false;
   info->add_option("file", info_path, "A .ply or .vdb written by shbake")->required();
   info->add_flag("--json", info_json, "Print it as JSON");
-  app.footer("The camera-bound renderer (render) and the merging of farm partials (merge) are planned subcommands.");
+  app.footer("The camera-bound renderer (render) is a planned subcommand.");
   std::vector<char*> args = with_default_subcommand(argc, argv);
   try {
     app.parse(static_cast<int>(args.size()), args.data());
@@ -308,7 +493,23 @@ int main(int argc, char** argv) {
     return parse_failure(app, e);
   }
   if (*dering) return run_dering_command(d);
+  if (*merge) return run_merge_command(m);
+  if (mpi.get() && !*bake) {
+    std::fprintf(stderr, "shbake: only `shbake bake` runs under mpirun\n");
+    return kBadArgument;
+  }
   if (*info) return run_info_command(info_path, info_json);
   if (const int bad = finish_job(o)) return bad;
-  return run_bake_command(o);
+  // The command line after `bake`, for partials and checkpoints (shbake merge parses it again).
+  for (size_t i = 2; i < args.size(); ++i) o.job.command_line.emplace_back(args[i]);
+  if (const Collective* c = mpi.get()) {
+    o.job.params.collective = c;
+    if (c->rank() != 0) {  // rank 0 speaks and writes for all
+      o.quiet = true;
+      o.report_path.clear();
+    }
+  }
+  const int status = run_bake_command(o);
+  if (status == 1) mpi.abort(status);
+  return status;
 }

@@ -93,6 +93,12 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["output_vertices"] = job.vertices ? o.mesh.vertex_count() : 0;
   if (job.probes) r["probes"] = probes_json(job, o);
   r["threads"] = st.threads;
+  r["ranks"] = st.ranks;
+  r["collective_seconds"] = st.collective_seconds;
+  r["collectives"] = st.collectives;
+  r["reduction_seconds"] = st.reduction_seconds;
+  r["reductions"] = st.reductions;
+  r["reduction_bytes"] = st.reduction_bytes;
   r["seed"] = job.params.seed;
   r["paths"] = st.counts.paths;
   r["batches"] = st.batches;

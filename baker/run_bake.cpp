@@ -3,9 +3,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <optional>
 
+#include "collective.h"
 #include "error.h"
+#include "fingerprint.h"
 #include "number_format.h"
+#include "partial_file.h"
 
 namespace shbake {
 
@@ -14,7 +19,9 @@ namespace {
 /// Loads and subdivides the scene, builds the ray tracer and the emitters, and places the points.
 void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& out) {
   const auto t0 = std::chrono::steady_clock::now();
-  out.scene = std::make_unique<Scene>(load_obj_scene(job.scene));
+  std::filesystem::path scene_path(job.scene);
+  if (!job.scene_dir.empty() && scene_path.is_relative()) scene_path = std::filesystem::path(job.scene_dir) / scene_path;
+  out.scene = std::make_unique<Scene>(load_obj_scene(scene_path.string()));
   Scene& scene = *out.scene;
   if (job.max_edge > 0) subdivide_scene(scene, job.max_edge);
   if (cb.warning)
@@ -81,24 +88,113 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
   }
 }
 
-}  // namespace
-
-BakeOutcome run_bake(const BakeJob& job, const BakeCallbacks& cb) {
+/// Checks that can be made before loading anything.
+void check_job(const BakeJob& job) {
   if (!job.ply_path.empty() && !job.vertices) throw InputError(job.ply_path, "a .ply output needs the vertices baked");
   if (!job.vdb_path.empty() && !job.probes) throw InputError(job.vdb_path, "a .vdb output needs the probes baked");
   if (job.dering && job.params.order > kMaxDeringOrder)
     throw InputError(job.scene, "deringing supports orders up to " + std::to_string(kMaxDeringOrder) + " (order " +
                                     std::to_string(job.params.order) + ")");
-  BakeOutcome out;
-  load_and_place(job, cb, out);
-  if (cb.loaded) cb.loaded(out.setup);
-  BakeParams params = job.params;
-  if (!job.references.empty()) params.reference = &out.reference;
-  out.result = bake(*out.ctx, *out.points, params, cb.progress);
-  if (out.interrupted()) return out;
+}
+
+/// A partial or checkpoint of this bake's state, ready to write.
+PartialFile make_partial(const BakeJob& job, const BakeFingerprint& f, const char* kind, const BakeState& state) {
+  PartialFile p;
+  p.kind = kind;
+  p.fingerprint = f;
+  p.args = job.command_line;
+  p.cwd = job.scene_dir.empty() ? std::filesystem::current_path().string() : job.scene_dir;
+  p.plan_batches = job.params.paths > 0 ? (job.params.paths + state.batch_paths - 1) / state.batch_paths : 0;
+  p.state = state;
+  return p;
+}
+
+/// Builds the outputs' contents and writes them (atomically).
+void write_outputs(const BakeJob& job, BakeOutcome& out) {
   build_outputs(job, out);
   if (!job.ply_path.empty()) write_sh_ply(job.ply_path, out.mesh);
   if (!job.vdb_path.empty()) out.vdb_write = write_sh_vdb(job.vdb_path, out.volume, job.compress_vdb);
+}
+
+}  // namespace
+
+BakeOutcome run_bake(const BakeJob& job, const BakeCallbacks& cb) {
+  check_job(job);
+  BakeOutcome out;
+  load_and_place(job, cb, out);
+  BakeParams params = job.params;
+  if (!job.references.empty()) params.reference = &out.reference;
+  const bool keeps_state = !job.partial_path.empty() || !job.checkpoint_path.empty() || !job.resume_path.empty();
+  const BakeFingerprint fingerprint =
+      keeps_state ? make_fingerprint(job, *out.scene, *out.points, out.setup.voxel) : BakeFingerprint{};
+  std::optional<PartialFile> resume;
+  if (!job.resume_path.empty()) {
+    resume = read_partial(job.resume_path);
+    const std::string diff = fingerprint_difference(resume->fingerprint, job.resume_path, fingerprint, "this bake");
+    if (!diff.empty()) throw InputError(job.resume_path, "not a checkpoint of this bake: " + diff);
+    params.resume = &resume->state;
+    out.setup.resumed_batches = resume->state.done.size();
+    out.setup.resumed_paths = resume->state.counts.paths;
+  }
+  if (cb.loaded) cb.loaded(out.setup);
+  StateCallback on_state;
+  if (!job.checkpoint_path.empty())
+    on_state = [&](const BakeState& state) { write_partial(job.checkpoint_path, make_partial(job, fingerprint, "checkpoint", state)); };
+  out.result = bake(*out.ctx, *out.points, params, cb.progress, on_state);
+  if (out.interrupted()) return out;
+  if (params.collective && params.collective->rank() != 0) return out;  // rank 0 writes for all ranks
+  if (!job.partial_path.empty()) {
+    write_partial(job.partial_path, make_partial(job, fingerprint, "partial", out.result.state));
+    return out;
+  }
+  write_outputs(job, out);
+  return out;
+}
+
+BakeOutcome merge_partials(const BakeJob& job, const std::vector<std::string>& partials, bool allow_gaps, MergeReport& report,
+                           const BakeCallbacks& cb) {
+  check_job(job);
+  if (partials.empty()) throw InputError("", "no partial to merge");
+  BakeOutcome out;
+  load_and_place(job, cb, out);
+  if (cb.loaded) cb.loaded(out.setup);
+  const BakeFingerprint fingerprint = make_fingerprint(job, *out.scene, *out.points, out.setup.voxel);
+  BakeState total;
+  std::vector<std::pair<std::string, BatchSet>> held;
+  for (const std::string& path : partials) {
+    PartialFile p = read_partial(path);
+    const std::string diff = fingerprint_difference(p.fingerprint, path, fingerprint, "the bake it names (" + job.scene + ")");
+    if (!diff.empty()) throw InputError(path, "not a partial of the same bake as " + partials.front() + ": " + diff);
+    for (const auto& [other, batches] : held) {
+      const BatchSet both = batches.intersection(p.state.done);
+      if (!both.empty()) throw InputError(path, "its batches overlap those of " + other + ": " + both.to_string());
+    }
+    if (held.empty()) {
+      total.stats = ExactStatistics(p.state.stats.slots(), p.state.stats.scale_exponent());
+      total.batch_paths = p.state.batch_paths;
+      report.plan_batches = p.plan_batches;
+    } else if (p.state.batch_paths != total.batch_paths) {
+      throw InputError(path, std::to_string(p.state.batch_paths) + " paths per batch where " + partials.front() + " has " +
+                                 std::to_string(total.batch_paths));
+    }
+    if (p.state.stats.slots() != total.stats.slots() || p.state.stats.scale_exponent() != total.stats.scale_exponent())
+      throw InputError(path, "its sums do not fit the points of " + partials.front());
+    total.stats.merge(p.state.stats);
+    total.counts += p.state.counts;
+    total.done.add(p.state.done);
+    total.seconds += p.state.seconds;
+    held.emplace_back(path, std::move(p.state.done));
+  }
+  report.merged = total.done;
+  const uint64_t end = report.plan_batches > 0 ? report.plan_batches
+                                               : (total.done.empty() ? 0 : total.done.ranges().back().second);
+  report.missing = total.done.missing(end);
+  if (!report.missing.empty() && !allow_gaps)
+    throw InputError("", "batches " + report.missing.to_string() + " of the plan's " + std::to_string(end) +
+                             " are in no partial (--allow-gaps merges what there is)");
+  BakeParams params = job.params;
+  out.result = summarise_state(*out.ctx, *out.points, params, std::move(total));
+  write_outputs(job, out);
   return out;
 }
 

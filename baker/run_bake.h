@@ -18,6 +18,9 @@ namespace shbake {
 /// later driver (distribution, the camera-bound renderer) fill one and call run_bake.
 struct BakeJob {
   std::string scene;  // Wavefront OBJ with its MTL
+  /// Where a relative `scene` is found ("": the working directory); the files' metadata still
+  /// names `scene` as given (a merge bakes its points where the partials' bake ran).
+  std::string scene_dir;
   /// Subdivide (crack-free) until no edge is longer than this, in scene units; 0: as loaded.
   double max_edge = 0;
   /// Which points to bake: the mesh vertices (outgoing radiance) and/or probes in free space
@@ -39,6 +42,16 @@ struct BakeJob {
   bool compress_vdb = true;
   /// Metadata written into both files besides the bake's own (e.g. the estimator's name).
   std::string estimator_name = "local";
+  /// Farm partial (partial_file.h): the state of batches params.first_batch..last_batch goes to
+  /// this file, and no output is written. "" for a plain bake.
+  std::string partial_path;
+  /// Checkpoint every params.checkpoint_every seconds, and when interrupted, to this file ("": none).
+  std::string checkpoint_path;
+  /// A checkpoint of this same bake to continue from ("": start afresh).
+  std::string resume_path;
+  /// The command line after `shbake bake`, recorded in partials and checkpoints (shbake merge
+  /// bakes the points again from it).
+  std::vector<std::string> command_line;
 };
 
 /// What the scene and the points came to, before the bake starts.
@@ -48,6 +61,8 @@ struct BakeSetup {
   const ProbeSet* probes = nullptr;  // null when no probes are baked
   double voxel = 0;                  // the probe spacing used
   double load_seconds = 0;
+  /// What a --resume checkpoint held: its batches (0 when not resuming) and paths.
+  uint64_t resumed_batches = 0, resumed_paths = 0;
 };
 
 /// How run_bake talks to its caller; the library never prints.
@@ -82,5 +97,20 @@ struct BakeOutcome {
 /// Loads, places, bakes, derings and writes. Bad input throws InputError (file and line where
 /// known); an interrupted bake writes nothing. Outputs go to a temporary file and are renamed.
 BakeOutcome run_bake(const BakeJob& job, const BakeCallbacks& callbacks = {});
+
+/// What merge_partials found in its partials besides their sums.
+struct MergeReport {
+  uint64_t plan_batches = 0;  // 0: open-ended bakes (--time)
+  BatchSet merged;            // the batches the files hold
+  BatchSet missing;           // of the plan (or below the last merged batch) that no partial holds
+};
+
+/// `shbake merge`: adds the partials' sums and writes the job's outputs as one bake of their
+/// batches would have. The job is the partials' own (rebuilt from their command line), with the
+/// merge's outputs; it is loaded and placed again and must have their fingerprint. Throws
+/// InputError naming the partial when fingerprints differ (saying what differs), when batch ranges
+/// overlap (saying which), or when batches are missing and `allow_gaps` is false.
+BakeOutcome merge_partials(const BakeJob& job, const std::vector<std::string>& partials, bool allow_gaps, MergeReport& report,
+                           const BakeCallbacks& callbacks = {});
 
 }  // namespace shbake

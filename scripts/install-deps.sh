@@ -14,6 +14,7 @@ packages=(
   clang libclang-rt-dev
   libglfw3-dev libepoxy-dev libopenexr-dev libpng-dev
   xvfb xauth libgl1-mesa-dri libglx-mesa0
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -4,7 +4,7 @@ add_executable(shbake_tests
   test_statistics.cpp
   test_sh.cpp test_bsdf.cpp test_ply.cpp test_scene.cpp test_furnace.cpp test_cornell.cpp test_cli.cpp test_probes.cpp
   test_sampling.cpp test_ray_tracer.cpp test_bake_info.cpp
-  test_error.cpp test_singularity.cpp test_lobes.cpp test_extremes.cpp test_dering.cpp test_malformed.cpp test_metadata.cpp test_transport.cpp test_sobol.cpp test_unbiased.cpp)
+  test_error.cpp test_singularity.cpp test_lobes.cpp test_extremes.cpp test_dering.cpp test_malformed.cpp test_metadata.cpp test_transport.cpp test_sobol.cpp test_unbiased.cpp test_distributed.cpp)
 target_link_libraries(shbake_tests PRIVATE shbake_pipeline GTest::gtest_main nlohmann_json::nlohmann_json shbake_warnings)
 target_compile_definitions(shbake_tests PRIVATE
   SHBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -56,3 +56,19 @@ if(SHBAKE_BUILD_VIEWER)
     set_tests_properties(viewer.${t} PROPERTIES SKIP_RETURN_CODE 77 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 300)
   endforeach()
 endif()
+
+# Distribution (docs/DISTRIBUTED.md): a bake killed with SIGKILL or stopped with SIGINT and resumed
+# equals an uninterrupted one; `mpirun -np 1/2/3` equals a plain bake, and a dead rank writes
+# nothing. The MPI test is skipped (77) where shbake was built without MPI or mpirun is missing.
+add_test(NAME distributed.KilledBakeResumesToTheSameFiles
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed/kill_and_resume.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/kill_and_resume)
+set_tests_properties(distributed.KilledBakeResumesToTheSameFiles PROPERTIES TIMEOUT 300)
+if(MPI_CXX_FOUND)
+  add_test(NAME distributed.MpiRanksBakeTheSameFiles
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed/mpi_same_files.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/mpi)
+else()
+  add_test(NAME distributed.MpiRanksBakeTheSameFiles
+    COMMAND ${CMAKE_COMMAND} -E echo "mpi: SKIPPED: shbake was built without MPI (scripts/install-deps.sh installs Open MPI)")
+  set_tests_properties(distributed.MpiRanksBakeTheSameFiles PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
+endif()
+set_tests_properties(distributed.MpiRanksBakeTheSameFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,0 +1,136 @@
+// The bake fingerprint. See fingerprint.h.
+#include "fingerprint.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <type_traits>
+
+namespace shbake {
+
+namespace {
+
+/// 64-bit FNV-1a over bytes (Fowler, Noll, Vo): not cryptographic, but any accidental change of a
+/// scene or of its points changes it but for a 2^-64 chance.
+class Hasher {
+ public:
+  void bytes(const void* data, size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ p[i]) * 0x100000001b3ULL;
+  }
+  template <class T>
+  void vector(const std::vector<T>& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const uint64_t n = v.size();
+    bytes(&n, sizeof n);
+    bytes(v.data(), v.size() * sizeof(T));
+  }
+  template <class T>
+  void value(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    bytes(&v, sizeof v);
+  }
+  std::string hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h_));
+    return buf;
+  }
+
+ private:
+  uint64_t h_ = 0xcbf29ce484222325ULL;
+};
+
+/// A double as the shortest text that reads back to the same bits.
+std::string exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string BakeFingerprint::digest() const {
+  Hasher h;
+  for (const auto& [name, value] : settings) {
+    h.bytes(name.data(), name.size() + 1);
+    h.bytes(value.data(), value.size() + 1);
+  }
+  h.bytes(scene_hash.data(), scene_hash.size());
+  h.bytes(points_hash.data(), points_hash.size());
+  return h.hex();
+}
+
+BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const SamplePoints& points, double voxel) {
+  const BakeParams& p = job.params;
+  const KernelParams& k = p.kernel;
+  BakeFingerprint f;
+  // A new BakeJob, BakeParams, KernelParams or ProbeParams field that changes the sums belongs here.
+  f.settings = {
+      {"--estimator", job.estimator_name},
+      {"--order", std::to_string(p.order)},
+      {"--seed", std::to_string(p.seed)},
+      {"--paths", std::to_string(p.paths)},
+      {"--batch-paths", std::to_string(p.batch_paths)},
+      {"--max-edge", exact(job.max_edge)},
+      {"vertices (.ply)", job.vertices ? "yes" : "no"},
+      {"probes (.vdb)", job.probes ? "yes" : "no"},
+      {"--voxel", job.probes ? exact(voxel) : "-"},
+      {"--clearance", exact(job.probe.clearance_fraction)},
+      {"probe test rays", std::to_string(job.probe.test_rays)},
+      {"probe back-face share", exact(job.probe.back_face_share)},
+      {"--clamp-radius", exact(k.clamp_fraction)},
+      {"--probe-clamp-radius", exact(k.probe_clamp_fraction)},
+      {"--gathers", exact(k.gathers_per_path)},
+      {"--connected-nodes", exact(k.connected_nodes_per_path)},
+      {"--max-gather-boost", exact(k.max_gather_boost)},
+      {"--gather-boost-exponent", exact(k.gather_boost_exponent)},
+      {"--boost-vertices", k.boost_vertices ? "yes" : "no"},
+      {"--vertex-boost-tail", exact(k.vertex_boost_tail)},
+      {"--light-paths", k.sobol_light_paths ? "sobol" : "independent"},
+      {"--connection-roulette", exact(k.connection_roulette)},
+      {"--max-depth", std::to_string(p.max_depth)},
+      {"--rr-threshold", exact(p.rr_threshold)},
+      {"--dering", job.dering ? "yes" : "no"},
+      {"--dering-directions", exact(job.dering_params.directions_per_coefficient)},
+  };
+  Hasher s;
+  s.vector(scene.positions);
+  s.vector(scene.triangles);
+  s.vector(scene.triangle_material);
+  for (const Material& m : scene.materials) {
+    s.value(m.kd);
+    s.value(m.ks);
+    s.value(m.ke);
+    s.value(m.ns);
+    s.value(m.mirror);
+  }
+  f.scene_hash = s.hex();
+  Hasher q;
+  q.value(points.order);
+  q.vector(points.position);
+  q.vector(points.normal);
+  q.vector(points.kind);
+  q.vector(points.coeff_count);
+  q.vector(points.sides);
+  q.value(points.slot_count);
+  q.vector(points.faces);
+  f.points_hash = q.hex();
+  return f;
+}
+
+std::string fingerprint_difference(const BakeFingerprint& a, const std::string& name_a, const BakeFingerprint& b,
+                                   const std::string& name_b) {
+  std::string out;
+  auto add = [&](const std::string& what) { out += (out.empty() ? "" : "; ") + what; };
+  for (const auto& [name, va] : a.settings) {
+    std::string vb = "(not set)";
+    for (const auto& [nb, v] : b.settings)
+      if (nb == name) vb = v;
+    if (va != vb) add(name + ": " + va + " in " + name_a + ", " + vb + " in " + name_b);
+  }
+  if (out.empty() && a.settings.size() != b.settings.size()) add("the settings recorded (another shbake version?)");
+  if (a.scene_hash != b.scene_hash) add("the scene's geometry or materials differ");
+  if (a.points_hash != b.points_hash) add("the sample points differ");
+  return out;
+}
+
+}  // namespace shbake

@@ -1,0 +1,162 @@
+// Partial and checkpoint files. See partial_file.h.
+#include "partial_file.h"
+
+#include <cstring>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "error.h"
+
+namespace shbake {
+
+namespace {
+
+constexpr char kMagic[] = "shbake-partial 1\n";
+constexpr size_t kMagicSize = sizeof(kMagic) - 1;
+/// A header larger than this is not one of ours (it holds settings and ranges, not data).
+constexpr uint64_t kMaxHeaderBytes = uint64_t(1) << 30;
+
+/// FNV-1a 64 over the file's bytes as they are written or read, for its last eight bytes.
+class FileHash {
+ public:
+  void add(const void* data, size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ p[i]) * 0x100000001b3ULL;
+  }
+  uint64_t value() const { return h_; }
+
+ private:
+  uint64_t h_ = 0xcbf29ce484222325ULL;
+};
+
+// The files are little-endian: the machines shbake runs on are (x86-64, arm64 Linux).
+static_assert(std::endian::native == std::endian::little, "partial files are written little-endian");
+
+nlohmann::json counts_json(const BatchCounts& c) {
+  return {{"paths", c.paths},          {"nodes", c.nodes},
+          {"path_rays", c.path_rays},  {"shadow_rays", c.shadow_rays},
+          {"gather_rays", c.gather_rays}, {"roulette_skipped", c.roulette_skipped},
+          {"connected_c0", c.connected_c0}, {"compensated_c0", c.compensated_c0}};
+}
+
+BatchCounts counts_from(const nlohmann::json& j) {
+  BatchCounts c;
+  c.paths = j.at("paths");
+  c.nodes = j.at("nodes");
+  c.path_rays = j.at("path_rays");
+  c.shadow_rays = j.at("shadow_rays");
+  c.gather_rays = j.at("gather_rays");
+  c.roulette_skipped = j.at("roulette_skipped");
+  c.connected_c0 = j.at("connected_c0");
+  c.compensated_c0 = j.at("compensated_c0");
+  return c;
+}
+
+nlohmann::json header_json(const PartialFile& p) {
+  nlohmann::json settings = nlohmann::json::array();
+  for (const auto& [name, value] : p.fingerprint.settings) settings.push_back({name, value});
+  nlohmann::json ranges = nlohmann::json::array();
+  for (const auto& [first, end] : p.state.done.ranges()) ranges.push_back({first, end});
+  return {{"kind", p.kind},
+          {"fingerprint", p.fingerprint.digest()},
+          {"settings", settings},
+          {"scene_hash", p.fingerprint.scene_hash},
+          {"points_hash", p.fingerprint.points_hash},
+          {"args", p.args},
+          {"cwd", p.cwd},
+          {"plan_batches", p.plan_batches},
+          {"batch_paths", p.state.batch_paths},
+          {"seconds", p.state.seconds},
+          {"batches", ranges},
+          {"count", p.state.stats.count()},
+          {"slots", p.state.stats.slots()},
+          {"scale_exponent", p.state.stats.scale_exponent()},
+          {"counts", counts_json(p.state.counts)}};
+}
+
+PartialFile from_header(const nlohmann::json& h, const std::string& path) {
+  PartialFile p;
+  p.kind = h.at("kind");
+  for (const auto& s : h.at("settings")) p.fingerprint.settings.emplace_back(s.at(0), s.at(1));
+  p.fingerprint.scene_hash = h.at("scene_hash");
+  p.fingerprint.points_hash = h.at("points_hash");
+  if (p.fingerprint.digest() != h.at("fingerprint").get<std::string>())
+    throw InputError(path, "its fingerprint does not match its settings (the header was edited or damaged)");
+  p.args = h.at("args").get<std::vector<std::string>>();
+  p.cwd = h.at("cwd");
+  p.plan_batches = h.at("plan_batches");
+  p.state.batch_paths = h.at("batch_paths");
+  p.state.seconds = h.at("seconds");
+  for (const auto& r : h.at("batches")) p.state.done.add(r.at(0).get<uint64_t>(), r.at(1).get<uint64_t>());
+  p.state.counts = counts_from(h.at("counts"));
+  const uint64_t count = h.at("count");
+  if (count != p.state.done.size())
+    throw InputError(path, "it counts " + std::to_string(count) + " batches but lists " + std::to_string(p.state.done.size()));
+  p.state.stats = ExactStatistics(h.at("slots").get<size_t>(), h.at("scale_exponent").get<int>());
+  p.state.stats.set_count(count);
+  return p;
+}
+
+}  // namespace
+
+void write_partial(const std::string& path, const PartialFile& partial) {
+  AtomicFile file(path);
+  std::ostream& out = file.stream();
+  FileHash hash;
+  auto put = [&](const void* data, size_t n) {
+    out.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
+    hash.add(data, n);
+  };
+  put(kMagic, kMagicSize);
+  const std::string header = header_json(partial).dump();
+  const uint64_t n = header.size();
+  put(&n, sizeof n);
+  put(header.data(), header.size());
+  const auto& limbs = partial.state.stats.limbs();
+  put(limbs.data(), limbs.size() * sizeof(uint64_t));
+  const uint64_t h = hash.value();
+  out.write(reinterpret_cast<const char*>(&h), sizeof h);
+  file.commit();
+}
+
+PartialFile read_partial(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw InputError(path, "cannot open the partial file");
+  const uint64_t size = static_cast<uint64_t>(in.tellg());
+  in.seekg(0);
+  FileHash hash;
+  auto get = [&](void* data, size_t n, const char* what) {
+    if (!in.read(static_cast<char*>(data), static_cast<std::streamsize>(n)))
+      throw InputError(path, std::string("truncated: the file ends inside its ") + what + " (" + std::to_string(size) + " bytes)");
+    hash.add(data, n);
+  };
+  char magic[kMagicSize];
+  get(magic, kMagicSize, "first line");
+  if (std::memcmp(magic, kMagic, kMagicSize) != 0)
+    throw InputError(path, "not a shbake partial or checkpoint (expected the first line 'shbake-partial 1')");
+  uint64_t n = 0;
+  get(&n, sizeof n, "header length");
+  if (n > kMaxHeaderBytes || n > size) throw InputError(path, "damaged: a header of " + std::to_string(n) + " bytes in a file of " + std::to_string(size));
+  std::string header(n, '\0');
+  get(header.data(), n, "header");
+  PartialFile p;
+  try {
+    p = from_header(nlohmann::json::parse(header), path);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, std::string("damaged header: ") + e.what());
+  }
+  auto& limbs = p.state.stats.mutable_limbs();
+  const uint64_t expected = kMagicSize + sizeof n + n + limbs.size() * sizeof(uint64_t) + sizeof(uint64_t);
+  if (size != expected)
+    throw InputError(path, (size < expected ? "truncated: " : "damaged: ") + std::to_string(size) + " bytes where its header implies " +
+                               std::to_string(expected));
+  get(limbs.data(), limbs.size() * sizeof(uint64_t), "sums");
+  uint64_t stored = 0;
+  if (!in.read(reinterpret_cast<char*>(&stored), sizeof stored)) throw InputError(path, "truncated: no closing hash");
+  if (stored != hash.value()) throw InputError(path, "damaged: its contents do not match its closing hash");
+  return p;
+}
+
+}  // namespace shbake

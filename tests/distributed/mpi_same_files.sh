@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# `mpirun -np 1, 2 and 3 shbake bake --paths N` write the files of a plain bake with the same
+# --paths (.ply byte for byte, .vdb grid by grid); with --time the ranks stop together; a rank
+# killed mid-bake ends the job non-zero with no output file.
+# CI runs as root: Open MPI refuses that unless told (OMPI_ALLOW_RUN_AS_ROOT below).
+# Usage: mpi_same_files.sh SHBAKE SOURCE_DIR WORK_DIR; exit 77 (skipped) without mpirun.
+set -euo pipefail
+shbake="$1" src="$2" work="$3"
+if ! command -v mpirun >/dev/null; then
+  echo "mpi: SKIPPED: mpirun is not installed (scripts/install-deps.sh installs Open MPI)"
+  exit 77
+fi
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+scene="$src/scenes/cornell-box/cornell-box.obj"
+fail() { echo "mpi: FAILED: $*"; exit 1; }
+# Vertices and probes, with the adaptive probes' pilots (which the ranks share), glossy enough to
+# exercise every slot kind: the built-in box, subdivided.
+args=(bake "$scene" --voxel 80 --max-edge 200 --paths 3000 --seed 11 --quiet)
+"$shbake" "${args[@]}" --threads 2 --out plain.ply --out plain.vdb
+for np in 1 2 3; do
+  mpirun --oversubscribe -np "$np" "$shbake" "${args[@]}" --threads 1 --out "np$np.ply" --out "np$np.vdb" --report "np$np.json"
+  cmp plain.ply "np$np.ply" || fail "-np $np: the .ply differs from the plain bake's"
+  /usr/bin/python3 "$src/tests/determinism/compare_vdb.py" plain.vdb "np$np.vdb" >/dev/null || fail "-np $np: the .vdb differs"
+  grep -q "\"ranks\": $np" "np$np.json" || fail "-np $np: the report does not say $np ranks"
+  echo "mpi: -np $np: the same files as the plain bake"
+done
+
+# A time budget: the ranks agree to stop, and rank 0 writes once.
+mpirun --oversubscribe -np 2 "$shbake" bake "$scene" --voxel 80 --time 2 --threads 1 --quiet --out time.ply --report time.json
+grep -q '"stopped_by": "time"' time.json || fail "--time under mpirun: not stopped by time"
+echo "mpi: --time 2 with 2 ranks stopped by time"
+
+# A rank that dies: the job ends non-zero and nothing is written.
+mpirun --oversubscribe -np 2 "$shbake" bake "$scene" --voxel 40 --paths 200000 --threads 1 --quiet --out dead.ply --out dead.vdb \
+  >dead.log 2>&1 &
+job=$!
+victim=""
+for _ in $(seq 200); do
+  victim=$(pgrep -f "dead.ply --out dead.vdb" | grep -v "^$job\$" | tail -n 1 || true)
+  [ -n "$victim" ] && [ "$(pgrep -f "dead.ply --out dead.vdb" | wc -l)" -ge 3 ] && break
+  sleep 0.05
+done
+[ -n "$victim" ] || fail "no rank to kill"
+sleep 1
+kill -KILL "$victim"
+status=0
+wait "$job" || status=$?
+[ "$status" -ne 0 ] || fail "a killed rank: mpirun exited 0"
+[ ! -e dead.ply ] && [ ! -e dead.vdb ] || fail "a killed rank: an output file was written"
+echo "mpi: a killed rank ended the job with status $status, no file; mpirun said: $(grep -m1 -i "signal\|killed\|exited" dead.log || true)"
+echo "mpi: OK"
