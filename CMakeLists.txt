@@ -58,6 +58,7 @@ find_package(MPI COMPONENTS CXX)
 
 add_subdirectory(common)
 add_subdirectory(baker)
+add_subdirectory(bench)
 if(SHBAKE_BUILD_VIEWER)
   add_subdirectory(viewer)
 endif()

@@ -108,6 +108,11 @@ namespace {
 /// The collectives of a bake that is one process.
 const Collective kOneProcess;
 
+/// Seconds between the ranks' meetings in a distributed bake (progress, the stop rule, Ctrl-C),
+/// and the most windows between two (docs/DISTRIBUTED.md).
+constexpr double kSyncSeconds = 1.0;
+constexpr long long kMaxSyncWindows = 4096;
+
 /// One bake, in named stages: choose the batch size, run an adaptive estimator's pilots, run the
 /// batches until the stop rule holds, and summarise. Batches run `window` at a time in parallel;
 /// their sums are exact (exact_statistics.h), so the result does not depend on which thread ran
@@ -399,13 +404,24 @@ class BakeRun {
     BakeStats& st = result_.stats;
     st.stopped_by = "paths";
     if (!more_ids(next, end) && !distributed_) return;
+    // Ranks meet every `sync_windows` windows (one process: after every window), about
+    // kSyncSeconds apart: rank 0 rescales the count from the wall time of the last interval, which
+    // includes waiting for the slowest rank, so that waiting is paid once a second, not per window.
+    uint64_t sync_windows = 1, until_sync = 1;
+    double last_sync = seconds_since(t0_);
     while (true) {
       const std::vector<uint64_t> ids = next_ids(window_, next, end);
       run_window(params_.seed, ids, batch_paths, state_.stats, state_.counts, &state_.done);
+      if (distributed_ && --until_sync > 0) continue;
       const WindowSums sums = window_sums(next, end);
       const double now = seconds_since(t0_);
       const bool time_up = params_.seconds > 0 && now >= params_.seconds && sums.batches >= 2;
-      const std::vector<uint64_t> plan0 = from_rank0({time_up, now >= next_checkpoint, next_state > 0 && now >= next_state});
+      const double scaled = double(sync_windows) * kSyncSeconds / std::max(1e-6, now - last_sync);
+      const uint64_t next_sync = static_cast<uint64_t>(std::clamp(std::llround(scaled), 1LL, kMaxSyncWindows));
+      const std::vector<uint64_t> plan0 =
+          from_rank0({time_up, now >= next_checkpoint, next_state > 0 && now >= next_state, distributed_ ? next_sync : 1});
+      until_sync = sync_windows = plan0[3];
+      last_sync = now;
       bool last = !sums.more || plan0[0];
       // The error: from this rank's sums alone when it is the only one, else from all ranks' at checkpoints.
       const bool measure = !distributed_ || plan0[1] || last;

@@ -14,6 +14,7 @@
 
 #include "bake_info.h"
 #include "cli_checks.h"
+#include "collective.h"
 #include "dering_command.h"
 #include "error.h"
 #include "partial_file.h"

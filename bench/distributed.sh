@@ -3,7 +3,9 @@
 #   1. throughput: `mpirun -np 2 --threads 1` against one process `--threads 2`, the same --paths,
 #      alternated REPS times (the built-in box, vertices and probes; and lit Sponza, vertices and
 #      probes as loaded at --voxel 2, whose sums are large);
-#   2. the collectives' cost: the reports' collective_seconds, reductions and bytes per rank.
+#   2. the collectives' cost: the reports' collective_seconds, reductions and bytes per rank, and
+#      build/bench/shbake_collective_bench (the latency of a small collective, the bandwidth of a
+#      full sum) under `mpirun -np 2`.
 # Writes docs/bench-distributed.md and the reports under WORK.
 # Usage: bash bench/distributed.sh [BUILD_DIR]   (REPS=3 SPONZA_PATHS=600 WORK=/tmp/shbake-distributed)
 set -euo pipefail
@@ -32,6 +34,7 @@ for r in $(seq "$reps"); do
 done
 run sponza-plain "$shbake" bake "${sponza[@]}" --threads 2
 run sponza-mpi mpirun -np 2 "$shbake" bake "${sponza[@]}" --threads 1
+mpirun -np 2 "$build/bench/shbake_collective_bench" >"$work/collectives.txt"
 
 /usr/bin/python3 - "$work" "$here/docs/bench-distributed.md" "$reps" <<'PY'
 import json, platform, subprocess, sys, datetime, os
@@ -64,13 +67,16 @@ and noisy: compare rows of one run.
 Each pair bakes the same `--paths` with the same seed (so the same batches and the same files):
 one process with `--threads 2`, and `mpirun -np 2` with `--threads 1`. Seconds are the bake's own
 (scene loading excluded). "Small" collectives are the per-window ones (the sums of four counters and
-rank 0's two broadcasts); "full sums" add every slot's exact statistics (pilots, error checkpoints,
-the end).
+rank 0's broadcasts, about once a second), waiting for the slowest rank included; "full sums" add
+every slot's exact statistics (pilots, error checkpoints, the end).
 
 | bake | ranks x threads | paths | s | paths/s | collectives, s | calls | per small call, ms | full sums | MB per rank each | per full sum, ms |
 |---|---|---|---|---|---|---|---|---|---|---|
 """)
     f.write("\n".join(rows) + "\n\n")
     f.write(f"Throughput of `-np 2 --threads 1` over one process `--threads 2`: box {', '.join(f'{x:.2f}' for x in ratios)}; Sponza {sponza_ratio:.2f}.\n")
+    f.write("\n`mpirun -np 2 build/bench/shbake_collective_bench` (2,000 small collectives, 5 full sums of each size):\n\n```\n")
+    f.write(open(f"{work}/collectives.txt").read())
+    f.write("```\n")
 print(open(out).read())
 PY

@@ -131,6 +131,15 @@ TEST(Distributed, MergeRefusesWhatDoesNotAddUp) {
   other.params.first_batch = 41;
   run_bake(other);
   EXPECT_NE(message({a, other.partial_path}).find("--seed: 6"), std::string::npos) << message({a, other.partial_path});
+  // Another scene with the same settings: its geometry and points differ.
+  BakeJob furnace = box_job(dir, "furnace");
+  furnace.scene = source_dir() + "/scenes/furnace/furnace-050.obj";
+  furnace.probe.voxel = 0.2;
+  furnace.partial_path = (dir / "furnace.part").string();
+  furnace.params.first_batch = 41;
+  run_bake(furnace);
+  const std::string scene_message = message({a, furnace.partial_path});
+  EXPECT_NE(scene_message.find("the scene's geometry or materials differ"), std::string::npos) << scene_message;
 }
 
 // A bake stopped between batches (as Ctrl-C stops it) leaves a checkpoint; the same bake resumed
