@@ -390,87 +390,110 @@ class BakeRun {
     return {v[0] > 0, v[1], v[2], v[3]};
   }
 
-  /// The kept batches, until the path budget, the time or the target error ends them (or the
-  /// caller does), with a checkpoint at times spaced by params.checkpoint_ratio. With several
-  /// ranks, rank 0's clock and caller decide for all, and the error (which needs every rank's
-  /// sums) is measured at the checkpoints only (docs/DISTRIBUTED.md).
-  void run_batches(uint32_t batch_paths) {
-    const uint64_t plan = params_.paths > 0 ? (params_.paths + batch_paths - 1) / batch_paths : ~0ULL;
-    const uint64_t end = params_.last_batch < plan ? params_.last_batch + 1 : plan;
-    uint64_t next = params_.first_batch;
-    double next_checkpoint = 0;  // the first window gives the first checkpoint
-    double next_state = params_.checkpoint_every > 0 ? seconds_since(t0_) + params_.checkpoint_every : 0;
-    double rel = 0, truth = -1;
-    BakeStats& st = result_.stats;
-    st.stopped_by = "paths";
-    if (!more_ids(next, end) && !distributed_) return;
+  /// Where the batch loop stands between meetings (run_batches).
+  struct Loop {
+    double next_checkpoint = 0;  // 0: the first meeting gives the first checkpoint
+    double next_state = 0;       // when the state callback is next due (0: never)
+    double rel = 0, truth = -1;  // the last error figures measured
     // Ranks meet every `sync_windows` windows (one process: after every window), about
     // kSyncSeconds apart: rank 0 rescales the count from the wall time of the last interval, which
     // includes waiting for the slowest rank, so that waiting is paid once a second, not per window.
     uint64_t sync_windows = 1, until_sync = 1;
-    double last_sync = seconds_since(t0_);
+    double last_sync = 0;
+  };
+
+  /// Rank 0's decisions at a meeting, the same on every rank.
+  struct Decisions {
+    bool time_up = false, checkpoint_due = false, state_due = false;
+  };
+  Decisions decide(double now, const WindowSums& sums) {
+    const bool time_up = params_.seconds > 0 && now >= params_.seconds && sums.batches >= 2;
+    const double scaled = double(loop_.sync_windows) * kSyncSeconds / std::max(1e-6, now - loop_.last_sync);
+    const uint64_t next_sync = static_cast<uint64_t>(std::clamp(std::llround(scaled), 1LL, kMaxSyncWindows));
+    const std::vector<uint64_t> d = from_rank0(
+        {time_up, now >= loop_.next_checkpoint, loop_.next_state > 0 && now >= loop_.next_state, distributed_ ? next_sync : 1});
+    loop_.until_sync = loop_.sync_windows = d[3];
+    loop_.last_sync = now;
+    return {d[0] != 0, d[1] != 0, d[2] != 0};
+  }
+
+  /// The error of every rank's batches (one process: its own), with a history checkpoint when
+  /// one is due or the bake ends; true when the target error is reached.
+  bool measure(double now, const WindowSums& sums, bool checkpoint_due, bool last) {
+    const ExactStatistics* stats = &state_.stats;
+    if (distributed_) {
+      global_.stats = state_.stats;
+      CollectiveTimer timer(*this, true);
+      coll_.sum(global_.stats);
+      stats = &global_.stats;
+    }
+    const std::vector<double> side_errors = point_side_errors(*stats, emission_, points_);
+    loop_.rel = relative_error(side_errors);
+    // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value
+    // from n batches: stop once the error is below the target by that margin, so that the true
+    // error is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
+    const double n = double(sums.batches);
+    const double margin = sums.batches >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * (n - 1)) : 2.0;
+    const bool reached = params_.target_error > 0 && sums.batches >= kMinBatchesForTarget && loop_.rel > 0 &&
+                         loop_.rel * margin <= params_.target_error;
+    const bool at_checkpoint = checkpoint_due || last || reached;
+    if (at_checkpoint || (params_.reference && progress_)) {
+      const Checkpoint c = checkpoint(now, *stats, sums.paths, sums.rays, side_errors);
+      if (c.has_true_error) loop_.truth = c.truth.relative_error;
+      if (at_checkpoint) result_.stats.history.push_back(c);
+    }
+    if (at_checkpoint) {
+      if (loop_.next_checkpoint == 0) loop_.next_checkpoint = now;
+      while (loop_.next_checkpoint <= now) loop_.next_checkpoint *= params_.checkpoint_ratio;
+    }
+    return reached;
+  }
+
+  /// Hands every rank's state to the state callback (rank 0's), and sets when it is next due.
+  void save_state(double now) {
+    state_.seconds = now;
+    const BakeState& all = global_state();
+    if (on_state_ && coll_.rank() == 0) on_state_(all);
+    loop_.next_state = seconds_since(t0_) + params_.checkpoint_every;
+  }
+
+  /// The kept batches, until the path budget, the time or the target error ends them (or the
+  /// caller does), with a checkpoint at times spaced by params.checkpoint_ratio. With several
+  /// ranks, they meet about once a second, rank 0's clock and caller decide for all, and the error
+  /// (which needs every rank's sums) is measured at the checkpoints only (docs/DISTRIBUTED.md).
+  void run_batches(uint32_t batch_paths) {
+    const uint64_t plan = params_.paths > 0 ? (params_.paths + batch_paths - 1) / batch_paths : ~0ULL;
+    const uint64_t end = params_.last_batch < plan ? params_.last_batch + 1 : plan;
+    uint64_t next = params_.first_batch;
+    loop_ = Loop{};
+    loop_.next_state = params_.checkpoint_every > 0 ? seconds_since(t0_) + params_.checkpoint_every : 0;
+    loop_.last_sync = seconds_since(t0_);
+    BakeStats& st = result_.stats;
+    st.stopped_by = "paths";
+    if (!more_ids(next, end) && !distributed_) return;
     while (true) {
       const std::vector<uint64_t> ids = next_ids(window_, next, end);
       run_window(params_.seed, ids, batch_paths, state_.stats, state_.counts, &state_.done);
-      if (distributed_ && --until_sync > 0) continue;
+      if (distributed_ && --loop_.until_sync > 0) continue;
       const WindowSums sums = window_sums(next, end);
       const double now = seconds_since(t0_);
-      const bool time_up = params_.seconds > 0 && now >= params_.seconds && sums.batches >= 2;
-      const double scaled = double(sync_windows) * kSyncSeconds / std::max(1e-6, now - last_sync);
-      const uint64_t next_sync = static_cast<uint64_t>(std::clamp(std::llround(scaled), 1LL, kMaxSyncWindows));
-      const std::vector<uint64_t> plan0 =
-          from_rank0({time_up, now >= next_checkpoint, next_state > 0 && now >= next_state, distributed_ ? next_sync : 1});
-      until_sync = sync_windows = plan0[3];
-      last_sync = now;
-      bool last = !sums.more || plan0[0];
-      // The error: from this rank's sums alone when it is the only one, else from all ranks' at checkpoints.
-      const bool measure = !distributed_ || plan0[1] || last;
-      bool reached = false;
-      if (measure) {
-        const ExactStatistics* stats = &state_.stats;
-        if (distributed_) {
-          global_.stats = state_.stats;
-          CollectiveTimer timer(*this, true);
-          coll_.sum(global_.stats);
-          stats = &global_.stats;
-        }
-        const std::vector<double> side_errors = point_side_errors(*stats, emission_, points_);
-        rel = relative_error(side_errors);
-        // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value
-        // from n batches: stop once the error is below the target by that margin, so that the true
-        // error is (measured on the furnace: true / estimated within 0.88 to 1.09 over six seeds) too.
-        const double n = double(sums.batches);
-        const double margin = sums.batches >= 2 ? 1.0 + 1.0 / std::sqrt(2.0 * (n - 1)) : 2.0;
-        reached = params_.target_error > 0 && sums.batches >= kMinBatchesForTarget && rel > 0 && rel * margin <= params_.target_error;
-        last = last || reached;
-        const bool at_checkpoint = plan0[1] || last;
-        if (at_checkpoint || (params_.reference && progress_)) {
-          const Checkpoint c = checkpoint(now, *stats, sums.paths, sums.rays, side_errors);
-          if (c.has_true_error) truth = c.truth.relative_error;
-          if (at_checkpoint) st.history.push_back(c);
-        }
-        if (at_checkpoint) {
-          if (next_checkpoint == 0) next_checkpoint = now;
-          while (next_checkpoint <= now) next_checkpoint *= params_.checkpoint_ratio;
-        }
-      }
-      if (plan0[2] && !last) {
-        state_.seconds = now;
-        const BakeState& all = global_state();
-        if (on_state_ && coll_.rank() == 0) on_state_(all);
-        next_state = seconds_since(t0_) + params_.checkpoint_every;
-      }
+      const Decisions d = decide(now, sums);
+      bool last = !sums.more || d.time_up;
+      // One process measures its error after every window; ranks, at the checkpoints.
+      const bool reached = (!distributed_ || d.checkpoint_due || last) && measure(now, sums, d.checkpoint_due, last);
+      last = last || reached;
+      if (d.state_due && !last) save_state(now);
       BakeProgress p;
       p.paths = sums.paths;
       p.target_paths = params_.paths;
       p.elapsed = now;
       p.time_limit = params_.seconds;
-      p.relative_error = rel;
-      p.true_error = truth;
+      p.relative_error = loop_.rel;
+      p.true_error = loop_.truth;
       p.target_error = params_.target_error;
       p.batches = sums.batches;
       if (!report(p)) break;
-      if (plan0[0]) st.stopped_by = "time";
+      if (d.time_up) st.stopped_by = "time";
       if (reached) st.stopped_by = "target error";
       if (last) break;
     }
@@ -528,6 +551,7 @@ class BakeRun {
   const int scale_exponent_;
   BakeState state_;
   BakeState global_;  // every rank's sums (distributed only): at checkpoints, for the state callback, at the end
+  Loop loop_;
   const size_t window_;
   std::vector<std::vector<double>> buffers_;
   std::vector<BatchCounts> counts_;
