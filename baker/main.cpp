@@ -45,6 +45,7 @@ struct BakeCli {
   std::vector<std::string> outs;
   std::string report_path;
   bool quiet = false, no_compress = false;
+  bool speaks = true;  // false on MPI ranks other than 0, which print nothing
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
   std::string batches;                // --batches A-B
   CLI::Option* paths_opt = nullptr;
@@ -298,7 +299,9 @@ int run_bake_command(const BakeCli& o) {
     const BakeOutcome outcome = run_bake(o.job, cb);
     bar.finish();
     if (outcome.interrupted()) {
-      if (o.job.checkpoint_path.empty())
+      if (!o.speaks)
+        ;
+      else if (o.job.checkpoint_path.empty())
         std::fprintf(stderr, "shbake: interrupted after %llu paths; nothing written\n",
                      static_cast<unsigned long long>(outcome.result.stats.counts.paths));
       else
@@ -507,6 +510,7 @@ int main(int argc, char** argv) {
     o.job.params.collective = c;
     if (c->rank() != 0) {  // rank 0 speaks and writes for all
       o.quiet = true;
+      o.speaks = false;
       o.report_path.clear();
     }
   }

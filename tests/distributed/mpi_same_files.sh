@@ -26,6 +26,24 @@ for np in 1 2 3; do
   echo "mpi: -np $np: the same files as the plain bake"
 done
 
+# Ctrl-C under mpirun (SIGINT to mpirun, which passes it on): rank 0 saves every rank's state,
+# and 3 ranks resume what 2 began, to a plain bake's files.
+# A bake of a few seconds, so that it is still running when stopped.
+long=(bake "$scene" --voxel 50 --paths 12000 --seed 5 --quiet)
+"$shbake" "${long[@]}" --threads 2 --out long.ply --out long.vdb
+mpirun --oversubscribe -np 2 "$shbake" "${long[@]}" --threads 1 --out int.ply --out int.vdb --checkpoint int.part \
+  --checkpoint-every 0.2 >int.log 2>&1 &
+job=$!
+for _ in $(seq 600); do [ -f int.part ] && break; sleep 0.05; done
+[ -f int.part ] || fail "no checkpoint under mpirun after 30 s"
+kill -INT "$job"
+wait "$job" || true
+[ ! -e int.ply ] || fail "an interrupted mpirun bake wrote its .ply"
+mpirun --oversubscribe -np 3 "$shbake" "${long[@]}" --threads 1 --out int.ply --out int.vdb --resume int.part
+cmp long.ply int.ply || fail "stopped under -np 2, resumed under -np 3: the .ply differs"
+/usr/bin/python3 "$src/tests/determinism/compare_vdb.py" long.vdb int.vdb >/dev/null || fail "resumed under -np 3: the .vdb differs"
+echo "mpi: stopped with SIGINT under -np 2, resumed under -np 3: the same files"
+
 # A time budget: the ranks agree to stop, and rank 0 writes once.
 mpirun --oversubscribe -np 2 "$shbake" bake "$scene" --voxel 80 --time 2 --threads 1 --quiet --out time.ply --report time.json
 grep -q '"stopped_by": "time"' time.json || fail "--time under mpirun: not stopped by time"
