@@ -140,6 +140,12 @@ class BakeRun {
     const uint32_t batch_paths =
         state_.batch_paths != 0 ? state_.batch_paths : static_cast<uint32_t>(from_rank0({choose_batch_paths()})[0]);
     state_.batch_paths = batch_paths;
+    if (params_.paths > 0 && params_.first_batch > 0) {
+      const uint64_t plan = (params_.paths + batch_paths - 1) / batch_paths;
+      if (params_.first_batch >= plan)
+        throw std::invalid_argument("--batches from " + std::to_string(params_.first_batch) + ": the plan has " + std::to_string(plan) +
+                                    " (0-" + std::to_string(plan - 1) + ")");
+    }
     BakeStats& st = result_.stats;
     st.batch_paths = batch_paths;
     st.threads = threads_;

@@ -14,9 +14,13 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 scene="$src/scenes/cornell-box/cornell-box.obj"
 fail() { echo "mpi: FAILED: $*"; exit 1; }
-# Vertices and probes, with the adaptive probes' pilots (which the ranks share), glossy enough to
-# exercise every slot kind: the built-in box, subdivided.
-args=(bake "$scene" --voxel 80 --max-edge 200 --paths 3000 --seed 11 --quiet)
+# Vertices and probes, with the adaptive probes' pilots (which the ranks share), on the built-in
+# box with glossy (Phong) walls and a mirror wall (tests/determinism/glossy-mirror.mtl), subdivided:
+# every kind of slot (Lambertian band 0, Phong and mirror up to the order, probes).
+sed 's/^mtllib cornell-box\.mtl$/mtllib glossy-mirror.mtl/' "$scene" >glossy.obj
+cp "$src/tests/determinism/glossy-mirror.mtl" .
+grep -q '^mtllib glossy-mirror.mtl$' glossy.obj || fail "cornell-box.obj no longer names cornell-box.mtl"
+args=(bake glossy.obj --voxel 80 --max-edge 200 --paths 3000 --seed 11 --quiet)
 "$shbake" "${args[@]}" --threads 2 --out plain.ply --out plain.vdb
 for np in 1 2 3; do
   mpirun --oversubscribe -np "$np" "$shbake" "${args[@]}" --threads 1 --out "np$np.ply" --out "np$np.vdb" --report "np$np.json"
