@@ -3,6 +3,7 @@
 layout(binding = 0) uniform sampler2D radiance;
 uniform float exposure;  // a multiplier, 2^stops
 uniform int tone;        // TONE_CLAMP, TONE_REINHARD x/(1+x), TONE_ACES filmic (Narkowicz 2015 fit); the prelude defines them
+uniform int upscale;     // 1: radiance is a smaller frame (dynamic resolution), sampled bilinearly over the viewport
 in vec2 uv;
 out vec4 color;
 
@@ -12,7 +13,7 @@ vec3 srgb_encode(vec3 c) {
 }
 
 void main() {
-  vec3 x = exposure * texelFetch(radiance, ivec2(gl_FragCoord.xy), 0).rgb;
+  vec3 x = exposure * (upscale != 0 ? texture(radiance, uv).rgb : texelFetch(radiance, ivec2(gl_FragCoord.xy), 0).rgb);
   if (tone == TONE_REINHARD) x = x / (1.0 + x);
   else if (tone == TONE_ACES) x = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
   color = vec4(srgb_encode(x), 1.0);

@@ -17,6 +17,7 @@
 #include <openvdb/openvdb.h>
 
 #include "camera.h"
+#include "dynamic_resolution.h"
 #include "image_file.h"
 #include "scene_mesh.h"
 #include "sh.h"
@@ -668,4 +669,54 @@ TEST(Viewer, PngScreenshotWindowAndBenchmark) {
   r = run_shview((dir / "exact.ply").string() + camera_arg(furnace_camera()) + " --size 64x64 --quiet --benchmark 3");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("frames per second"), std::string::npos) << r.output;
+}
+
+// Dynamic resolution (viewer/dynamic_resolution.h) against a frame cost of a + b scale^2 (a fixed
+// part and a part per pixel): while moving it settles on the scale whose frames take the target,
+// within the 1/64 grid it snaps to and the damping's last step (kTolerance 2/64); still frames are
+// at full resolution; the next move starts from the settled scale (before any, from the still
+// frames' time); a cost above the target even at the least scale gives the least scale.
+TEST(Viewer, DynamicResolutionHoldsTheFrameTime) {
+  constexpr double kTarget = 1.0 / 30.0, kFixed = 0.002, kPerPixel = 0.100, kTolerance = 2.0 / 64.0;
+  shview::DynamicResolution dyn(kTarget, 1.0 / 8.0);
+  auto cost = [](double scale, double per_pixel) { return kFixed + per_pixel * scale * scale; };
+  double scale = 1;
+  for (int i = 0; i < 40; ++i) {
+    scale = dyn.next(true);
+    dyn.frame_done(cost(scale, kPerPixel));
+  }
+  const double settled = std::sqrt((kTarget - kFixed) / kPerPixel);  // 0.558
+  EXPECT_NEAR(dyn.next(true), settled, kTolerance);
+  dyn.frame_done(cost(dyn.next(true), kPerPixel));
+  EXPECT_EQ(dyn.next(false), 1.0) << "a still camera gets a full-resolution frame";
+  dyn.frame_done(cost(1.0, kPerPixel));  // a still frame's time does not steer the moving scale
+  EXPECT_NEAR(dyn.next(true), settled, kTolerance) << "the next move starts from the settled scale";
+  // Before any moving frame, a full-resolution frame's time says where to start: sqrt(T / cost(1)).
+  shview::DynamicResolution fresh(kTarget, 1.0 / 8.0);
+  EXPECT_EQ(fresh.next(false), 1.0);
+  fresh.frame_done(cost(1.0, kPerPixel));
+  EXPECT_NEAR(fresh.next(true), std::sqrt(kTarget / cost(1.0, kPerPixel)), 1.0 / 128);
+  shview::DynamicResolution slow(kTarget, 1.0 / 8.0);
+  for (int i = 0; i < 40; ++i) slow.frame_done(cost(slow.next(true), 100.0));
+  EXPECT_EQ(slow.next(true), 1.0 / 8.0);
+}
+
+// The moving benchmark: an orbit with dynamic resolution at a frame time it cannot hold at full
+// resolution (0.01 ms) drops the scale, and reports it.
+TEST(Viewer, MovingBenchmarkReportsTheScale) {
+  const fs::path dir = work_dir();
+  shbake::write_sh_ply((dir / "exact.ply").string(), exact_furnace_mesh(2));
+  const CliRun r = run_shview((dir / "exact.ply").string() + camera_arg(furnace_camera()) +
+                              " --size 320x200 --quiet --benchmark 12 --path orbit --frame-time 0.01");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("moving (orbit)"), std::string::npos) << r.output;
+  double mean = 0, least = 0;
+  const size_t at = r.output.find("scale mean ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  ASSERT_EQ(std::sscanf(r.output.c_str() + at, "scale mean %lf, least %lf", &mean, &least), 2) << r.output;
+  EXPECT_LT(least, 1.0) << r.output;
+  EXPECT_NE(r.output.find("still full-resolution frame"), std::string::npos) << r.output;
+  const CliRun bad = run_shview((dir / "exact.ply").string() + " --quiet --benchmark 2 --path " + (dir / "none.txt").string());
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("cannot open the camera path"), std::string::npos) << bad.output;
 }

@@ -1,12 +1,16 @@
 // The interactive loop, screenshots and the benchmark. See app.h.
 #include "app.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <numeric>
 
+#include "dynamic_resolution.h"
 #include "error.h"
 #include "fly_camera.h"
 #include "hud.h"
@@ -40,8 +44,9 @@ const char* key_help() {
          "  F1                                 heads-up line on or off\n"
          "  F12                                save shview-screenshot.png and .exr\n"
          "  Esc                                quit\n"
-         "The heads-up line (top left, and the title bar): frames per second, mode, display, order, window,\n"
-         "exposure, tone map.";
+         "The heads-up line (top left, and the title bar): frames per second, the render scale and frame time\n"
+         "(while the camera moves, frames are drawn at the scale that holds --frame-time, and at full\n"
+         "resolution once it stops), mode, display, order, window, exposure, tone map.";
 }
 
 namespace {
@@ -59,11 +64,35 @@ shbake::Camera default_camera(const std::array<float, 3>& lo, const std::array<f
   return c;
 }
 
-std::string hud_line(double fps, const ViewSettings& s, int order) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "%.1f fps  %s  %s  order %d  window %s  exposure %+.1f  %s%s", fps, mode_name(s.mode),
+/// `scale` and `frame_ms` (dynamic resolution) are shown when scale > 0.
+std::string hud_line(double fps, const ViewSettings& s, int order, double scale = 0, double frame_ms = 0) {
+  char buf[320];
+  char res[64] = "";
+  if (scale > 0) std::snprintf(res, sizeof res, "  scale %.2f  %.1f ms", scale, frame_ms);
+  std::snprintf(buf, sizeof buf, "%.1f fps%s  %s  %s  order %d  window %s  exposure %+.1f  %s%s", fps, res, mode_name(s.mode),
                 display_name(s.display), order, window_name(s.window), s.exposure_stops, tone_name(s.tone), s.probes ? "  probes" : "");
   return buf;
+}
+
+/// Renders a frame of the window's size at `scale` of its resolution: into `full` at scale 1, else
+/// into `low` (made, or remade when the size changes, with bilinear sampling); returns the target
+/// drawn into. The caller tone-maps it, upscaling when it is `low`.
+const gl::RenderTarget& render_scaled(const Renderer& r, const shbake::Camera& camera, const ViewSettings& s, double scale, int w,
+                                      int h, std::unique_ptr<gl::RenderTarget>& full, std::unique_ptr<gl::RenderTarget>& low) {
+  if (scale >= 1) {
+    if (!full || full->width() != w || full->height() != h) full = std::make_unique<gl::RenderTarget>(w, h, gl::RenderTarget::Format::Float);
+    r.render_linear(*full, camera, s);
+    return *full;
+  }
+  const int lw = std::max(1, int(std::lround(w * scale))), lh = std::max(1, int(std::lround(h * scale)));
+  if (!low || low->width() != lw || low->height() != lh)
+    low = std::make_unique<gl::RenderTarget>(lw, lh, gl::RenderTarget::Format::Float, gl::RenderTarget::Filter::Linear);
+  r.render_linear(*low, camera, s);
+  return *low;
+}
+
+bool same_camera(const shbake::Camera& a, const shbake::Camera& b) {
+  return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fovy_degrees == b.fovy_degrees;
 }
 
 void save_screenshot(const Renderer& r, const gl::RenderTarget& linear, const ViewSettings& s, const std::string& path,
@@ -170,6 +199,91 @@ void run_benchmark(const AppOptions& o, const Renderer& renderer, const ViewSett
   say(buf, false);
 }
 
+/// The benchmark's scripted path: "orbit" swings the eye about the vertical line through the
+/// start's target, 30 degrees either way and back over `frames` frames, at the start's distance,
+/// looking at the target (inside a building it stays where the start is); a file holds one
+/// --camera per line, flown in turn (blank lines and # comments skipped).
+std::vector<shbake::Camera> benchmark_path(const std::string& path, const shbake::Camera& start, int frames) {
+  std::vector<shbake::Camera> out;
+  if (path == "orbit") {
+    const double dx = start.eye[0] - start.target[0], dz = start.eye[2] - start.target[2];
+    for (int i = 0; i < frames; ++i) {
+      const double a = 0.5235987755982988 * std::sin(6.283185307179586 * (i + 0.5) / frames);  // +-30 degrees
+      shbake::Camera c = start;
+      c.eye[0] = start.target[0] + std::cos(a) * dx - std::sin(a) * dz;
+      c.eye[2] = start.target[2] + std::sin(a) * dx + std::cos(a) * dz;
+      out.push_back(c);
+    }
+    return out;
+  }
+  std::ifstream in(path);
+  if (!in) throw shbake::InputError(path, "cannot open the camera path (expected 'orbit' or a file of --camera lines)");
+  std::string line;
+  for (long n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') continue;
+    try {
+      out.push_back(shbake::parse_camera(line));
+    } catch (const std::invalid_argument& e) {
+      throw shbake::InputError(path, n, std::string("expected ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy: ") + e.what());
+    }
+  }
+  if (out.empty()) throw shbake::InputError(path, "no camera in the path file");
+  return out;
+}
+
+/// Renders the start view still at full resolution (timed), then flies o.benchmark_path for
+/// o.benchmark_frames frames with dynamic resolution holding o.frame_target; reports the frame
+/// rate, the mean and least scale, the 99th-percentile frame time and the still frame's time.
+void run_path_benchmark(const AppOptions& o, const Renderer& renderer, const ViewSettings& settings, const shbake::Camera& start,
+                        void (*say)(const std::string&, bool)) {
+  const std::vector<shbake::Camera> path = benchmark_path(o.benchmark_path, start, o.benchmark_frames);
+  std::unique_ptr<gl::RenderTarget> full, low;
+  gl::RenderTarget bytes(o.width, o.height, gl::RenderTarget::Format::Byte);
+  auto frame = [&](const shbake::Camera& c, double scale) {
+    const gl::RenderTarget& t = render_scaled(renderer, c, settings, scale, o.width, o.height, full, low);
+    bytes.bind();
+    renderer.tone_map(t, settings, scale < 1);
+    gl::finish();
+  };
+  frame(start, 1.0);  // warm-up: shader compilation and first uploads are not frames
+  // A still full-resolution frame, timed (as a user looks before moving: it seeds the scale).
+  DynamicResolution dyn(o.frame_target > 0 ? o.frame_target : 1e9);
+  dyn.next(false);
+  const auto s0 = std::chrono::steady_clock::now();
+  frame(start, 1.0);
+  const double still = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+  dyn.frame_done(still);
+  std::vector<double> times, scales;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0;
+  for (int i = 0; i < o.benchmark_frames; ++i) {
+    const double scale = o.frame_target > 0 ? dyn.next(true) : 1.0;
+    const auto f0 = std::chrono::steady_clock::now();
+    frame(path[size_t(i) % path.size()], scale);
+    const auto now = std::chrono::steady_clock::now();
+    times.push_back(std::chrono::duration<double>(now - f0).count());
+    scales.push_back(scale);
+    dyn.frame_done(times.back());
+    if (std::chrono::duration<double>(now - last).count() > 1.0) {
+      say("benchmark: frame " + std::to_string(i + 1) + " of " + std::to_string(o.benchmark_frames), true);
+      last = now;
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<double> sorted = times;
+  std::sort(sorted.begin(), sorted.end());
+  const double p99 = sorted[std::min(sorted.size() - 1, size_t(std::ceil(0.99 * double(sorted.size()))) - 1)];
+  const double mean_scale = std::accumulate(scales.begin(), scales.end(), 0.0) / double(scales.size());
+  const double min_scale = *std::min_element(scales.begin(), scales.end());
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "benchmark: %d frames at %dx%d moving (%s), %s mode, order %d: %.3f s, %.2f frames per second; scale mean %.3f, "
+                "least %.3f; frame time p99 %.1f ms; still full-resolution frame %.3f s",
+                o.benchmark_frames, o.width, o.height, o.benchmark_path == "orbit" ? "orbit" : "camera path", mode_name(settings.mode),
+                renderer.order(settings.mode), seconds, o.benchmark_frames / seconds, mean_scale, min_scale, 1e3 * p99, still);
+  say(buf, false);
+}
+
 /// The length of the diagonal of the renderer's bounds.
 double bounds_diagonal(const Renderer& renderer) {
   const auto& lo = renderer.bounds_lo();
@@ -191,6 +305,7 @@ class Interactive {
         say_(say),
         fly_(start, 0.25 * bounds_diagonal(renderer)),
         hud_(shader_dir),
+        dyn_(o.frame_target > 0 ? o.frame_target : 1e9),
         last_time_(window.time_seconds()),
         fps_time_(last_time_) {}
 
@@ -269,18 +384,25 @@ class Interactive {
     return now;
   }
 
-  /// Draws a frame into the window; false (nothing drawn) while it is minimised.
+  /// Draws a frame into the window; false (nothing drawn) while it is minimised. While the camera
+  /// moves, at the scale that holds the frame-time target (dynamic_resolution.h); when it stops,
+  /// at full resolution.
   bool draw() {
     int w = 0, h = 0;
     window_.framebuffer_size(w, h);
     if (w <= 0 || h <= 0) return false;
-    if (!linear_ || linear_->width() != w || linear_->height() != h)
-      linear_ = std::make_unique<gl::RenderTarget>(w, h, gl::RenderTarget::Format::Float);
-    renderer_.render_linear(*linear_, fly_.camera(), settings_);
+    const shbake::Camera camera = fly_.camera();
+    const bool moving = !same_camera(camera, last_camera_);
+    last_camera_ = camera;
+    const double scale = o_.frame_target > 0 ? dyn_.next(moving) : 1.0;
+    const double t0 = window_.time_seconds();
+    const gl::RenderTarget& target = render_scaled(renderer_, camera, settings_, scale, w, h, linear_, low_);
     gl::bind_window_framebuffer(w, h);
-    renderer_.tone_map(*linear_, settings_);
-    if (show_hud_) hud_.draw(hud_line(fps_, settings_, renderer_.order(settings_.mode)), w, h);
+    renderer_.tone_map(target, settings_, scale < 1);
+    if (show_hud_) hud_.draw(hud_line(fps_, settings_, renderer_.order(settings_.mode), scale, 1e3 * frame_seconds_), w, h);
     window_.swap_buffers();
+    frame_seconds_ = window_.time_seconds() - t0;
+    dyn_.frame_done(frame_seconds_);
     return true;
   }
 
@@ -292,7 +414,10 @@ class Interactive {
   FlyCamera fly_;
   const Hud hud_;
   bool show_hud_ = true;
-  std::unique_ptr<gl::RenderTarget> linear_;
+  std::unique_ptr<gl::RenderTarget> linear_, low_;  // full-resolution frame (F12 saves it), lower-resolution one
+  DynamicResolution dyn_;
+  shbake::Camera last_camera_;
+  double frame_seconds_ = 0;
   double last_time_, fps_time_, fps_ = 0;
   int fps_frames_ = 0, frames_ = 0;
 };
@@ -320,7 +445,10 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
     return;
   }
   if (o.benchmark_frames > 0) {
-    run_benchmark(o, renderer, settings, start, say);
+    if (o.benchmark_path.empty())
+      run_benchmark(o, renderer, settings, start, say);
+    else
+      run_path_benchmark(o, renderer, settings, start, say);
     return;
   }
   Interactive(o, window, renderer, settings, start, shader_dir, say).run();

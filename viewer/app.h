@@ -16,6 +16,11 @@ struct AppOptions {
   int width = 1280, height = 720;
   std::string screenshot;  // .exr or .png: render one frame offscreen and exit
   int benchmark_frames = 0;
+  /// With benchmark_frames: "" renders the start view still; "orbit" or a file of cameras (one
+  /// --camera per line) flies that path with dynamic resolution on.
+  std::string benchmark_path;
+  /// The frame time dynamic resolution holds while the camera moves (seconds; 0: always full).
+  double frame_target = 1.0 / 30.0;
   int quit_after_frames = 0;  // interactive: close the window after this many frames (0: never)
   ViewSettings settings;
   bool hud_in_screenshot = false;  // draw the heads-up line into a PNG screenshot too

@@ -142,12 +142,15 @@ Texture3D::Texture3D(int width, int height, int depth, int channels, const float
 
 void Texture3D::bind(int unit) const { glBindTextureUnit(unit, texture_.id()); }
 
-RenderTarget::RenderTarget(int width, int height, Format format) : width_(width), height_(height), format_(format) {
+RenderTarget::RenderTarget(int width, int height, Format format, Filter filter) : width_(width), height_(height), format_(format) {
   GLuint color = 0, depth = 0, fbo = 0;
   glCreateTextures(GL_TEXTURE_2D, 1, &color);
   glTextureStorage2D(color, 1, format == Format::Float ? GL_RGBA32F : GL_RGBA8, width, height);
-  glTextureParameteri(color, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTextureParameteri(color, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  const GLint f = filter == Filter::Linear ? GL_LINEAR : GL_NEAREST;
+  glTextureParameteri(color, GL_TEXTURE_MIN_FILTER, f);
+  glTextureParameteri(color, GL_TEXTURE_MAG_FILTER, f);
+  glTextureParameteri(color, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(color, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   color_ = Handle(color, delete_texture);
   glCreateRenderbuffers(1, &depth);
   glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT32F, width, height);

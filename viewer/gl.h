@@ -116,8 +116,11 @@ class Texture3D {
 class RenderTarget {
  public:
   enum class Format { Float, Byte };
+  /// How its colour texture is sampled: Nearest (texelFetch at the same pixel), or Linear
+  /// (bilinear, for a low-resolution frame stretched over the window: dynamic_resolution.h).
+  enum class Filter { Nearest, Linear };
   RenderTarget() = default;
-  RenderTarget(int width, int height, Format format);
+  RenderTarget(int width, int height, Format format, Filter filter = Filter::Nearest);
   /// Draws into it from now on, with the viewport set to its size.
   void bind() const;
   void bind_color_texture(int unit) const;

@@ -34,6 +34,14 @@ int main(int argc, char** argv) {
   app.add_option("--size", size_text, "Window or image size WxH")->capture_default_str();
   app.add_option("--screenshot", o.screenshot, "Render one frame offscreen to OUT.exr (linear float) or OUT.png (tone mapped) and exit");
   app.add_option("--benchmark", o.benchmark_frames, "Render N frames offscreen at --size and print frames per second")->check(CLI::PositiveNumber);
+  app.add_option("--path", o.benchmark_path,
+                 "With --benchmark: fly 'orbit' (30 degrees either way about the start's target) or a file of --camera lines, "
+                 "with dynamic resolution on, and print fps, the mean and least scale and the p99 frame time");
+  double frame_ms = 1e3 * o.frame_target;
+  app.add_option("--frame-time", frame_ms,
+                 "Frame time in ms that dynamic resolution holds while the camera moves (0: always full resolution)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--mode", mode_text, "vertex or volume (default: the first file's)");
   app.add_option("--display", display_text, "radiance, irradiance, error or validity")->capture_default_str();
   app.add_option("--window", window_text, "Ringing window on the SH bands: none, hann or lanczos")->capture_default_str();
@@ -74,6 +82,9 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--size " + size_text + ": expected WxH, for example 1280x720");
     if (!o.screenshot.empty() && !o.screenshot.ends_with(".exr") && !o.screenshot.ends_with(".png"))
       throw std::invalid_argument("--screenshot " + o.screenshot + ": expected a .exr or .png file name");
+    o.frame_target = frame_ms * 1e-3;
+    if (!o.benchmark_path.empty() && o.benchmark_frames == 0)
+      throw std::invalid_argument("--path " + o.benchmark_path + ": needs --benchmark N (the frames to fly)");
     o.settings.window = parse_window(window_text);
     o.settings.tone = parse_tone(tone_text);
     if (mode_text.empty()) o.settings.mode = o.ply_path.empty() ? Mode::Volume : Mode::Vertex;

@@ -43,11 +43,12 @@ void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camer
   if (settings.probes && volume_) volume_->draw_probes(view);
 }
 
-void Renderer::tone_map(const gl::RenderTarget& linear, const ViewSettings& settings) const {
+void Renderer::tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale) const {
   gl::set_state(gl::Depth::Off, gl::Cull::None);
   tone_program_.use();
   tone_program_.set("exposure", static_cast<float>(std::exp2(settings.exposure_stops)));
   tone_program_.set("tone", static_cast<int>(settings.tone));
+  tone_program_.set("upscale", upscale ? 1 : 0);
   linear.bind_color_texture(0);
   gl::draw_triangles(3);
 }

@@ -22,8 +22,9 @@ class Renderer {
   const std::array<float, 3>& bounds_hi() const { return hi_; }
   /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target.
   void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const;
-  /// Exposure, tone map and sRGB from linear into the bound framebuffer (width x height of linear).
-  void tone_map(const gl::RenderTarget& linear, const ViewSettings& settings) const;
+  /// Exposure, tone map and sRGB from linear into the bound framebuffer: of linear's size, pixel
+  /// for pixel, or with `upscale` of any size, linear sampled bilinearly (a Filter::Linear target).
+  void tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale = false) const;
 
  private:
   std::unique_ptr<VertexMode> vertex_;
