@@ -12,6 +12,10 @@ struct FrameView {
   std::array<float, 16> view_proj{};  // column major, world to clip
   std::array<float, 3> eye{};
   ViewSettings settings;
+  /// Draw depth first and shade only the visible fragment of each pixel (two geometry passes, one
+  /// shading per pixel); false: one pass with the depth test (the same picture, the nearest
+  /// fragment wins), cheaper when the pixels are few and the geometry many (dynamic resolution).
+  bool depth_prepass = true;
 };
 
 /// The projection of glm::perspective(fovy, width / height, ...) with reversed, infinite depth, times

@@ -34,10 +34,12 @@ int Renderer::order(Mode m) const {
   return volume_ ? volume_->order() : -1;
 }
 
-void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const {
+void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings,
+                             bool depth_prepass) const {
   target.bind();
   gl::clear(0, 0, 0, 1);
-  const FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
+  FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
+  view.depth_prepass = depth_prepass;
   if (settings.mode == Mode::Vertex && vertex_) vertex_->draw(view);
   if (settings.mode == Mode::Volume && volume_) volume_->draw(view);
   if (settings.probes && volume_) volume_->draw_probes(view);

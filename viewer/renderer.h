@@ -21,7 +21,9 @@ class Renderer {
   const std::array<float, 3>& bounds_lo() const { return lo_; }
   const std::array<float, 3>& bounds_hi() const { return hi_; }
   /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target.
-  void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const;
+  /// `depth_prepass` as FrameView's (false only for low-resolution moving frames).
+  void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings,
+                     bool depth_prepass = true) const;
   /// Exposure, tone map and sRGB from linear into the bound framebuffer: of linear's size, pixel
   /// for pixel, or with `upscale` of any size, linear sampled bilinearly (a Filter::Linear target).
   void tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale = false) const;

@@ -34,12 +34,14 @@ VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir
 void VertexMode::draw(const FrameView& view) const {
   positions_.bind(0);
   faces_.bind(1);
-  // Depth first, then the SH only at the visible fragment of each pixel.
-  gl::set_state(gl::Depth::DepthOnly, gl::Cull::Back);
-  depth_program_.use();
-  depth_program_.set_mat4("view_proj", view.view_proj.data());
-  gl::draw_triangles(3 * face_count_);
-  gl::set_state(gl::Depth::Equal, gl::Cull::Back);
+  // Depth first, then the SH only at the visible fragment of each pixel (or one pass: FrameView).
+  if (view.depth_prepass) {
+    gl::set_state(gl::Depth::DepthOnly, gl::Cull::Back);
+    depth_program_.use();
+    depth_program_.set_mat4("view_proj", view.view_proj.data());
+    gl::draw_triangles(3 * face_count_);
+  }
+  gl::set_state(view.depth_prepass ? gl::Depth::Equal : gl::Depth::Test, gl::Cull::Back);
   program_.use();
   program_.set_mat4("view_proj", view.view_proj.data());
   program_.set_vec3("eye", view.eye.data());

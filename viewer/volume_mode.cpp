@@ -74,12 +74,15 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
 void VolumeMode::draw(const FrameView& view) const {
   positions_.bind(0);
   faces_.bind(1);
-  // Depth first, then the probe gathering only at the visible fragment of each pixel.
-  gl::set_state(gl::Depth::DepthOnly, gl::Cull::None);
-  depth_program_.use();
-  depth_program_.set_mat4("view_proj", view.view_proj.data());
-  gl::draw_triangles(3 * face_count_);
-  gl::set_state(gl::Depth::Equal, gl::Cull::None);
+  // Depth first, then the probe gathering only at the visible fragment of each pixel (or one
+  // pass: FrameView).
+  if (view.depth_prepass) {
+    gl::set_state(gl::Depth::DepthOnly, gl::Cull::None);
+    depth_program_.use();
+    depth_program_.set_mat4("view_proj", view.view_proj.data());
+    gl::draw_triangles(3 * face_count_);
+  }
+  gl::set_state(view.depth_prepass ? gl::Depth::Equal : gl::Depth::Test, gl::Cull::None);
   const gl::Program& p = surface_program_;
   p.use();
   p.set_mat4("view_proj", view.view_proj.data());
