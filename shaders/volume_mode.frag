@@ -35,6 +35,19 @@ vec3 probe_coefficient(ivec3 idx, int k) {
   return texelFetch(probe_coeffs, t, 0).rgb;
 }
 
+// The fragment's interpolated incident field (a global, not a parameter: an inout array would be
+// copied at every call).
+vec3 C[SH_COUNT];
+
+// C += wt times probe idx's coefficients; with cosine_only, not those of the bands the cosine
+// lobe gives no weight.
+void add_probe(ivec3 idx, float wt, bool cosine_only) {
+  for (int l = 0; l <= SH_ORDER; ++l) {
+    if (cosine_only && SH_COSINE[l] == 0.0) continue;
+    for (int k = l * l; k < (l + 1) * (l + 1); ++k) C[k] += wt * probe_coefficient(idx, k);
+  }
+}
+
 void main() {
   vec3 w = normalize(eye - world_pos);
   bool front = dot(face_normal, w) > 0.0;
@@ -45,7 +58,11 @@ void main() {
   vec3 g = world_pos / voxel - vec3(grid_min);
   ivec3 base = ivec3(floor(g));
   vec3 f = g - vec3(base);
-  vec3 C[SH_COUNT];
+  // The cosine lobe alone (a Lambertian surface, or the irradiance, error and validity displays)
+  // reads no band whose factor A_l is zero: every odd l >= 3, exactly (common/sh.h
+  // clamped_cosine_factors), so skipping their texels changes no pixel. Mirrors and Phong lobes
+  // read every band.
+  bool cosine_only = display != DISPLAY_RADIANCE || (mat.params.y < 0.5 && all(equal(mat.ks.rgb, vec3(0.0))));
   for (int k = 0; k < SH_COUNT; ++k) C[k] = vec3(0.0);
   float weight_sum = 0.0;
   for (int corner = 0; corner < 8; ++corner) {
@@ -60,7 +77,7 @@ void main() {
     float wt = tw.x * tw.y * tw.z;
     if (wt <= 0.0) continue;
     weight_sum += wt;
-    for (int k = 0; k < SH_COUNT; ++k) C[k] += wt * probe_coefficient(idx, k);
+    add_probe(idx, wt, cosine_only);
   }
   if (weight_sum <= 0.0) {
     // None of the eight is usable (a corner beside a solid, where probes are left out): widen to
@@ -77,7 +94,7 @@ void main() {
       float wt = tw.x * tw.y * tw.z;
       if (wt <= 0.0) continue;
       weight_sum += wt;
-      for (int k = 0; k < SH_COUNT; ++k) C[k] += wt * probe_coefficient(idx, k);
+      add_probe(idx, wt, cosine_only);
     }
   }
   if (weight_sum <= 0.0) {
