@@ -1,43 +1,13 @@
 // The bake fingerprint. See fingerprint.h.
 #include "fingerprint.h"
 
-#include <cstdint>
 #include <cstdio>
-#include <type_traits>
+
+#include "fnv_hash.h"
 
 namespace shbake {
 
 namespace {
-
-/// 64-bit FNV-1a over bytes (Fowler, Noll, Vo): not cryptographic, but any accidental change of a
-/// scene or of its points changes it but for a 2^-64 chance.
-class Hasher {
- public:
-  void bytes(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ p[i]) * 0x100000001b3ULL;
-  }
-  template <class T>
-  void vector(const std::vector<T>& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const uint64_t n = v.size();
-    bytes(&n, sizeof n);
-    bytes(v.data(), v.size() * sizeof(T));
-  }
-  template <class T>
-  void value(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    bytes(&v, sizeof v);
-  }
-  std::string hex() const {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h_));
-    return buf;
-  }
-
- private:
-  uint64_t h_ = 0xcbf29ce484222325ULL;
-};
 
 /// A double as the shortest text that reads back to the same bits.
 std::string exact(double v) {
@@ -49,7 +19,7 @@ std::string exact(double v) {
 }  // namespace
 
 std::string BakeFingerprint::digest() const {
-  Hasher h;
+  FnvHash h;
   for (const auto& [name, value] : settings) {
     h.bytes(name.data(), name.size() + 1);
     h.bytes(value.data(), value.size() + 1);
@@ -92,7 +62,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--dering", job.dering ? "yes" : "no"},
       {"--dering-directions", exact(job.dering_params.directions_per_coefficient)},
   };
-  Hasher s;
+  FnvHash s;
   s.vector(scene.positions);
   s.vector(scene.triangles);
   s.vector(scene.triangle_material);
@@ -104,7 +74,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
     s.value(m.mirror);
   }
   f.scene_hash = s.hex();
-  Hasher q;
+  FnvHash q;
   q.value(points.order);
   q.vector(points.position);
   q.vector(points.normal);

@@ -1,6 +1,7 @@
 // Partial and checkpoint files. See partial_file.h.
 #include "partial_file.h"
 
+#include <bit>
 #include <cstring>
 #include <fstream>
 
@@ -8,6 +9,7 @@
 
 #include "atomic_file.h"
 #include "error.h"
+#include "fnv_hash.h"
 
 namespace shbake {
 
@@ -17,19 +19,6 @@ constexpr char kMagic[] = "shbake-partial 1\n";
 constexpr size_t kMagicSize = sizeof(kMagic) - 1;
 /// A header larger than this is not one of ours (it holds settings and ranges, not data).
 constexpr uint64_t kMaxHeaderBytes = uint64_t(1) << 30;
-
-/// FNV-1a 64 over the file's bytes as they are written or read, for its last eight bytes.
-class FileHash {
- public:
-  void add(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) h_ = (h_ ^ p[i]) * 0x100000001b3ULL;
-  }
-  uint64_t value() const { return h_; }
-
- private:
-  uint64_t h_ = 0xcbf29ce484222325ULL;
-};
 
 // The files are little-endian: the machines shbake runs on are (x86-64, arm64 Linux).
 static_assert(std::endian::native == std::endian::little, "partial files are written little-endian");
@@ -104,10 +93,10 @@ PartialFile from_header(const nlohmann::json& h, const std::string& path) {
 void write_partial(const std::string& path, const PartialFile& partial) {
   AtomicFile file(path);
   std::ostream& out = file.stream();
-  FileHash hash;
+  FnvHash hash;  // over the file's bytes as they are written or read, for its last eight bytes
   auto put = [&](const void* data, size_t n) {
     out.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
-    hash.add(data, n);
+    hash.bytes(data, n);
   };
   put(kMagic, kMagicSize);
   const std::string header = header_json(partial).dump();
@@ -126,11 +115,11 @@ PartialFile read_partial(const std::string& path) {
   if (!in) throw InputError(path, "cannot open the partial file");
   const uint64_t size = static_cast<uint64_t>(in.tellg());
   in.seekg(0);
-  FileHash hash;
+  FnvHash hash;  // over the file's bytes as they are written or read, for its last eight bytes
   auto get = [&](void* data, size_t n, const char* what) {
     if (!in.read(static_cast<char*>(data), static_cast<std::streamsize>(n)))
       throw InputError(path, std::string("truncated: the file ends inside its ") + what + " (" + std::to_string(size) + " bytes)");
-    hash.add(data, n);
+    hash.bytes(data, n);
   };
   char magic[kMagicSize];
   get(magic, kMagicSize, "first line");
