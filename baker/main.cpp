@@ -386,7 +386,7 @@ int job_of_partial(const PartialFile& p, const MergeCli& m, BakeCli& o) {
 /// `shbake merge PART... --out FILE...`: adds farm partials into the files of one bake.
 int run_merge_command(const MergeCli& m) {
   try {
-    const PartialFile first = read_partial(m.partials.front());
+    const PartialFile first = read_partial(m.partials.front(), true);  // its command line; merge_partials reads the sums
     BakeCli o;
     if (const int bad = job_of_partial(first, m, o)) return bad;
     MergeReport report;

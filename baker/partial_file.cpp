@@ -65,7 +65,8 @@ nlohmann::json header_json(const PartialFile& p) {
           {"counts", counts_json(p.state.counts)}};
 }
 
-PartialFile from_header(const nlohmann::json& h, const std::string& path) {
+/// The header's contents; the sums are allocated (zero) only with `sums`.
+PartialFile from_header(const nlohmann::json& h, const std::string& path, bool sums) {
   PartialFile p;
   p.kind = h.at("kind");
   for (const auto& s : h.at("settings")) p.fingerprint.settings.emplace_back(s.at(0), s.at(1));
@@ -83,7 +84,7 @@ PartialFile from_header(const nlohmann::json& h, const std::string& path) {
   const uint64_t count = h.at("count");
   if (count != p.state.done.size())
     throw InputError(path, "it counts " + std::to_string(count) + " batches but lists " + std::to_string(p.state.done.size()));
-  p.state.stats = ExactStatistics(h.at("slots").get<size_t>(), h.at("scale_exponent").get<int>());
+  p.state.stats = ExactStatistics(sums ? h.at("slots").get<size_t>() : 0, h.at("scale_exponent").get<int>());
   p.state.stats.set_count(count);
   return p;
 }
@@ -110,7 +111,7 @@ void write_partial(const std::string& path, const PartialFile& partial) {
   file.commit();
 }
 
-PartialFile read_partial(const std::string& path) {
+PartialFile read_partial(const std::string& path, bool header_only) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(path, "cannot open the partial file");
   const uint64_t size = static_cast<uint64_t>(in.tellg());
@@ -131,16 +132,20 @@ PartialFile read_partial(const std::string& path) {
   std::string header(n, '\0');
   get(header.data(), n, "header");
   PartialFile p;
+  uint64_t slots = 0;
   try {
-    p = from_header(nlohmann::json::parse(header), path);
+    const nlohmann::json h = nlohmann::json::parse(header);
+    p = from_header(h, path, !header_only);
+    slots = h.at("slots");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path, std::string("damaged header: ") + e.what());
   }
-  auto& limbs = p.state.stats.mutable_limbs();
-  const uint64_t expected = kMagicSize + sizeof n + n + limbs.size() * sizeof(uint64_t) + sizeof(uint64_t);
+  const uint64_t expected = kMagicSize + sizeof n + n + slots * ExactStatistics::kLimbs * sizeof(uint64_t) + sizeof(uint64_t);
   if (size != expected)
     throw InputError(path, (size < expected ? "truncated: " : "damaged: ") + std::to_string(size) + " bytes where its header implies " +
                                std::to_string(expected));
+  if (header_only) return p;
+  auto& limbs = p.state.stats.mutable_limbs();
   get(limbs.data(), limbs.size() * sizeof(uint64_t), "sums");
   uint64_t stored = 0;
   if (!in.read(reinterpret_cast<char*>(&stored), sizeof stored)) throw InputError(path, "truncated: no closing hash");

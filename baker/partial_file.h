@@ -31,7 +31,9 @@ struct PartialFile {
 /// Writes atomically (a temporary file renamed into place). Throws InputError naming the file.
 void write_partial(const std::string& path, const PartialFile& partial);
 
-/// Reads and checks one. Throws InputError naming the file and what is wrong with it.
-PartialFile read_partial(const std::string& path);
+/// Reads and checks one. Throws InputError naming the file and what is wrong with it. With
+/// `header_only`, stops after the header and the file's length (the sums are not read, nor the
+/// closing hash checked: what `shbake merge` needs to rebuild the job before it reads them all).
+PartialFile read_partial(const std::string& path, bool header_only = false);
 
 }  // namespace shbake
