@@ -140,8 +140,7 @@ class BakeRun {
     const uint32_t batch_paths =
         state_.batch_paths != 0 ? state_.batch_paths : static_cast<uint32_t>(from_rank0({choose_batch_paths()})[0]);
     state_.batch_paths = batch_paths;
-    if (params_.paths > 0 && params_.first_batch > 0) {
-      const uint64_t plan = (params_.paths + batch_paths - 1) / batch_paths;
+    if (const uint64_t plan = plan_batches(params_.paths, batch_paths); plan > 0 && params_.first_batch > 0) {
       if (params_.first_batch >= plan)
         throw std::invalid_argument("--batches from " + std::to_string(params_.first_batch) + ": the plan has " + std::to_string(plan) +
                                     " (0-" + std::to_string(plan - 1) + ")");
@@ -159,7 +158,7 @@ class BakeRun {
     if (estimator_->adapts() && !run_pilots(batch_paths)) return interrupted();
     run_batches(batch_paths);
     if (st.interrupted) return interrupted();
-    summarise();
+    summarise(seconds_since(t0_));
     return std::move(result_);
   }
 
@@ -169,9 +168,8 @@ class BakeRun {
     state_ = std::move(state);
     result_.stats.batch_paths = state_.batch_paths;
     result_.stats.threads = threads_;
-    summarise();
-    result_.stats.seconds = state_.seconds;
     result_.stats.stopped_by = "merge";
+    summarise(state_.seconds);  // the partials' seconds, summed
     return std::move(result_);
   }
 
@@ -204,15 +202,24 @@ class BakeRun {
     return std::move(result_);
   }
 
+  /// Every rank's statistics summed into global_.stats (the rank's own when it is the only one):
+  /// collective.
+  const ExactStatistics& global_stats() {
+    if (!distributed_) return state_.stats;
+    global_.stats = state_.stats;
+    CollectiveTimer timer(*this, true);
+    coll_.sum(global_.stats);
+    return global_.stats;
+  }
+
   /// Every rank's state summed (the rank's own when it is the only one): collective.
   const BakeState& global_state() {
     if (!distributed_) return state_;
-    global_ = state_;
-    {
-      CollectiveTimer timer(*this, true);
-      coll_.sum(global_.stats);
-    }
+    global_stats();
     global_.counts = summed(state_.counts);
+    global_.batch_paths = state_.batch_paths;
+    global_.seconds = state_.seconds;
+    global_.done = state_.done;
     coll_.join(global_.done);
     return global_;
   }
@@ -333,7 +340,7 @@ class BakeRun {
       for (uint64_t b = 0; b < kPilotBatches; b += window_ * coll_.size()) {
         ids.clear();
         for (uint64_t k = b; k < std::min<uint64_t>(b + window_ * coll_.size(), kPilotBatches); ++k)
-          if (int(k % coll_.size()) == coll_.rank()) ids.push_back(round * kPilotBatches + k);
+          if (mine(k)) ids.push_back(round * kPilotBatches + k);
         run_window(pilot_seed, ids, pilot_paths, pilot, result_.stats.pilot, nullptr);
         BakeProgress p;
         p.paths = result_.stats.pilot.paths * coll_.size();
@@ -426,13 +433,7 @@ class BakeRun {
   /// The error of every rank's batches (one process: its own), with a history checkpoint when
   /// one is due or the bake ends; true when the target error is reached.
   bool measure(double now, const WindowSums& sums, bool checkpoint_due, bool last) {
-    const ExactStatistics* stats = &state_.stats;
-    if (distributed_) {
-      global_.stats = state_.stats;
-      CollectiveTimer timer(*this, true);
-      coll_.sum(global_.stats);
-      stats = &global_.stats;
-    }
+    const ExactStatistics* stats = &global_stats();
     const std::vector<double> side_errors = point_side_errors(*stats, emission_, points_);
     loop_.rel = relative_error(side_errors);
     // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value
@@ -468,7 +469,8 @@ class BakeRun {
   /// ranks, they meet about once a second, rank 0's clock and caller decide for all, and the error
   /// (which needs every rank's sums) is measured at the checkpoints only (docs/DISTRIBUTED.md).
   void run_batches(uint32_t batch_paths) {
-    const uint64_t plan = params_.paths > 0 ? (params_.paths + batch_paths - 1) / batch_paths : ~0ULL;
+    const uint64_t planned = plan_batches(params_.paths, batch_paths);
+    const uint64_t plan = planned > 0 ? planned : ~0ULL;
     const uint64_t end = params_.last_batch < plan ? params_.last_batch + 1 : plan;
     uint64_t next = params_.first_batch;
     loop_ = Loop{};
@@ -505,16 +507,17 @@ class BakeRun {
     }
   }
 
-  /// Means (emission added), standard errors, the error figures and the truth at the end.
-  void summarise() {
+  /// Means (emission added), standard errors, the error figures and the truth at the end, for a
+  /// bake that took `seconds`.
+  void summarise(double seconds) {
     BakeStats& st = result_.stats;
     if (distributed_) {
       state_ = BakeState(global_state());
       st.pilot = summed(st.pilot);
     }
     const ExactStatistics& stats = state_.stats;
-    st.seconds = seconds_since(t0_);
-    state_.seconds = st.seconds;
+    st.seconds = seconds;
+    state_.seconds = seconds;
     st.batches = stats.count();
     st.counts = state_.counts;
     result_.mean.resize(slots_);

@@ -140,6 +140,10 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
 /// batch is run. Throws std::invalid_argument when the state does not fit the points.
 BakeResult summarise_state(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, BakeState state);
 
+/// Batches in the plan of a bake of `paths` light paths (0: open-ended, a time or error budget)
+/// in batches of `batch_paths`.
+inline uint64_t plan_batches(uint64_t paths, uint32_t batch_paths) { return paths > 0 ? (paths + batch_paths - 1) / batch_paths : 0; }
+
 /// The exponent e of the exact statistics' scale 2^e for a scene (bake.cpp).
 int statistics_scale_exponent(const TraceContext& ctx);
 

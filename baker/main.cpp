@@ -49,7 +49,6 @@ struct BakeCli {
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
   std::string batches;                // --batches A-B
   CLI::Option* paths_opt = nullptr;
-  CLI::Option* checkpoint_every_opt = nullptr;
 };
 
 /// Registers the bake's options on `app`, bound to the job's fields (whose defaults are the job's).
@@ -109,9 +108,9 @@ void add_distribution_options(CLI::App& app, BakeCli& o) {
                  "says what is baked)");
   app.add_option("--checkpoint", o.job.checkpoint_path,
                  "Save the bake's state to this file every --checkpoint-every seconds and on Ctrl-C, for --resume");
-  o.checkpoint_every_opt = app.add_option("--checkpoint-every", o.job.params.checkpoint_every, "Seconds between checkpoints")
-                               ->check(cli::positive())
-                               ->default_val(60.0);
+  app.add_option("--checkpoint-every", o.job.params.checkpoint_every, "Seconds between checkpoints")
+      ->check(cli::positive())
+      ->default_val(60.0);
   app.add_option("--resume", o.job.resume_path,
                  "Continue from a checkpoint of this same bake (same scene and settings; --time counts the time before it)")
       ->check(CLI::ExistingFile);
@@ -299,12 +298,10 @@ int run_bake_command(const BakeCli& o) {
     const BakeOutcome outcome = run_bake(o.job, cb);
     bar.finish();
     if (outcome.interrupted()) {
-      if (!o.speaks)
-        ;
-      else if (o.job.checkpoint_path.empty())
+      if (o.speaks && o.job.checkpoint_path.empty())
         std::fprintf(stderr, "shbake: interrupted after %llu paths; nothing written\n",
                      static_cast<unsigned long long>(outcome.result.stats.counts.paths));
-      else
+      else if (o.speaks)
         std::fprintf(stderr, "shbake: interrupted; state saved to %s (the same command with --resume %s continues)\n",
                      o.job.checkpoint_path.c_str(), o.job.checkpoint_path.c_str());
       return 130;

@@ -104,7 +104,7 @@ PartialFile make_partial(const BakeJob& job, const BakeFingerprint& f, const cha
   p.fingerprint = f;
   p.args = job.command_line;
   p.cwd = job.scene_dir.empty() ? std::filesystem::current_path().string() : job.scene_dir;
-  p.plan_batches = job.params.paths > 0 ? (job.params.paths + state.batch_paths - 1) / state.batch_paths : 0;
+  p.plan_batches = plan_batches(job.params.paths, state.batch_paths);
   p.state = state;
   return p;
 }
