@@ -1,22 +1,12 @@
 // The bake fingerprint. See fingerprint.h.
 #include "fingerprint.h"
 
-#include <cstdio>
 
 #include "fnv_hash.h"
+#include "number_format.h"
 
 namespace shbake {
 
-namespace {
-
-/// A double as the shortest text that reads back to the same bits.
-std::string exact(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-}  // namespace
 
 std::string BakeFingerprint::digest() const {
   FnvHash h;
@@ -40,27 +30,27 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--seed", std::to_string(p.seed)},
       {"--paths", std::to_string(p.paths)},
       {"--batch-paths", std::to_string(p.batch_paths)},
-      {"--max-edge", exact(job.max_edge)},
+      {"--max-edge", format_double(job.max_edge)},
       {"vertices (.ply)", job.vertices ? "yes" : "no"},
       {"probes (.vdb)", job.probes ? "yes" : "no"},
-      {"--voxel", job.probes ? exact(voxel) : "-"},
-      {"--clearance", exact(job.probe.clearance_fraction)},
+      {"--voxel", job.probes ? format_double(voxel) : "-"},
+      {"--clearance", format_double(job.probe.clearance_fraction)},
       {"probe test rays", std::to_string(job.probe.test_rays)},
-      {"probe back-face share", exact(job.probe.back_face_share)},
-      {"--clamp-radius", exact(k.clamp_fraction)},
-      {"--probe-clamp-radius", exact(k.probe_clamp_fraction)},
-      {"--gathers", exact(k.gathers_per_path)},
-      {"--connected-nodes", exact(k.connected_nodes_per_path)},
-      {"--max-gather-boost", exact(k.max_gather_boost)},
-      {"--gather-boost-exponent", exact(k.gather_boost_exponent)},
+      {"probe back-face share", format_double(job.probe.back_face_share)},
+      {"--clamp-radius", format_double(k.clamp_fraction)},
+      {"--probe-clamp-radius", format_double(k.probe_clamp_fraction)},
+      {"--gathers", format_double(k.gathers_per_path)},
+      {"--connected-nodes", format_double(k.connected_nodes_per_path)},
+      {"--max-gather-boost", format_double(k.max_gather_boost)},
+      {"--gather-boost-exponent", format_double(k.gather_boost_exponent)},
       {"--boost-vertices", k.boost_vertices ? "yes" : "no"},
-      {"--vertex-boost-tail", exact(k.vertex_boost_tail)},
+      {"--vertex-boost-tail", format_double(k.vertex_boost_tail)},
       {"--light-paths", k.sobol_light_paths ? "sobol" : "independent"},
-      {"--connection-roulette", exact(k.connection_roulette)},
+      {"--connection-roulette", format_double(k.connection_roulette)},
       {"--max-depth", std::to_string(p.max_depth)},
-      {"--rr-threshold", exact(p.rr_threshold)},
+      {"--rr-threshold", format_double(p.rr_threshold)},
       {"--dering", job.dering ? "yes" : "no"},
-      {"--dering-directions", exact(job.dering_params.directions_per_coefficient)},
+      {"--dering-directions", format_double(job.dering_params.directions_per_coefficient)},
   };
   FnvHash s;
   s.vector(scene.positions);
