@@ -1,12 +1,10 @@
 // The bake fingerprint. See fingerprint.h.
 #include "fingerprint.h"
 
-
 #include "fnv_hash.h"
 #include "number_format.h"
 
 namespace shbake {
-
 
 std::string BakeFingerprint::digest() const {
   FnvHash h;
