@@ -26,13 +26,14 @@ list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/Open
 find_package(OpenVDB REQUIRED)
 # Ceres (libceres-dev) fits the non-negative SH reconstruction (baker/sh_dering.cpp, the shdering tool).
 find_package(Ceres REQUIRED)
+# Images (common/image_file.h): OpenEXR and libpng, for `shbake render` and shview's screenshots.
+find_package(OpenEXR 3 REQUIRED)
+find_package(PNG REQUIRED)
 if(SHBAKE_BUILD_VIEWER)
-  # The viewer: GLFW, libepoxy (GL loader, through pkg-config), OpenEXR and libpng.
+  # The viewer: GLFW and libepoxy (GL loader, through pkg-config).
   find_package(glfw3 3.3 REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
-  find_package(OpenEXR 3 REQUIRED)
-  find_package(PNG REQUIRED)
 endif()
 
 # ---- Floating point: the same arithmetic from GCC and Clang -------------------------------------

@@ -119,16 +119,19 @@ constexpr long long kMaxSyncWindows = 4096;
 /// which, nor on how the batches are split between partials, ranks or a resumed run.
 class BakeRun {
  public:
+  /// `estimator`: the caller's (not owned); null: the one params.estimator names, over the points.
   BakeRun(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress,
-          const StateCallback& on_state, int threads)
+          const StateCallback& on_state, int threads, Estimator* estimator = nullptr)
       : ctx_(ctx), points_(points), params_(params), progress_(progress), on_state_(on_state), threads_(threads),
         coll_(params.collective ? *params.collective : kOneProcess), distributed_(coll_.size() > 1),
         slots_(points.slot_count), emission_(slots_, 0.0), current_(slots_), scale_exponent_(statistics_scale_exponent(ctx)),
         window_(static_cast<size_t>(threads) * 2), buffers_(window_, std::vector<double>(slots_)), counts_(window_) {
-    if (params.estimator == EstimatorKind::Forward)
-      estimator_ = std::make_unique<ForwardEstimator>(ctx, points);
+    if (estimator)
+      estimator_ = estimator;
+    else if (params.estimator == EstimatorKind::Forward)
+      estimator_ = (owned_ = std::make_unique<ForwardEstimator>(ctx, points)).get();
     else
-      estimator_ = std::make_unique<LocalEstimator>(ctx, points, params.kernel);
+      estimator_ = (owned_ = std::make_unique<LocalEstimator>(ctx, points, params.kernel)).get();
     add_point_emission(ctx.scene, points, emission_);
     state_.stats = ExactStatistics(slots_, scale_exponent_);
   }
@@ -555,7 +558,8 @@ class BakeRun {
   const Collective& coll_;
   const bool distributed_;
   const size_t slots_;
-  std::unique_ptr<Estimator> estimator_;
+  std::unique_ptr<Estimator> owned_;
+  Estimator* estimator_ = nullptr;
   std::vector<double> emission_, current_;
   const int scale_exponent_;
   BakeState state_;
@@ -579,6 +583,13 @@ BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeP
   // (the library leaves tbb::global_control to its caller).
   tbb::task_arena arena(threads);
   return arena.execute([&] { return BakeRun(ctx, points, params, progress, on_state, threads).run(); });
+}
+
+BakeResult bake(const TraceContext& ctx, const SamplePoints& points, Estimator& estimator, const BakeParams& params,
+                const ProgressCallback& progress) {
+  const int threads = bake_threads(params);
+  tbb::task_arena arena(threads);
+  return arena.execute([&] { return BakeRun(ctx, points, params, progress, {}, threads, &estimator).run(); });
 }
 
 BakeResult summarise_state(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, BakeState state) {

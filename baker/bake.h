@@ -136,6 +136,12 @@ struct BakeResult {
 BakeResult bake(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, const ProgressCallback& progress = {},
                 const StateCallback& on_state = {});
 
+/// The same machinery (batches, stop rules, statistics, checkpoints of the error) for an estimator
+/// of the caller's over points of the caller's, e.g. the pixels of `shbake render`
+/// (run_render.h): params.estimator and params.kernel are then the estimator's business.
+BakeResult bake(const TraceContext& ctx, const SamplePoints& points, Estimator& estimator, const BakeParams& params,
+                const ProgressCallback& progress = {});
+
 /// The result of an accumulated state (merged partials), as bake() would have summarised it; no
 /// batch is run. Throws std::invalid_argument when the state does not fit the points.
 BakeResult summarise_state(const TraceContext& ctx, const SamplePoints& points, const BakeParams& params, BakeState state);

@@ -1,4 +1,4 @@
-// shbake: the command line. Subcommands bake, dering and info; parses, runs the library, prints.
+// shbake: the command line. Subcommands bake, merge, render, dering and info; parses, runs the library, prints.
 //
 // Exit status, the same for every subcommand: 0 done, 1 a bad input file or a failure (the message
 // names the file and what was expected), 2 a bad argument (what was expected, in words), 130
@@ -19,6 +19,7 @@
 #include "error.h"
 #include "partial_file.h"
 #include "progress_bar.h"
+#include "render_command.h"
 #include "report.h"
 #include "run_bake.h"
 #include "sh.h"
@@ -422,7 +423,8 @@ std::vector<char*> with_default_subcommand(int argc, char** argv) {
   static char bake_word[] = "bake";
   std::vector<char*> args(argv, argv + argc);
   const std::string first = argc > 1 ? argv[1] : "";
-  const bool named = first == "bake" || first == "merge" || first == "dering" || first == "info" || first == "--help" || first == "-h";
+  const bool named = first == "bake" || first == "merge" || first == "render" || first == "dering" || first == "info" || first == "--help" ||
+                     first == "-h";
   if (argc > 1 && !named) args.insert(args.begin() + 1, bake_word);
   return args;
 }
@@ -486,7 +488,10 @@ int main(int argc, char** argv) {
   bool info_json = false;
   info->add_option("file", info_path, "A .ply or .vdb written by shbake")->required();
   info->add_flag("--json", info_json, "Print it as JSON");
-  app.footer("The camera-bound renderer (render) is a planned subcommand.");
+  CLI::App* render = app.add_subcommand("render", "Render an image from a camera by the seed's double local estimate (or path tracing), "
+                                                  "as an exact, camera-bound reference for the bakes (docs/RENDER.md)");
+  RenderCli r;
+  add_render_options(*render, r);
   std::vector<char*> args = with_default_subcommand(argc, argv);
   try {
     app.parse(static_cast<int>(args.size()), args.data());
@@ -495,6 +500,12 @@ int main(int argc, char** argv) {
   }
   if (*dering) return run_dering_command(d);
   if (*merge) return run_merge_command(m);
+  if (*render && !mpi.get()) {
+    if (const int bad = finish_render_job(r)) return bad;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    return run_render_command(r, g_interrupted);
+  }
   if (mpi.get() && !*bake) {
     std::fprintf(stderr, "shbake: only `shbake bake` runs under mpirun\n");
     return kBadArgument;

@@ -10,59 +10,7 @@ namespace shbake {
 
 RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const SurfaceHit& start, const Vec3& wo_start, Pcg32& rng) {
   RadianceEstimate out;
-  const double eps = ctx.tracer.epsilon();
-  SurfaceHit s = start;
-  Vec3 wo = wo_start;
-  Vec3 throughput(1.0);
-  for (int depth = 0; depth < ctx.max_depth; ++depth) {
-    const Material& m = ctx.scene.material_of(s.triangle);
-    if (!m.reflects()) break;
-    const Vec3 n = s.facing_normal;  // faces wo
-    if (!m.mirror) {
-      // Emitter sample: f Le cos_s / p_light, weighted against the BSDF's pdf for the same direction.
-      const Pcg32::Draw3 u = rng.uniform3();
-      const EmitterSample e = ctx.emitters.sample(u.u1, u.u2, u.u3);
-      const Vec3 to = e.position - s.position;
-      const double d2 = glm::dot(to, to);
-      if (d2 > 0) {
-        const Vec3 w = to / std::sqrt(d2);
-        const double cos_s = glm::dot(n, w), cos_e = -glm::dot(e.normal, w);
-        if (cos_s > 0 && cos_e > 0) {
-          const Vec3 f = bsdf_eval(m, n, wo, w);
-          if (f.x > 0 || f.y > 0 || f.z > 0) {
-            ++out.rays;
-            if (emitter_point_visible(ctx, s.position + n * eps, e)) {
-              const double p_light = e.pdf_area * d2 / cos_e;
-              const double mis = power_heuristic(p_light, bsdf_pdf(m, n, wo, w));
-              out.radiance += throughput * f * e.radiance * (cos_s / p_light * mis);
-            }
-          }
-        }
-      }
-    }
-    const Pcg32::Draw3 u3 = rng.uniform3();
-    const BsdfSample b = bsdf_sample(m, n, wo, u3.u1, u3.u2, u3.u3);
-    if (!b.valid) break;
-    const double p_bsdf = b.delta ? 0.0 : bsdf_pdf(m, n, wo, b.wo);
-    throughput *= b.weight;
-    if (!russian_roulette(throughput, rng, ctx.rr_threshold)) break;
-    Hit hit;
-    ++out.rays;
-    if (!ctx.tracer.intersect(s.position + n * eps, b.wo, 0.0, 1e300, hit)) break;
-    const SurfaceHit next = make_surface_hit(ctx.scene, hit, b.wo);
-    const Vec3 le = emitted_radiance(ctx.scene, next, -b.wo);
-    if (le.x > 0 || le.y > 0 || le.z > 0) {
-      double mis = 1.0;  // after a mirror bounce only this strategy can find the emitter
-      if (!b.delta) {
-        const double cos_e = std::abs(glm::dot(next.face_normal, b.wo));
-        const double p_light = ctx.emitters.pdf_area(next.triangle) * hit.t * hit.t / std::max(cos_e, 1e-300);
-        mis = power_heuristic(p_bsdf, p_light);
-      }
-      out.radiance += throughput * le * mis;
-    }
-    s = next;
-    wo = -b.wo;
-  }
+  out.rays = trace_reflected_radiance(ctx, start, wo_start, rng, [&](int, const Vec3& value) { out.radiance += value; });
   return out;
 }
 

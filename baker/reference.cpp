@@ -241,4 +241,22 @@ TrueError true_error(const Reference& ref, const SamplePoints& points, const std
   return t;
 }
 
+Reference reference_from_values(const std::string& description, std::vector<double> value, const SamplePoints& points) {
+  if (value.size() != points.slot_count)
+    throw InputError(description, "holds " + std::to_string(value.size()) + " values, the points " + std::to_string(points.slot_count));
+  Reference r;
+  r.description = description;
+  r.value = std::move(value);
+  r.compared.assign(points.size() * 2, 0);
+  r.own_rel_var.assign(points.size() * 2, 0.0);
+  r.eps.assign(points.size() * 2, 0.0);
+  std::vector<uint8_t> present(points.size() * 2, 0);
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int s = 0; s < points.sides[i]; ++s) present[2 * i + s] = 1;
+  const std::vector<double> no_emission(points.slot_count, 0.0);
+  finish_sides(r, points, 0, points.surface_count, present, no_emission);
+  finish_sides(r, points, points.surface_count, points.size(), present, no_emission);
+  return r;
+}
+
 }  // namespace shbake

@@ -34,6 +34,11 @@ struct Reference {
 Reference load_references(const std::vector<std::string>& specs, const Scene& scene, const SamplePoints& points,
                           const ProbeSet* probes);
 
+/// A reference given as a value per slot of `points` (e.g. an image's pixels, run_render.cpp),
+/// compared where it is lit by the bake's rule (lit_sides; none of it is taken as the points' own
+/// emission), with an own variance of 0.
+Reference reference_from_values(const std::string& description, std::vector<double> value, const SamplePoints& points);
+
 struct TrueError {
   /// sqrt(rel_mse): comparable with the estimated relative error of docs/ERROR.md.
   double relative_error = 0;

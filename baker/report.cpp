@@ -50,6 +50,18 @@ nlohmann::json truth_json(const TrueError& t, double seconds) {
   return j;
 }
 
+/// The error against time: the bake's state at checkpoints spaced by a constant factor in time.
+nlohmann::json checkpoints_json(const BakeStats& st) {
+  nlohmann::json hist = nlohmann::json::array();
+  for (const auto& c : st.history) {
+    nlohmann::json j = {{"seconds", c.seconds}, {"paths", c.paths}, {"rays", c.rays}, {"batches", c.batches},
+                        {"estimated_relative_error", c.relative_error}};
+    if (c.has_true_error) j.update(truth_json(c.truth, c.seconds));
+    hist.push_back(j);
+  }
+  return hist;
+}
+
 void add_dering(nlohmann::json& r, const BakeOutcome& o) {
   nlohmann::json d = nlohmann::json::array();
   for (const DeringStats& ds : o.dering)
@@ -134,14 +146,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
       "directions, averaged in the RMS sense over vertices (docs/ERROR.md)";
   r["point_relative_error_median"] = st.point_error_median;
   r["point_relative_error_p95"] = st.point_error_p95;
-  nlohmann::json hist = nlohmann::json::array();
-  for (const auto& c : st.history) {
-    nlohmann::json j = {{"seconds", c.seconds}, {"paths", c.paths}, {"rays", c.rays}, {"batches", c.batches},
-                        {"estimated_relative_error", c.relative_error}};
-    if (c.has_true_error) j.update(truth_json(c.truth, c.seconds));
-    hist.push_back(j);
-  }
-  r["checkpoints"] = hist;
+  r["checkpoints"] = checkpoints_json(st);
   if (job.dering) add_dering(r, o);
   if (st.has_true_error) {
     r["reference"] = o.reference.description;
@@ -151,6 +156,56 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
         "sqrt of rel_mse, the mean over compared point sides of sum_kc (x - r)^2 / (sum_kc r^2 + eps): each point's "
         "squared L2 error over directions relative to its mean square radiance (docs/ERROR.md); "
         "reference_rel_mse is the reference's own estimated share of it";
+  }
+  return r;
+}
+
+nlohmann::json render_report(const RenderJob& job, const RenderOutcome& o) {
+  const BakeStats& st = o.result.stats;
+  std::vector<std::string> outs;
+  for (const std::string* f : {&job.exr_path, &job.png_path, &job.error_path})
+    if (!f->empty()) outs.push_back(*f);
+  nlohmann::json r;
+  r["command"] = "render";
+  r["scene"] = job.scene;
+  r["out"] = outs;
+  r["estimator"] = job.estimator_name;
+  r["camera"] = format_camera(job.view.camera);
+  r["width"] = job.view.width;
+  r["height"] = job.view.height;
+  r["multiplicity"] = job.view.multiplicity;
+  r["max_mirrors"] = job.view.max_mirrors;
+  r["stopped_by"] = st.stopped_by;
+  if (job.params.target_error > 0) r["target_error"] = job.params.target_error;
+  r["triangles"] = o.setup.triangles;
+  r["threads"] = st.threads;
+  r["seed"] = job.params.seed;
+  r["paths"] = st.counts.paths;
+  r["paths_definition"] = job.params.estimator == EstimatorKind::Forward ? "samples per pixel" : "light paths, each connected to every pixel";
+  r["batches"] = st.batches;
+  r["batch_paths"] = st.batch_paths;
+  r["path_nodes"] = st.counts.nodes;
+  r["load_seconds"] = o.setup.load_seconds;
+  r["seconds"] = st.seconds;
+  r["shadow_rays"] = st.counts.shadow_rays;
+  r["path_rays"] = st.counts.path_rays;
+  r["gather_rays"] = st.counts.gather_rays;
+  r["rays_per_second"] = double(st.counts.rays()) / st.seconds;
+  r["clamp_radius"] = o.clamp_radius;
+  r["compensation_share"] = st.counts.compensation_share();
+  r["rr_threshold"] = st.rr_threshold;
+  r["max_depth"] = st.max_depth;
+  r["estimated_relative_error"] = st.relative_error;
+  r["estimated_relative_error_definition"] =
+      "RMS over lit pixels of each pixel's relative standard error, sqrt(sum_c se_c^2 / (sum_c m_c^2 - sum_c se_c^2)), "
+      "se from the spread of batch means (docs/ERROR.md, docs/RENDER.md)";
+  r["pixel_relative_error_median"] = st.point_error_median;
+  r["pixel_relative_error_p95"] = st.point_error_p95;
+  r["checkpoints"] = checkpoints_json(st);
+  if (st.has_true_error) {
+    r["reference"] = o.reference.description;
+    r.update(truth_json(st.truth, st.seconds));
+    r["true_error_definition"] = "sqrt of rel_mse, the mean over the reference's lit pixels of sum_c (x - r)^2 / (sum_c r^2 + eps)";
   }
   return r;
 }

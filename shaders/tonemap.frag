@@ -14,6 +14,7 @@ vec3 srgb_encode(vec3 c) {
 
 void main() {
   vec3 x = exposure * (upscale != 0 ? texture(radiance, uv).rgb : texelFetch(radiance, ivec2(gl_FragCoord.xy), 0).rgb);
+  x = max(x, vec3(0.0));  // negative ringing shows black (ACES of a large negative x would be white); common/tone_map.cpp does the same
   if (tone == TONE_REINHARD) x = x / (1.0 + x);
   else if (tone == TONE_ACES) x = (x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14);
   color = vec4(srgb_encode(x), 1.0);

@@ -305,7 +305,7 @@ shbake::ShMesh exact_furnace_mesh(int order) {
 
 Camera furnace_camera() { return shbake::parse_camera("0.5,0.45,0.1,0.55,0.5,1,0,1,0,100"); }
 
-void expect_uniform(const shview::ImageRgb& img, double truth, double mean_tol, double pixel_tol, const std::string& what) {
+void expect_uniform(const shbake::ImageRgb& img, double truth, double mean_tol, double pixel_tol, const std::string& what) {
   double mean = 0, worst = 0;
   for (float v : img.rgb) {
     mean += v;
@@ -351,7 +351,7 @@ TEST(Viewer, ExactFurnaceRendersUniformInBothModes) {
              (dir / "exact-volume.exr").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* mode : {"vertex", "volume"}) {
-    const shview::ImageRgb img = shview::read_exr((dir / ("exact-" + std::string(mode) + ".exr")).string());
+    const shbake::ImageRgb img = shbake::read_exr((dir / ("exact-" + std::string(mode) + ".exr")).string());
     ASSERT_EQ(img.width, 64);
     ASSERT_EQ(img.height, 48);
     expect_uniform(img, 2.0, kExactFurnaceTolerance, kExactFurnaceTolerance, std::string("exact furnace, ") + mode + " mode");
@@ -370,7 +370,7 @@ TEST(Viewer, BakedFurnaceRendersUniformAtTheExactRadiance) {
   r = run_shview((dir / "f.vdb").string() + " --scene " + scene + common + " --screenshot " + (dir / "f-volume.exr").string());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* mode : {"vertex", "volume"})
-    expect_uniform(shview::read_exr((dir / ("f-" + std::string(mode) + ".exr")).string()), 2.0, kBakedFurnaceMeanTolerance,
+    expect_uniform(shbake::read_exr((dir / ("f-" + std::string(mode) + ".exr")).string()), 2.0, kBakedFurnaceMeanTolerance,
                    kBakedFurnacePixelTolerance, std::string("baked furnace, ") + mode + " mode");
 }
 
@@ -410,7 +410,7 @@ TEST(Viewer, ScreenshotMatchesTheCpuReconstruction) {
     r = run_shview((dir / (name + ".ply")).string() + camera_arg(cam) + " --size " + std::to_string(w) + "x" + std::to_string(h) +
                " --quiet --screenshot " + exr.string());
     ASSERT_EQ(r.code, 0) << r.output;
-    const shview::ImageRgb gl = shview::read_exr(exr.string());
+    const shbake::ImageRgb gl = shbake::read_exr(exr.string());
     const CpuImage cpu = cpu_reconstruction(*mesh, cam, w, h);
     const Comparison c = compare(gl.rgb, cpu.rgb, cpu.interior);
     std::printf("  %s (order %d): mean relative difference GL vs CPU %.3g (RMS %.3g) over %zu pixels, %zu edge pixels masked\n",
@@ -443,7 +443,7 @@ void compare_volume_with_cpu(const std::string& scene_path, const std::string& t
   r = run_shview(vdb.string() + " --scene " + scene_path + camera_arg(cam) + " --size " + std::to_string(w) + "x" + std::to_string(h) +
                  " --quiet --screenshot " + exr.string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const shview::ImageRgb gl = shview::read_exr(exr.string());
+  const shbake::ImageRgb gl = shbake::read_exr(exr.string());
   const VolumeCpu cpu(vol, scene);
   std::vector<double> rgb(size_t(w) * h * 3, 0.0);
   std::vector<std::array<double, 4>> plane(size_t(w) * h, {0, 0, 0, 1e300});
@@ -497,12 +497,12 @@ TEST(Viewer, McGuireCornellBoxAgreesWithMitsuba) {
   CliRun r = run_shbake(scene + " --out " + (dir / "mcguire.ply").string() + " --max-edge " + std::to_string(kMitsubaMaxEdge) + " --time " +
                  secs + " --seed 7 --threads 0");
   ASSERT_EQ(r.code, 0) << r.output;
-  const shview::ImageRgb ref = shview::read_exr(shared + "/reference/cornell-box/front.exr");
+  const shbake::ImageRgb ref = shbake::read_exr(shared + "/reference/cornell-box/front.exr");
   const Camera cam = shbake::parse_camera("0,1,3.5,0,1,0,0,1,0,40");  // the README's camera
   const std::string size = std::to_string(ref.width) + "x" + std::to_string(ref.height);
   r = run_shview((dir / "mcguire.ply").string() + camera_arg(cam) + " --size " + size + " --quiet --screenshot " + (dir / "mcguire.exr").string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const shview::ImageRgb gl = shview::read_exr((dir / "mcguire.exr").string());
+  const shbake::ImageRgb gl = shbake::read_exr((dir / "mcguire.exr").string());
   ASSERT_EQ(gl.width, ref.width);
   ASSERT_EQ(gl.height, ref.height);
   const shbake::ShMesh mesh = shbake::read_sh_ply((dir / "mcguire.ply").string());
@@ -531,13 +531,13 @@ TEST(Viewer, McGuireCornellBoxVolumeAgreesWithMitsuba) {
                 kMitsubaVolumeOrder);
   CliRun r = run_shbake(scene + " --out " + (dir / "mcguire.vdb").string() + args);
   ASSERT_EQ(r.code, 0) << r.output;
-  const shview::ImageRgb ref = shview::read_exr(shared + "/reference/cornell-box/front.exr");
+  const shbake::ImageRgb ref = shbake::read_exr(shared + "/reference/cornell-box/front.exr");
   const Camera cam = shbake::parse_camera("0,1,3.5,0,1,0,0,1,0,40");
   const std::string size = std::to_string(ref.width) + "x" + std::to_string(ref.height);
   r = run_shview((dir / "mcguire.vdb").string() + " --scene " + scene + camera_arg(cam) + " --size " + size + " --quiet --screenshot " +
                  (dir / "mcguire-volume.exr").string());
   ASSERT_EQ(r.code, 0) << r.output;
-  const shview::ImageRgb gl = shview::read_exr((dir / "mcguire-volume.exr").string());
+  const shbake::ImageRgb gl = shbake::read_exr((dir / "mcguire-volume.exr").string());
   ASSERT_EQ(gl.width, ref.width);
   const shbake::ShVolume vol = shbake::read_sh_vdb((dir / "mcguire.vdb").string());
   const shview::SceneMesh mesh = shview::load_scene_mesh(scene);

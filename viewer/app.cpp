@@ -105,13 +105,13 @@ bool same_camera(const shbake::Camera& a, const shbake::Camera& b) {
 void save_screenshot(const Renderer& r, const gl::RenderTarget& linear, const ViewSettings& s, const std::string& path,
                      const Hud* hud = nullptr, const std::string& hud_text = "") {
   if (path.ends_with(".exr")) {
-    write_exr(path, linear.width(), linear.height(), linear.read_float());
+    shbake::write_exr(path, linear.width(), linear.height(), linear.read_float());
   } else {
     gl::RenderTarget bytes(linear.width(), linear.height(), gl::RenderTarget::Format::Byte);
     bytes.bind();
     r.tone_map(linear, s);
     if (hud) hud->draw(hud_text, linear.width(), linear.height());
-    write_png(path, linear.width(), linear.height(), bytes.read_bytes());
+    shbake::write_png(path, linear.width(), linear.height(), bytes.read_bytes());
   }
 }
 

@@ -25,25 +25,11 @@ const char* window_name(ShWindow w) {
   }
   return "?";
 }
-const char* tone_name(ToneMap t) {
-  switch (t) {
-    case ToneMap::Clamp: return "clamp";
-    case ToneMap::Reinhard: return "reinhard";
-    case ToneMap::Aces: return "aces";
-  }
-  return "?";
-}
 
 ShWindow parse_window(const std::string& s) {
   for (ShWindow w : {ShWindow::None, ShWindow::Hann, ShWindow::Lanczos})
     if (s == window_name(w)) return w;
   throw std::invalid_argument("unknown window '" + s + "' (expected none, hann or lanczos)");
-}
-
-ToneMap parse_tone(const std::string& s) {
-  for (ToneMap t : kToneMaps)
-    if (s == tone_name(t)) return t;
-  throw std::invalid_argument("unknown tone map '" + s + "' (expected clamp, reinhard or aces)");
 }
 
 std::vector<float> window_factors(ShWindow w, int order) {

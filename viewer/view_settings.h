@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "tone_map.h"
+
 namespace shview {
 
 enum class Mode { Vertex, Volume };
@@ -13,12 +15,15 @@ enum class Mode { Vertex, Volume };
 enum class Display { Radiance = 0, Irradiance = 1, Error = 2, Validity = 3 };
 /// Per-band window against ringing (Sloan, "Stupid spherical harmonics tricks", 2008).
 enum class ShWindow { None, Hann, Lanczos };
-/// The shaders get the values as TONE_<NAME> (shader_library.cpp).
-enum class ToneMap { Clamp = 0, Reinhard = 1, Aces = 2 };
+/// The tone maps are the CPU previews' too (common/tone_map.h); the shaders get their values as
+/// TONE_<NAME> (shader_library.cpp).
+using shbake::ToneMap;
+using shbake::kToneMaps;
+using shbake::parse_tone;
+using shbake::tone_name;
 
 /// Every value of the two enums the shaders see, in order: for the name lookups and the shaders' #defines.
 inline constexpr Display kDisplays[] = {Display::Radiance, Display::Irradiance, Display::Error, Display::Validity};
-inline constexpr ToneMap kToneMaps[] = {ToneMap::Clamp, ToneMap::Reinhard, ToneMap::Aces};
 
 struct ViewSettings {
   Mode mode = Mode::Vertex;
@@ -33,10 +38,8 @@ struct ViewSettings {
 const char* mode_name(Mode m);
 const char* display_name(Display d);
 const char* window_name(ShWindow w);
-const char* tone_name(ToneMap t);
 /// Parses a name from the tables above; throws std::invalid_argument listing the choices.
 ShWindow parse_window(const std::string& s);
-ToneMap parse_tone(const std::string& s);
 
 /// The window's factor for each band l = 0..order: 1 for None; Hann 0.5 (1 + cos(pi l / (order + 1)));
 /// Lanczos sinc(pi l / (order + 1)). Band 0 is always 1, so a constant field is untouched.

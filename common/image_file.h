@@ -1,11 +1,11 @@
-// Screenshot files: linear float RGB OpenEXR and tone-mapped 8-bit sRGB PNG, written atomically; EXR reading for the tests.
+// Image files: linear float RGB OpenEXR and tone-mapped 8-bit sRGB PNG, written atomically; EXR reading (references, tests).
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace shview {
+namespace shbake {
 
 /// An RGB float image, top row first: rgb[(y * width + x) * 3 + c].
 struct ImageRgb {
@@ -14,11 +14,13 @@ struct ImageRgb {
 };
 
 /// Writes RGB float channels (RGBA input, alpha dropped) through a temporary file and a rename.
-/// Throws shbake::InputError naming the file on failure.
+/// Throws InputError naming the file on failure.
 void write_exr(const std::string& path, int width, int height, const std::vector<float>& rgba);
+/// The same from an RGB image.
+void write_exr(const std::string& path, const ImageRgb& image);
 /// Writes 8-bit RGB (RGBA input, alpha dropped), top row first, atomically.
 void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
-/// Reads the R, G, B channels of an EXR (any pixel type) as float. Throws shbake::InputError.
+/// Reads the R, G, B channels of an EXR (any pixel type) as float. Throws InputError.
 ImageRgb read_exr(const std::string& path);
 
-}  // namespace shview
+}  // namespace shbake

@@ -15,7 +15,7 @@
 #include "atomic_file.h"
 #include "error.h"
 
-namespace shview {
+namespace shbake {
 
 void write_exr(const std::string& path, int width, int height, const std::vector<float>& rgba) {
   std::vector<float> rgb(size_t(width) * height * 3);
@@ -36,11 +36,18 @@ void write_exr(const std::string& path, int width, int height, const std::vector
     file.writePixels(height);
     bytes = memory.str();
   } catch (const std::exception& e) {
-    throw shbake::InputError(path, std::string("cannot encode the EXR: ") + e.what());
+    throw InputError(path, std::string("cannot encode the EXR: ") + e.what());
   }
-  shbake::AtomicFile out(path);
+  AtomicFile out(path);
   out.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.commit();
+}
+
+void write_exr(const std::string& path, const ImageRgb& image) {
+  std::vector<float> rgba(size_t(image.width) * image.height * 4, 1.0f);
+  for (size_t i = 0; i < size_t(image.width) * image.height; ++i)
+    for (int c = 0; c < 3; ++c) rgba[4 * i + c] = image.rgb[3 * i + c];
+  write_exr(path, image.width, image.height, rgba);
 }
 
 namespace {
@@ -54,16 +61,16 @@ void write_png(const std::string& path, int width, int height, const std::vector
   std::vector<uint8_t> rgb(size_t(width) * height * 3);
   for (size_t i = 0; i < size_t(width) * height; ++i)
     for (int c = 0; c < 3; ++c) rgb[3 * i + c] = rgba[4 * i + c];
-  shbake::AtomicFile out(path);
+  AtomicFile out(path);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
     png_destroy_write_struct(&png, &info);
-    throw shbake::InputError(path, "libpng cannot start");
+    throw InputError(path, "libpng cannot start");
   }
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw shbake::InputError(path, "libpng failed to encode the image");
+    throw InputError(path, "libpng failed to encode the image");
   }
   png_set_write_fn(png, &out.stream(), png_to_stream, png_flush);
   png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
@@ -77,7 +84,7 @@ void write_png(const std::string& path, int width, int height, const std::vector
 }
 
 ImageRgb read_exr(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw shbake::InputError(path, "cannot open the image");
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "cannot open the image");
   ImageRgb img;
   try {
     Imf::InputFile file(path.c_str());
@@ -90,17 +97,17 @@ ImageRgb read_exr(const std::string& path) {
     char* base = reinterpret_cast<char*>(img.rgb.data()) - (dw.min.x * xs + dw.min.y * ys);
     for (int c = 0; c < 3; ++c) {
       const std::string name(1, "RGB"[c]);
-      if (!file.header().channels().findChannel(name)) throw shbake::InputError(path, "no channel " + name);
+      if (!file.header().channels().findChannel(name)) throw InputError(path, "no channel " + name);
       fb.insert(name, Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, ys));
     }
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y, dw.max.y);
-  } catch (const shbake::InputError&) {
+  } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
-    throw shbake::InputError(path, std::string("not a readable EXR: ") + e.what());
+    throw InputError(path, std::string("not a readable EXR: ") + e.what());
   }
   return img;
 }
 
-}  // namespace shview
+}  // namespace shbake
