@@ -1,4 +1,9 @@
-# Benchmark programs (the benchmark scripts are beside them). Built only where MPI is found.
+# Benchmark programs (the benchmark scripts are beside them).
+# How far an image is from a reference (bench/render.sh).
+add_executable(shbake_image_compare image_compare.cpp)
+target_link_libraries(shbake_image_compare PRIVATE shbake_common shbake_warnings)
+
+# The collectives' cost, where MPI is found.
 if(MPI_CXX_FOUND)
   # Times the bake's collectives: bench/distributed.sh runs it for docs/DISTRIBUTED.md's cost model.
   add_executable(shbake_collective_bench collective_cost.cpp ../baker/mpi_collective.cpp)

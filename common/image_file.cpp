@@ -2,6 +2,7 @@
 #include "image_file.h"
 
 #include <csetjmp>
+#include <cstdio>
 #include <filesystem>
 
 #include <ImfChannelList.h>
@@ -81,6 +82,35 @@ void write_png(const std::string& path, int width, int height, const std::vector
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   out.commit();
+}
+
+std::vector<uint8_t> read_png(const std::string& path, int& width, int& height) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError(path, "cannot open the image");
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  std::vector<uint8_t> rgba;
+  if (!png || !info || setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    std::fclose(f);
+    throw InputError(path, "not a readable PNG");
+  }
+  png_init_io(png, f);
+  png_read_info(png, info);
+  png_set_expand(png);
+  png_set_strip_16(png);
+  png_set_gray_to_rgb(png);
+  png_set_add_alpha(png, 0xFF, PNG_FILLER_AFTER);
+  png_read_update_info(png, info);
+  width = static_cast<int>(png_get_image_width(png, info));
+  height = static_cast<int>(png_get_image_height(png, info));
+  rgba.resize(size_t(width) * height * 4);
+  std::vector<png_bytep> rows(height);
+  for (int y = 0; y < height; ++y) rows[y] = rgba.data() + size_t(y) * width * 4;
+  png_read_image(png, rows.data());
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(f);
+  return rgba;
 }
 
 ImageRgb read_exr(const std::string& path) {

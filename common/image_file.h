@@ -20,6 +20,8 @@ void write_exr(const std::string& path, int width, int height, const std::vector
 void write_exr(const std::string& path, const ImageRgb& image);
 /// Writes 8-bit RGB (RGBA input, alpha dropped), top row first, atomically.
 void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgba);
+/// Reads an 8-bit PNG as RGBA (any colour type libpng can expand to it), top row first. Throws InputError.
+std::vector<uint8_t> read_png(const std::string& path, int& width, int& height);
 /// Reads the R, G, B channels of an EXR (any pixel type) as float. Throws InputError.
 ImageRgb read_exr(const std::string& path);
 

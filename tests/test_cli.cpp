@@ -416,23 +416,6 @@ TEST_F(Cli, ReportStatesWhatTheBakeUsed) {
 
 namespace shbake {
 
-namespace {
-
-/// Every key path of a JSON value: `a.b` inside objects, `a[].b` inside the objects of arrays.
-void key_paths(const nlohmann::json& j, const std::string& prefix, std::set<std::string>& out) {
-  if (j.is_object()) {
-    for (const auto& [k, v] : j.items()) {
-      const std::string path = prefix.empty() ? k : prefix + "." + k;
-      if (!v.is_object() && !(v.is_array() && !v.empty() && v.front().is_object())) out.insert(path);
-      key_paths(v, path, out);
-    }
-  } else if (j.is_array()) {
-    for (const auto& v : j) key_paths(v, prefix + "[]", out);
-  }
-}
-
-}  // namespace
-
 // docs/REPORT.md lists every key the report writes, with its unit and definition: a bake with
 // vertices, probes, a reference (uniform:2 on the furnace) and deringing writes all of them, and
 // each must be in the first column of one of its tables.
@@ -445,7 +428,7 @@ TEST_F(Cli, ReportKeysAreDocumented) {
   std::ifstream in(report);
   const nlohmann::json j = nlohmann::json::parse(in);
   std::set<std::string> keys;
-  key_paths(j, "", keys);
+  test::json_key_paths(j, "", keys);
   std::ifstream doc(test::source_dir() + "/docs/REPORT.md");
   std::set<std::string> documented;
   for (std::string line; std::getline(doc, line);)

@@ -206,7 +206,8 @@ TEST(Render, CornellBoxAgreesWithMitsuba) {
 }
 
 // The command line writes the EXR, its preview and the error image, and a report with the
-// checkpoints; a bad argument says what was expected, exits 2 and writes nothing.
+// checkpoints; a bad argument says what was expected, exits 2 and writes nothing; Ctrl-C exits 130
+// and writes nothing.
 TEST(Render, CommandWritesTheImagesAndRefusesBadArguments) {
   const fs::path dir = work_dir("cli");
   const std::string bin = SHBAKE_BINARY;
@@ -226,6 +227,22 @@ TEST(Render, CommandWritesTheImagesAndRefusesBadArguments) {
   EXPECT_EQ(report["command"], "render");
   EXPECT_EQ(report["paths"], 64);
   EXPECT_FALSE(report["checkpoints"].empty());
+  // Against a reference (the first image), every key of the report is in docs/REPORT.md.
+  const test::CommandRun again = test::run_command(base + " --seed 9 --no-preview --out " + (dir / "b.exr").string() + " --reference " +
+                                                       (dir / "a.exr").string() + " --report " + (dir / "rr.json").string(),
+                                                   dir / "again.log");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_FALSE(fs::exists(dir / "b.png"));
+  std::ifstream rrin(dir / "rr.json");
+  const nlohmann::json rr = nlohmann::json::parse(rrin);
+  std::set<std::string> keys, documented;
+  test::json_key_paths(rr, "", keys);
+  std::ifstream doc(test::source_dir() + "/docs/REPORT.md");
+  for (std::string line; std::getline(doc, line);)
+    if (line.rfind("| `", 0) == 0) documented.insert(line.substr(3, line.find('`', 3) - 3));
+  for (const std::string& k : keys) EXPECT_TRUE(documented.count(k)) << "render report key '" << k << "' is not in docs/REPORT.md";
+  EXPECT_TRUE(keys.count("checkpoints[].rel_mse"));
+  EXPECT_GT(rr["rel_mse"].get<double>(), 0.0);
 
   struct Bad {
     std::string args, message;
@@ -239,6 +256,16 @@ TEST(Render, CommandWritesTheImagesAndRefusesBadArguments) {
     EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output;
     EXPECT_NE(r.output.find(b.message), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  }
+  // Ctrl-C: status 130, no image, no preview, no temporary file left.
+  const std::string slow = bin + " render " + scene + " --camera " + kCornellCamera + " --size 64x64 --time 60 --quiet --out " +
+                           (dir / "int.exr").string();
+  const test::CommandRun r = test::run_command("bash -c '" + slow + " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo status $?'", dir / "interrupt.log");
+  EXPECT_NE(r.output.find("status 130"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nothing written"), std::string::npos) << r.output;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find("int."), std::string::npos) << e.path() << " written by an interrupted render";
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary file left: " << e.path();
   }
 }
 

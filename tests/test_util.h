@@ -8,7 +8,11 @@
 #include <memory>
 #include <string>
 
+#include <set>
+
 #include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
 
 #include "run_bake.h"
 
@@ -92,6 +96,20 @@ inline double sidak_z(double alpha, size_t count) {
     (std::erfc(mid / std::sqrt(2.0)) > per_test ? lo : hi) = mid;
   }
   return hi;
+}
+
+/// Every key of a JSON report as parent.key (and parent[].key inside arrays of objects), the
+/// objects themselves left out: what docs/REPORT.md must list.
+inline void json_key_paths(const nlohmann::json& j, const std::string& prefix, std::set<std::string>& out) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) {
+      const std::string path = prefix.empty() ? k : prefix + "." + k;
+      if (!v.is_object() && !(v.is_array() && !v.empty() && v.front().is_object())) out.insert(path);
+      json_key_paths(v, path, out);
+    }
+  } else if (j.is_array()) {
+    for (const auto& v : j) json_key_paths(v, prefix + "[]", out);
+  }
 }
 
 }  // namespace shbake::test

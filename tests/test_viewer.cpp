@@ -24,6 +24,7 @@
 #include "sh_mesh_query.h"
 #include "sh_ply.h"
 #include "sh_vdb.h"
+#include "tone_map.h"
 
 namespace {
 
@@ -669,6 +670,39 @@ TEST(Viewer, PngScreenshotWindowAndBenchmark) {
   r = run_shview((dir / "exact.ply").string() + camera_arg(furnace_camera()) + " --size 64x64 --quiet --benchmark 3");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("frames per second"), std::string::npos) << r.output;
+}
+
+// The CPU display transform (common/tone_map.h: `shbake render`'s previews) is the viewer's: the
+// PNG screenshot of a bake of the Cornell box against tone_map_rgba of the EXR screenshot of the
+// same frame, for every tone map, within one code value (the GPU's float rounding of the sRGB
+// curve against the CPU's double).
+TEST(Viewer, CpuToneMapIsTheViewers) {
+  const fs::path dir = work_dir();
+  const std::string ply = (dir / "box.ply").string();
+  CliRun r = run_shbake(source("scenes/cornell-box/cornell-box.obj") + " --out " + ply + " --paths 500 --seed 2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string view = ply + camera_arg(shbake::parse_camera("278,273,-800,278,273,0,0,1,0,39.3")) + " --size 64x48 --quiet";
+  r = run_shview(view + " --screenshot " + (dir / "shot.exr").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shbake::ImageRgb exr = shbake::read_exr((dir / "shot.exr").string());
+  for (const shbake::ToneMap tone : shbake::kToneMaps) {
+    const std::string name = shbake::tone_name(tone);
+    r = run_shview(view + " --tone " + name + " --exposure 0.5 --screenshot " + (dir / (name + ".png")).string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    int w = 0, h = 0;
+    const std::vector<uint8_t> gl = shbake::read_png((dir / (name + ".png")).string(), w, h);
+    ASSERT_EQ(w, exr.width);
+    ASSERT_EQ(h, exr.height);
+    const std::vector<uint8_t> cpu = shbake::tone_map_rgba(exr, 0.5, tone);
+    int worst = 0;
+    size_t bright = 0;
+    for (size_t j = 0; j < cpu.size(); ++j) {
+      worst = std::max(worst, std::abs(int(cpu[j]) - int(gl[j])));
+      bright += j % 4 != 3 && gl[j] > 64;
+    }
+    EXPECT_LE(worst, 1) << name;
+    EXPECT_GT(bright, cpu.size() / 8) << name << ": the frame is nearly black";
+  }
 }
 
 // Dynamic resolution (viewer/dynamic_resolution.h) against a frame cost of a + b scale^2 (a fixed
