@@ -69,6 +69,11 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
                  "Probes nearer a surface than this fraction of --voxel are moved off it or left out")
       ->check(cli::between(0, 0.5))
       ->capture_default_str();
+  app.add_option("--visibility-resolution", o.job.depth.resolution,
+                 "Probes: texels per side of each probe's octahedral map of depth moments, which shview uses against light "
+                 "through walls (0: none)")
+      ->check(cli::between(0, 64))
+      ->capture_default_str();
   app.add_option("--max-edge", o.job.max_edge, "Subdivide the mesh until no edge is longer than this (scene units; 0: as loaded)")
       ->check(cli::non_negative());
   o.paths_opt = app.add_option("--paths", o.job.params.paths, "Stop after this many light paths");

@@ -84,6 +84,14 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
     volume.metadata.push_back({"estimated_relative_error", format_double(st.probe_error)});
     volume.metadata.push_back({"voxel_size", format_double(out.setup.voxel)});
     volume.metadata.push_back({"probe_clearance", format_double(out.probes.clearance)});
+    volume.visibility_resolution = job.depth.resolution;
+    volume.visibility = bake_probe_depth(*out.tracer, out.probes, job.depth);
+    if (job.depth.resolution > 0)
+      volume.metadata.push_back({"visibility", "per probe, an octahedral map of " + std::to_string(job.depth.resolution) + "x" +
+                                                   std::to_string(job.depth.resolution) +
+                                                   " texels: grids visibility_mean_<t> and visibility_mean2_<t> hold the mean and mean "
+                                                   "square distance to the first surface, capped at " +
+                                                   format_double(job.depth.max_distance_voxels) + " voxels (docs/VOLUMES.md)"});
     if (job.dering) dering_output(volume.order, volume.coeffs, volume.probe_count(), volume.metadata);
   }
 }

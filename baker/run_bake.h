@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bake.h"
+#include "probe_depth.h"
 #include "probe_grid.h"
 #include "reference.h"
 #include "sh_dering.h"
@@ -29,6 +30,9 @@ struct BakeJob {
   bool probes = false;
   /// Probe placement; a voxel of 0 means 1/32 of the scene's longest side.
   ProbeParams probe;
+  /// The probes' depth moments for the viewer's test against light through walls (probe_depth.h;
+  /// resolution 0: none).
+  DepthParams depth;
   /// Estimator, order, stop rule, kernel, seed and threads (bake.h).
   BakeParams params;
   /// References to measure the true error against (reference.h: a .ply, a .vdb, "uniform:L").

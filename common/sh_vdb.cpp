@@ -35,6 +35,7 @@ std::string voxel_text(const std::array<int32_t, 3>& c) {
 void put_metadata(openvdb::MetaMap& m, const ShVolume& v) {
   m.insertMeta("shbake_format", openvdb::Int32Metadata(kShVdbVersion));
   m.insertMeta("sh_order", openvdb::Int32Metadata(v.order));
+  if (v.visibility_resolution > 0) m.insertMeta("visibility_resolution", openvdb::Int32Metadata(v.visibility_resolution));
   for (const auto& [key, value] : v.metadata) m.insertMeta(key, openvdb::StringMetadata(value));
 }
 
@@ -50,8 +51,11 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
   initialize_openvdb();
   const auto t0 = std::chrono::steady_clock::now();
   const size_t np = v.probe_count(), nk = v.coeff_count();
-  if (v.coeffs.size() != np * nk * 3 || v.rel_errors.size() != np || v.offsets.size() != np || v.moved.size() != np)
+  if (v.coeffs.size() != np * nk * 3 || v.rel_errors.size() != np || v.offsets.size() != np || v.moved.size() != np ||
+      v.visibility.size() != np * size_t(v.visibility_texels()) * 2)
     throw std::logic_error("write_sh_vdb: inconsistent array sizes");
+  for (float d : v.visibility)
+    if (!std::isfinite(d) || d < 0) throw InputError(path, "refusing to write a negative or non-finite visibility moment");
   for (size_t j = 0; j < v.coeffs.size(); ++j)
     if (!std::isfinite(v.coeffs[j]))
       throw InputError(path, "refusing to write a non-finite SH coefficient at probe " + std::to_string(j / (nk * 3)));
@@ -107,6 +111,17 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
     put_metadata(*grid, v);
     grids.push_back(grid);
   }
+  for (int t = 0; t < v.visibility_texels(); ++t)
+    for (int i = 0; i < 2; ++i) {
+      auto grid = openvdb::FloatGrid::create(0.0f);
+      grid->setName((i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t));
+      grid->setTransform(transform->copy());
+      auto acc = grid->getAccessor();
+      for (size_t p = 0; p < np; ++p)
+        acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]), v.visibility[(p * v.visibility_texels() + t) * 2 + i]);
+      put_metadata(*grid, v);
+      grids.push_back(grid);
+    }
   openvdb::MetaMap file_meta;
   put_metadata(file_meta, v);
 
@@ -256,6 +271,30 @@ void read_offsets(const std::string& path, const GridsByName& by_name, ShVolume&
     }
 }
 
+/// The depth moments, where the file's visibility_resolution says there are (every grid then needed).
+void read_visibility(const std::string& path, const openvdb::MetaMap& file_meta, const GridsByName& by_name, ShVolume& v) {
+  const auto res = file_meta.getMetadata<openvdb::Int32Metadata>("visibility_resolution");
+  if (!res || res->value() == 0) return;
+  if (res->value() < 0 || res->value() > 64) throw InputError(path, "visibility_resolution " + std::to_string(res->value()) + " out of range 0..64");
+  v.visibility_resolution = res->value();
+  const int nt = v.visibility_texels();
+  v.visibility.assign(v.coords.size() * size_t(nt) * 2, 0.0f);
+  for (int t = 0; t < nt; ++t)
+    for (int i = 0; i < 2; ++i) {
+      const std::string name = (i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t);
+      const auto it = by_name.find(name);
+      const auto g = it == by_name.end() ? nullptr : openvdb::gridPtrCast<openvdb::FloatGrid>(it->second);
+      if (!g) throw InputError(path, "grid " + name + " is missing or not a FloatGrid (visibility_resolution " + std::to_string(v.visibility_resolution) + ")");
+      auto acc = g->getConstAccessor();
+      for (size_t p = 0; p < v.coords.size(); ++p) {
+        const float d = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
+        if (!std::isfinite(d) || d < 0)
+          throw InputError(path, "grid " + name + ": negative or non-finite moment " + format_double(d) + " at voxel " + voxel_text(v.coords[p]));
+        v.visibility[(p * nt + t) * 2 + i] = d;
+      }
+    }
+}
+
 }  // namespace
 
 ShVolume read_sh_vdb(const std::string& path) {
@@ -271,6 +310,7 @@ ShVolume read_sh_vdb(const std::string& path) {
   read_coefficients(path, sh, v);
   read_rel_errors(path, by_name, v);
   read_offsets(path, by_name, v);
+  read_visibility(path, *contents.file_meta, by_name, v);
   return v;
 }
 

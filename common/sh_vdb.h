@@ -5,10 +5,16 @@
 //          rel_error                  FloatGrid, each probe's estimated relative standard error
 //          probe_offset               Vec3SGrid, active only where a probe was moved off a surface:
 //                                     baked position minus voxel centre (world units)
+//          visibility_mean_<t>,       FloatGrids, t = 0 .. N^2 - 1 (with visibility_resolution N > 0):
+//          visibility_mean2_<t>       the mean and the mean square of the distance from the probe to
+//                                     the first surface over the directions of texel t = ty N + tx of
+//                                     its octahedral map (probe_visibility.h), for the viewer's
+//                                     Chebyshev test against light through walls
 //   every grid: linear transform of voxel size `voxel` (probe (i,j,k) at voxel * (i,j,k)), active
 //   voxels only where a probe is valid, background 0;
 //   metadata on the file and on every grid: sh_order (int), sh_basis, sh_function ("incident
-//   radiance"), units, scene, paths, estimated_relative_error, shbake_format (int) and any extra.
+//   radiance"), units, scene, paths, estimated_relative_error, shbake_format (int),
+//   visibility_resolution (int, 0 or absent: no visibility grids) and any extra.
 // OpenVDB's headers stay inside sh_vdb.cpp (they dominate compile time).
 #pragma once
 
@@ -31,11 +37,20 @@ struct ShVolume {
   std::vector<float> rel_errors;
   std::vector<std::array<float, 3>> offsets;  // zero unless moved
   std::vector<uint8_t> moved;
+  /// Depth moments (probe_visibility.h): N x N texels per probe, N = visibility_resolution (0:
+  /// none), visibility[((p * N * N) + t) * 2 + i], i = 0 the mean distance, 1 its mean square.
+  int visibility_resolution = 0;
+  std::vector<float> visibility;
   std::vector<std::pair<std::string, std::string>> metadata;  // string metadata (sh_order is separate)
 
   int coeff_count() const { return (order + 1) * (order + 1); }
   size_t probe_count() const { return coords.size(); }
   float coeff(size_t p, int k, int c) const { return coeffs[(p * coeff_count() + k) * 3 + c]; }
+  int visibility_texels() const { return visibility_resolution * visibility_resolution; }
+  /// Moment i of texel (tx, ty) of probe p's map.
+  float visibility_moment(size_t p, int tx, int ty, int i) const {
+    return visibility[((p * visibility_texels()) + size_t(ty) * visibility_resolution + tx) * 2 + i];
+  }
   std::string meta(const std::string& key, const std::string& fallback = "") const;
 };
 

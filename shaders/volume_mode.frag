@@ -1,6 +1,8 @@
 // Volume mode: the probes' incident-radiance SH interpolated at the fragment (trilinear weights, no
 // weight for invalid probes or probes behind the surface's plane, which are on the far side of the
-// wall) and shaded in SH by the material: the cosine lobe for diffuse, the Phong lobe about the
+// wall, and, where the bake stored depth moments, each probe weighted by its Chebyshev visibility of
+// the fragment, so that no light passes through a wall thinner than a voxel: common/probe_visibility.h)
+// and shaded in SH by the material: the cosine lobe for diffuse, the Phong lobe about the
 // reflected direction, the reflected direction itself for mirrors; emission on the front side.
 struct Material {
   vec4 kd;      // rgb, unused
@@ -15,6 +17,8 @@ layout(std430, binding = 4) readonly buffer PhongFactors { float phong_factors[]
 
 layout(binding = 0) uniform sampler3D probe_coeffs;  // tiled: coefficient k in tile (k % tiles.x, k / tiles.x)
 layout(binding = 1) uniform sampler3D probe_info;    // xyz: offset of a moved probe, w: rel_error, -1 if invalid
+layout(binding = 2) uniform sampler3D probe_depth;   // rg: depth moments, texel (tx, ty) of the octahedral map in tile (tx, ty)
+uniform int vis_res;                                 // texels per side of the maps; 0: no depth moments
 
 uniform vec3 eye;
 uniform int display;
@@ -33,6 +37,35 @@ out vec4 color;
 vec3 probe_coefficient(ivec3 idx, int k) {
   ivec3 t = ivec3((k % tiles.x) * grid_size.x + idx.x, (k / tiles.x) * grid_size.y + idx.y, idx.z);
   return texelFetch(probe_coeffs, t, 0).rgb;
+}
+
+// The octahedral map of directions, [-1, 1]^2 (common/probe_visibility.h octahedral_encode).
+vec2 oct_encode(vec3 d) {
+  d /= abs(d.x) + abs(d.y) + abs(d.z);
+  vec2 p = d.xy;
+  if (d.z < 0.0) p = (vec2(1.0) - abs(p.yx)) * vec2(p.x >= 0.0 ? 1.0 : -1.0, p.y >= 0.0 ? 1.0 : -1.0);
+  return p;
+}
+
+vec2 depth_moments(ivec3 idx, ivec2 t) { return texelFetch(probe_depth, ivec3(t.x * grid_size.x + idx.x, t.y * grid_size.y + idx.y, idx.z), 0).rg; }
+
+// Chebyshev's bound that probe idx (at `probe`) sees the point x, cubed (common/probe_visibility.h
+// chebyshev_visibility, the moments bilinear over the probe's map as visibility_moments does).
+float probe_visibility(ivec3 idx, vec3 probe, vec3 x) {
+  vec3 dv = x - probe;
+  float r = length(dv);
+  if (vis_res == 0 || r <= 0.0) return 1.0;
+  vec2 f = clamp((oct_encode(dv / r) + 1.0) * 0.5 * float(vis_res) - 0.5, vec2(0.0), vec2(float(vis_res - 1)));
+  ivec2 t0 = min(ivec2(f), ivec2(max(vis_res - 2, 0)));
+  ivec2 t1 = min(t0 + 1, ivec2(vis_res - 1));
+  vec2 a = f - vec2(t0);
+  vec2 m = mix(mix(depth_moments(idx, t0), depth_moments(idx, ivec2(t1.x, t0.y)), a.x),
+               mix(depth_moments(idx, ivec2(t0.x, t1.y)), depth_moments(idx, t1), a.x), a.y);
+  if (r <= m.x) return 1.0;
+  float variance = max(m.y - m.x * m.x, 1e-8 * m.x * m.x + 1e-30);
+  float d = r - m.x;
+  float w = variance / (variance + d * d);
+  return w * w * w;
 }
 
 // The fragment's interpolated incident field (a global, not a parameter: an inout array would be
@@ -64,35 +97,34 @@ void main() {
   // read every band.
   bool cosine_only = display != DISPLAY_RADIANCE || (mat.params.y < 0.5 && all(equal(mat.ks.rgb, vec3(0.0))));
   for (int k = 0; k < SH_COUNT; ++k) C[k] = vec3(0.0);
+  // The point the visibility test is made for: off the surface along its normal and toward the
+  // eye (which is always in free space on the visible side), so that neither the surface it lies on
+  // nor a wall it touches shadows it wrongly (common/probe_visibility.h).
+  vec3 x_vis = world_pos + voxel * (VISIBILITY_NORMAL_BIAS * n + VISIBILITY_VIEW_BIAS * w);
   float weight_sum = 0.0;
-  for (int corner = 0; corner < 8; ++corner) {
-    ivec3 o = ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
-    ivec3 idx = base + o;
-    if (any(lessThan(idx, ivec3(0))) || any(greaterThanEqual(idx, grid_size))) continue;
-    vec4 info = texelFetch(probe_info, idx, 0);
-    if (info.w < 0.0) continue;  // no valid probe here
-    vec3 probe = voxel * vec3(idx + grid_min) + info.xyz;
-    if (dot(probe - world_pos, n) <= 0.0) continue;  // behind the surface: do not reach through walls
-    vec3 tw = mix(vec3(1.0) - f, f, vec3(o));
-    float wt = tw.x * tw.y * tw.z;
-    if (wt <= 0.0) continue;
-    weight_sum += wt;
-    add_probe(idx, wt, cosine_only);
-  }
-  if (weight_sum <= 0.0) {
-    // None of the eight is usable (a corner beside a solid, where probes are left out): widen to
-    // the 4x4x4 probes around, with a tent of twice the width.
-    for (int corner = 0; corner < 64; ++corner) {
-      ivec3 o = ivec3(corner & 3, (corner >> 2) & 3, corner >> 4) - ivec3(1);
+  // The eight probes around; where none is usable (a corner beside a solid, where probes are left
+  // out, or all of them occluded), the 4x4x4 around with a tent of twice the width; where still
+  // none, the eight without the visibility test (the plane test alone).
+  for (int pass = 0; pass < 3 && weight_sum <= 0.0; ++pass) {
+    bool wide = pass == 1;
+    bool use_vis = pass < 2;
+    int count = wide ? 64 : 8;
+    for (int corner = 0; corner < count; ++corner) {
+      ivec3 o = wide ? ivec3(corner & 3, (corner >> 2) & 3, corner >> 4) - ivec3(1) : ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
       ivec3 idx = base + o;
       if (any(lessThan(idx, ivec3(0))) || any(greaterThanEqual(idx, grid_size))) continue;
       vec4 info = texelFetch(probe_info, idx, 0);
-      if (info.w < 0.0) continue;
+      if (info.w < 0.0) continue;  // no valid probe here
       vec3 probe = voxel * vec3(idx + grid_min) + info.xyz;
-      if (dot(probe - world_pos, n) <= 0.0) continue;
-      vec3 tw = max(vec3(0.0), vec3(1.0) - abs(vec3(o) - f) / 2.0);
+      if (dot(probe - world_pos, n) <= 0.0) continue;  // behind the surface: do not reach through walls
+      vec3 tw = wide ? max(vec3(0.0), vec3(1.0) - abs(vec3(o) - f) / 2.0) : mix(vec3(1.0) - f, f, vec3(o));
       float wt = tw.x * tw.y * tw.z;
       if (wt <= 0.0) continue;
+      if (use_vis) {
+        float vis = probe_visibility(idx, probe, x_vis);
+        if (vis < VISIBILITY_FLOOR) continue;  // occluded: its light is on the far side of something
+        wt *= vis;
+      }
       weight_sum += wt;
       add_probe(idx, wt, cosine_only);
     }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "error.h"
+#include "probe_depth.h"
 #include "quadrature.h"
 #include "sh.h"
 #include "sh_vdb.h"
@@ -167,6 +168,25 @@ TEST(Probes, VdbRoundTripAndBadFiles) {
     EXPECT_EQ(r.offsets[q], v.offsets[p]);
   }
   EXPECT_EQ(r.meta("sh_function"), "incident radiance");
+  EXPECT_EQ(r.visibility_resolution, 0);
+  EXPECT_TRUE(r.visibility.empty());
+  // Depth moments (probe_visibility.h) go through the file bit for bit, probe by probe.
+  {
+    ShVolume d = v;
+    d.visibility_resolution = 3;
+    for (size_t j = 0; j < 3 * 9 * 2; ++j) d.visibility.push_back(0.125f * float(j % 7) + 0.001f * float(j));
+    write_sh_vdb(path, d, true);
+    const ShVolume rd = read_sh_vdb(path);
+    ASSERT_EQ(rd.visibility_resolution, 3);
+    for (size_t p = 0; p < 3; ++p) {
+      size_t q = 0;
+      while (rd.coords[q] != d.coords[p]) ++q;
+      for (int t = 0; t < 9; ++t)
+        for (int i = 0; i < 2; ++i) EXPECT_EQ(rd.visibility_moment(q, t % 3, t / 3, i), d.visibility_moment(p, t % 3, t / 3, i));
+    }
+    d.visibility[5] = -1.0f;
+    EXPECT_THROW(write_sh_vdb(path, d), InputError);
+  }
   // Uncompressed writes read back the same.
   write_sh_vdb(path, v, false);
   EXPECT_EQ(read_sh_vdb(path).coeffs.size(), v.coeffs.size());
@@ -189,6 +209,80 @@ TEST(Probes, VdbRoundTripAndBadFiles) {
   EXPECT_NE(message(path + ".txt").find("not a readable OpenVDB file"), std::string::npos) << message(path + ".txt");
   fs::remove(path);
   fs::remove(path + ".txt");
+}
+
+// The octahedral map (probe_visibility.h) is a bijection of the square onto the sphere: decode gives
+// unit vectors, encode inverts it (to 1e-12), and the octants land in their quadrants.
+TEST(Probes, OctahedralMapRoundTrips) {
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j) {
+      const double u = -1.0 + i / 20.0, v = -1.0 + j / 20.0;
+      const Vec3 d = octahedral_decode(u, v);
+      EXPECT_NEAR(glm::length(d), 1.0, 1e-12);
+      double eu = 0, ev = 0;
+      octahedral_encode(d, eu, ev);
+      // The square's edges fold onto each other (the lower hemisphere's seam): compare directions there.
+      const Vec3 back = octahedral_decode(eu, ev);
+      EXPECT_NEAR(glm::length(back - d), 0.0, 1e-12) << u << " " << v;
+      if (std::abs(u) + std::abs(v) < 0.999) {
+        EXPECT_NEAR(eu, u, 1e-12);
+        EXPECT_NEAR(ev, v, 1e-12);
+      }
+    }
+  double u = 0, v = 0;
+  octahedral_encode(Vec3(0, 0, 1), u, v);
+  EXPECT_EQ(u, 0.0);
+  EXPECT_EQ(v, 0.0);
+  octahedral_encode(Vec3(0, 0, -1), u, v);
+  EXPECT_EQ(std::abs(u) + std::abs(v), 2.0);
+}
+
+// The depth moments of a probe at the centre of the closed unit cube, against the distances the
+// cube's geometry gives along the same directions (0.5 / max |d_i|): every texel's mean and mean
+// square to float precision; and the Chebyshev weight of a point beyond a wall is below the
+// viewer's floor, of a point before it 1.
+TEST(Probes, DepthMomentsMatchTheGeometry) {
+  const Scene scene = load_obj_scene(test::source_dir() + "/scenes/furnace/furnace-050.obj");
+  const RayTracer tracer(scene);
+  ProbeParams pp;
+  pp.voxel = 0.5;
+  // The centre probe alone (the others sit on the walls and were moved off them).
+  const ProbeSet all = place_probes(scene, tracer, pp);
+  ProbeSet probes;
+  probes.voxel = all.voxel;
+  for (size_t p = 0; p < all.position.size(); ++p)
+    if (all.coord[p] == std::array<int32_t, 3>{1, 1, 1}) {
+      probes.coord.push_back(all.coord[p]);
+      probes.position.push_back(all.position[p]);
+      probes.moved.push_back(all.moved[p]);
+    }
+  ASSERT_EQ(probes.position.size(), 1u);
+  ASSERT_NEAR(glm::length(probes.position[0] - Vec3(0.5)), 0.0, 1e-12);
+  DepthParams dp;
+  const std::vector<float> m = bake_probe_depth(tracer, probes, dp);
+  const int n = dp.resolution, s = dp.rays_per_side;
+  ASSERT_EQ(m.size(), size_t(n) * n * 2);
+  const double cap = dp.max_distance_voxels * pp.voxel;
+  ASSERT_GT(cap, std::sqrt(3.0) / 2.0);  // no distance is capped
+  for (int ty = 0; ty < n; ++ty)
+    for (int tx = 0; tx < n; ++tx) {
+      double sum = 0, sum2 = 0;
+      for (int sy = 0; sy < s; ++sy)
+        for (int sx = 0; sx < s; ++sx) {
+          const Vec3 d = octahedral_decode(-1.0 + 2.0 * (tx + (sx + 0.5) / s) / n, -1.0 + 2.0 * (ty + (sy + 0.5) / s) / n);
+          const double dist = 0.5 / std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+          sum += dist;
+          sum2 += dist * dist;
+        }
+      const size_t j = (size_t(ty) * n + tx) * 2;
+      EXPECT_NEAR(m[j], sum / (s * s), 1e-5) << tx << " " << ty;
+      EXPECT_NEAR(m[j + 1], sum2 / (s * s), 1e-5) << tx << " " << ty;
+    }
+  // Toward +x the wall is 0.5 away: a point 0.45 away is seen, one 0.7 away (behind the wall) is not.
+  double mean = 0, mean2 = 0;
+  visibility_moments(Vec3(1, 0, 0), n, [&](int tx, int ty, int i) { return double(m[(size_t(ty) * n + tx) * 2 + i]); }, mean, mean2);
+  EXPECT_EQ(chebyshev_visibility(mean, mean2, 0.45), 1.0);
+  EXPECT_LT(chebyshev_visibility(mean, mean2, 0.7), kVisibilityFloor);
 }
 
 // Mitsuba 3's probes of McGuire's Cornell box (order 4, at multiples of 0.1: voxel centres of a

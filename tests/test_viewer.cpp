@@ -23,6 +23,7 @@
 #include "sh.h"
 #include "sh_mesh_query.h"
 #include "sh_ply.h"
+#include "probe_visibility.h"
 #include "sh_vdb.h"
 #include "tone_map.h"
 
@@ -209,7 +210,10 @@ struct VolumeCpu {
       base[i] = int(std::floor(g));
       fr[i] = g - base[i];
     }
-    auto gather = [&](int lo, int hi, double width) {
+    // The visibility test's point: off the surface and toward the eye (probe_visibility.h).
+    const double nb = shbake::kVisibilityNormalBiasVoxels * v.voxel, vb = shbake::kVisibilityViewBiasVoxels * v.voxel;
+    const shbake::Vec3 x_vis(p[0] + nb * n[0] - vb * dir[0], p[1] + nb * n[1] - vb * dir[1], p[2] + nb * n[2] - vb * dir[2]);
+    auto gather = [&](int lo, int hi, double width, bool use_vis) {
       for (int dz = lo; dz <= hi; ++dz)
         for (int dy = lo; dy <= hi; ++dy)
           for (int dx = lo; dx <= hi; ++dx) {
@@ -224,12 +228,27 @@ struct VolumeCpu {
             double wt = 1;
             for (int i = 0; i < 3; ++i) wt *= std::max(0.0, 1.0 - std::abs(o[i] - fr[i]) / width);
             if (wt <= 0) continue;
+            if (use_vis && v.visibility_resolution > 0) {
+              const shbake::Vec3 probe(v.voxel * idx[0] + (v.moved[q] ? v.offsets[q][0] : 0.0), v.voxel * idx[1] + (v.moved[q] ? v.offsets[q][1] : 0.0),
+                                       v.voxel * idx[2] + (v.moved[q] ? v.offsets[q][2] : 0.0));
+              const shbake::Vec3 dv = x_vis - probe;
+              const double r = glm::length(dv);
+              if (r > 0) {
+                double mean = 0, mean2 = 0;
+                shbake::visibility_moments(dv / r, v.visibility_resolution, [&](int tx, int ty, int i) { return double(v.visibility_moment(q, tx, ty, i)); },
+                                           mean, mean2);
+                const double vis = shbake::chebyshev_visibility(mean, mean2, r);
+                if (vis < shbake::kVisibilityFloor) continue;
+                wt *= vis;
+              }
+            }
             weight_sum += wt;
             for (int j = 0; j < nk * 3; ++j) C[j] += wt * v.coeffs[q * nk * 3 + j];
           }
     };
-    gather(0, 1, 1.0);
-    if (weight_sum <= 0) gather(-1, 2, 2.0);
+    gather(0, 1, 1.0, true);
+    if (weight_sum <= 0) gather(-1, 2, 2.0, true);
+    if (weight_sum <= 0) gather(0, 1, 1.0, false);
     out[0] = out[1] = out[2] = 0;
     if (weight_sum <= 0) return true;  // black, as the shader
     const auto Y = shbake::sh_eval(v.order, n[0], n[1], n[2]);
@@ -670,6 +689,43 @@ TEST(Viewer, PngScreenshotWindowAndBenchmark) {
   r = run_shview((dir / "exact.ply").string() + camera_arg(furnace_camera()) + " --size 64x64 --quiet --benchmark 3");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("frames per second"), std::string::npos) << r.output;
+}
+
+// A wall a tenth of a voxel thick between a lit room and a dark one (tests/scenes/thin-wall.obj):
+// the probes on its lit side are within a voxel of the dark room's floor and walls, so the plane
+// test alone interpolates their light into the dark room. With the baked depth moments every
+// probe behind the wall fails its Chebyshev test (common/probe_visibility.h), and every pixel of
+// the dark room stays below 1% of the lit room's mean. The same bake without the moments leaks
+// beyond that bound, so the test can fail.
+TEST(Viewer, ThinWallKeepsTheDarkRoomDark) {
+  const fs::path dir = work_dir();
+  const std::string scene = source("tests/scenes/thin-wall.obj");
+  const std::string lit_view = camera_arg(shbake::parse_camera("0.15,0.6,0.5,0.9,0.2,0.5,0,1,0,70")) + " --size 64x48 --quiet";
+  const std::string dark_view = camera_arg(shbake::parse_camera("1.85,0.6,0.5,0.96,0.15,0.5,0,1,0,70")) + " --size 64x48 --quiet";
+  double leak_without = 0;
+  for (const int res : {8, 0}) {
+    const std::string vdb = (dir / ("rooms-" + std::to_string(res) + ".vdb")).string();
+    CliRun r = run_shbake(scene + " --out " + vdb + " --voxel 0.1 --paths 4000 --seed 3 --visibility-resolution " + std::to_string(res));
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string lit = (dir / ("lit-" + std::to_string(res) + ".exr")).string(), dark = (dir / ("dark-" + std::to_string(res) + ".exr")).string();
+    r = run_shview(vdb + " --scene " + scene + lit_view + " --screenshot " + lit);
+    ASSERT_EQ(r.code, 0) << r.output;
+    r = run_shview(vdb + " --scene " + scene + dark_view + " --screenshot " + dark);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const shbake::ImageRgb a = shbake::read_exr(lit), b = shbake::read_exr(dark);
+    double lit_mean = 0, dark_max = 0;
+    for (float x : a.rgb) lit_mean += x;
+    lit_mean /= double(a.rgb.size());
+    size_t at = 0;
+    for (size_t j = 0; j < b.rgb.size(); ++j)
+      if (b.rgb[j] > dark_max) dark_max = b.rgb[at = j];
+    std::printf("  thin wall, visibility resolution %d: lit room mean %.4g, dark room brightest %.4g (%.3g%% of it) at pixel (%zu, %zu)\n", res,
+                lit_mean, dark_max, 100 * dark_max / lit_mean, (at / 3) % size_t(b.width), (at / 3) / size_t(b.width));
+    ASSERT_GT(lit_mean, 0.1);
+    if (res > 0) EXPECT_LT(dark_max, 0.01 * lit_mean);
+    else leak_without = dark_max / lit_mean;
+  }
+  EXPECT_GT(leak_without, 0.01) << "without the depth moments the wall should leak (else this test shows nothing)";
 }
 
 // The CPU display transform (common/tone_map.h: `shbake render`'s previews) is the viewer's: the

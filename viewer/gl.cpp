@@ -128,8 +128,8 @@ Texture3D::Texture3D(int width, int height, int depth, int channels, const float
   if (width > max_size || height > max_size || depth > max_size)
     throw GlError("a 3D texture of " + std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(depth) +
                   " exceeds this GL's limit of " + std::to_string(max_size));
-  const GLenum internal = channels == 1 ? GL_R32F : channels == 3 ? GL_RGB32F : GL_RGBA32F;
-  const GLenum format = channels == 1 ? GL_RED : channels == 3 ? GL_RGB : GL_RGBA;
+  const GLenum internal = channels == 1 ? GL_R32F : channels == 2 ? GL_RG32F : channels == 3 ? GL_RGB32F : GL_RGBA32F;
+  const GLenum format = channels == 1 ? GL_RED : channels == 2 ? GL_RG : channels == 3 ? GL_RGB : GL_RGBA;
   GLuint t = 0;
   glCreateTextures(GL_TEXTURE_3D, 1, &t);
   glTextureStorage3D(t, 1, internal, width, height, depth);

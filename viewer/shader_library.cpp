@@ -2,12 +2,14 @@
 #include "shader_library.h"
 
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "error.h"
+#include "probe_visibility.h"
 #include "sh_glsl.h"
 #include "view_settings.h"
 
@@ -55,6 +57,16 @@ std::string constants_glsl(const std::vector<GlslDefine>& program_defines) {
   defines.insert(defines.end(), program_defines.begin(), program_defines.end());
   std::string s;
   for (const GlslDefine& d : defines) s += "#define " + d.name + " " + std::to_string(d.value) + "\n";
+  // The visibility test's constants, written once, in common/probe_visibility.h.
+  auto real = [](double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", x);
+    std::string t = buf;
+    return t.find_first_of(".e") == std::string::npos ? t + ".0" : t;
+  };
+  s += "#define VISIBILITY_NORMAL_BIAS " + real(shbake::kVisibilityNormalBiasVoxels) + "\n";
+  s += "#define VISIBILITY_VIEW_BIAS " + real(shbake::kVisibilityViewBiasVoxels) + "\n";
+  s += "#define VISIBILITY_FLOOR " + real(shbake::kVisibilityFloor) + "\n";
   return s;
 }
 }  // namespace

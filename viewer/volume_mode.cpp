@@ -54,6 +54,19 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
   }
   coeffs_ = gl::Texture3D(static_cast<int>(tw), static_cast<int>(th), nz, 3, coeffs.data());
   info_ = gl::Texture3D(nx, ny, nz, 4, info.data());
+  // Depth moments, texel (tx, ty) of probe (x, y, z)'s octahedral map at (tx nx + x, ty ny + y, z).
+  vis_res_ = v.visibility_resolution;
+  const int vr = std::max(vis_res_, 1);
+  std::vector<float> depth(size_t(vr) * nx * vr * ny * nz * 2, 0.0f);
+  if (vis_res_ > 0)
+    for (size_t p = 0; p < v.probe_count(); ++p) {
+      const int x = v.coords[p][0] - lo[0], y = v.coords[p][1] - lo[1], z = v.coords[p][2] - lo[2];
+      for (int ty = 0; ty < vr; ++ty)
+        for (int tx = 0; tx < vr; ++tx)
+          for (int i = 0; i < 2; ++i)
+            depth[((size_t(z) * vr * ny + size_t(ty) * ny + y) * vr * nx + size_t(tx) * nx + x) * 2 + i] = v.visibility_moment(p, tx, ty, i);
+    }
+  depth_ = gl::Texture3D(vr * nx, vr * ny, nz, 2, depth.data());
 
   positions_ = gl::StorageBuffer(scene.positions.data(), scene.positions.size() * sizeof(scene.positions[0]));
   faces_ = gl::StorageBuffer(scene.faces.data(), scene.faces.size() * sizeof(scene.faces[0]));
@@ -99,8 +112,10 @@ void VolumeMode::draw(const FrameView& view) const {
   materials_.bind(2);
   face_material_.bind(3);
   phong_factors_.bind(4);
+  p.set("vis_res", vis_res_);
   coeffs_.bind(0);
   info_.bind(1);
+  depth_.bind(2);
   gl::draw_triangles(3 * face_count_);
 }
 

@@ -27,7 +27,11 @@ def check(cond, what):
         failures.append(what)
 
 
-check(set(names) == {f"sh_{k}" for k in range(9)} | {"rel_error", "probe_offset"}, f"grid names: {sorted(names)}")
+res = meta.get("visibility_resolution", 0)
+visibility = {f"visibility_{m}_{t}" for m in ("mean", "mean2") for t in range(res * res)}
+check(res == 8, f"visibility_resolution = {res} (the default depth moments)")
+check(set(names) == {f"sh_{k}" for k in range(9)} | {"rel_error", "probe_offset"} | visibility, f"grid names: {sorted(names)}")
+check(all(names[v].valueTypeName == "float" for v in visibility), "visibility moments are float grids")
 check(all(names[f"sh_{k}"].valueTypeName == "vec3s" for k in range(9)), "sh_k grids are vec3s")
 check(names["rel_error"].valueTypeName == "float", "rel_error is float")
 check(meta.get("sh_order") == 2, f"file metadata sh_order = {meta.get('sh_order')}")
