@@ -31,7 +31,6 @@
 
 #include "light_path.h"
 #include "radiance_estimate.h"
-#include "sobol.h"
 
 namespace shbake {
 
@@ -175,21 +174,12 @@ BatchCounts DoubleLocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint3
           },
           counts.path_rays);
     }
-  // Light paths, as the bake traces them (randomized QMC emission and first bounce).
-  const ScrambledSobol sobol(splitmix64(seed * 0xD1B54A32D192ED03ULL + batch) ^ 0x50B01ULL);
-  LightPathDims dims;
-  for (uint32_t path = 0; path < paths; ++path) {
-    if (kernel_.sobol_light_paths)
-      for (int d = 0; d < LightPathDims::kCount; ++d) dims.u[d] = sobol.sample(path, d);
-    counts.path_rays += trace_light_path(
-        ctx_, rng,
-        [&](const PathNode& node) {
-          ++counts.nodes;
-          connect(node, vis, rays, pending, accum, counts);
-        },
-        kernel_.sobol_light_paths ? &dims : nullptr);
-    ++counts.paths;
-  }
+  // Light paths, as the bake traces them (randomized QMC emission and first bounce: light_path.h).
+  counts.path_rays += trace_batch_light_paths(ctx_, rng, seed, batch, paths, kernel_.sobol_light_paths, [&](const PathNode& node) {
+    ++counts.nodes;
+    connect(node, vis, rays, pending, accum, counts);
+  });
+  counts.paths += paths;
   flush(rays, pending, accum, counts);
   // Gathers: gathers_per_path per path and pixel, rounded at random and weighted to keep the mean
   // (Wald's identity, as in the bake); at least one per batch where mirrors need them.

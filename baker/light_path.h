@@ -2,6 +2,7 @@
 #pragma once
 
 #include "bsdf.h"
+#include "sobol.h"
 #include "trace_context.h"
 
 namespace shbake {
@@ -71,6 +72,25 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const L
     node.beta = beta0 * throughput;
     dir = b.wo;
     origin = s.position + s.facing_normal * ctx.tracer.epsilon();
+  }
+  return rays;
+}
+
+/// The light paths of one batch, as the estimators that connect them trace them (the bake's local
+/// estimator and the render's double local one): path `path` takes its emission and first bounce
+/// from point `path` of the batch's own Owen-scrambled Sobol' set (randomized QMC, seeded from seed
+/// and batch apart from rng) when `sobol`, everything else from rng. Calls visit(node) for every
+/// connectable node; returns the rays traced.
+template <class Visit>
+uint64_t trace_batch_light_paths(const TraceContext& ctx, Pcg32& rng, uint64_t seed, uint64_t batch, uint32_t paths, bool sobol, Visit&& visit) {
+  static_assert(LightPathDims::kCount <= kSobolDimensions);
+  const ScrambledSobol scrambled(splitmix64(seed * 0xD1B54A32D192ED03ULL + batch) ^ 0x50B01ULL);
+  LightPathDims dims;
+  uint64_t rays = 0;
+  for (uint32_t path = 0; path < paths; ++path) {
+    if (sobol)
+      for (int d = 0; d < LightPathDims::kCount; ++d) dims.u[d] = scrambled.sample(path, d);
+    rays += trace_light_path(ctx, rng, visit, sobol ? &dims : nullptr);
   }
   return rays;
 }

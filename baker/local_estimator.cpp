@@ -17,7 +17,6 @@
 
 #include "radiance_estimate.h"
 #include "sh.h"
-#include "sobol.h"
 
 namespace shbake {
 
@@ -320,23 +319,12 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   rays.clear();
   pending.clear();
   sh.resize(sh_count(pts_.order));
-  // Randomized QMC: point `path` of the batch's own scramble of the Sobol' sequence (its first
-  // `paths` points), seeded from (seed, batch) apart from the PCG32 stream.
-  static_assert(LightPathDims::kCount <= kSobolDimensions);
-  const ScrambledSobol sobol(splitmix64(seed * 0xD1B54A32D192ED03ULL + batch) ^ 0x50B01ULL);
-  LightPathDims dims;
-  for (uint32_t path = 0; path < paths; ++path) {
-    if (kernel_.sobol_light_paths)
-      for (int d = 0; d < LightPathDims::kCount; ++d) dims.u[d] = sobol.sample(path, d);
-    counts.path_rays += trace_light_path(
-        ctx_, rng,
-        [&](const PathNode& node) {
-          ++counts.nodes;
-          connect(node, rng, rays, pending, accum, sh, counts);
-        },
-        kernel_.sobol_light_paths ? &dims : nullptr);
-    ++counts.paths;
-  }
+  // Randomized QMC emission and first bounce (light_path.h).
+  counts.path_rays += trace_batch_light_paths(ctx_, rng, seed, batch, paths, kernel_.sobol_light_paths, [&](const PathNode& node) {
+    ++counts.nodes;
+    connect(node, rng, rays, pending, accum, sh, counts);
+  });
+  counts.paths += paths;
   flush(rays, pending, accum, sh, counts);
   // Gathers are averaged over their count; the caller divides the whole batch by `paths`.
   // Gathers carry the clamped near field and, where the scene has mirrors, all the light that

@@ -10,6 +10,7 @@
 
 #include "image_file.h"
 #include "run_render.h"
+#include "scene_variants.h"
 #include "test_util.h"
 
 namespace shbake {
@@ -39,20 +40,6 @@ RenderJob job_for(const std::string& scene, const std::string& camera, int w, in
   job.params.batch_paths = batch_paths;
   job.params.seed = 3;
   return job;
-}
-
-/// A copy of the built-in Cornell box with glossy white walls (Kd 0.45, Ks 0.25, Ns 20) and a
-/// mirror for the green wall (illum 3), as the viewer's tests use it.
-std::string glossy_mirror_box(const fs::path& dir) {
-  std::ifstream in(source("scenes/cornell-box/cornell-box.obj"));
-  std::string obj((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  obj.replace(obj.find("mtllib cornell-box.mtl"), 22, "mtllib glossy.mtl");
-  std::ofstream(dir / "glossy.obj") << obj;
-  std::ofstream(dir / "glossy.mtl") << "newmtl white\nKd 0.45 0.45 0.45\nKs 0.25 0.25 0.25\nNs 20\n"
-                                      "newmtl green\nKd 0 0 0\nKs 0.8 0.9 0.8\nillum 3\n"
-                                      "newmtl red\nKd 0.63 0.065 0.05\n"
-                                      "newmtl light\nKd 0.78 0.78 0.78\nKe 17 12 4\n";
-  return (dir / "glossy.obj").string();
 }
 
 const char* kCornellCamera = "278,273,-800,278,273,0,0,1,0,39.3";
@@ -125,7 +112,7 @@ TEST(Render, MultiplicityImagesSumToTheFullImage) {
 // standard errors combined.
 TEST(Render, DoubleLocalAgreesWithPathTracingOnMirrorAndPhong) {
   const fs::path dir = work_dir("glossy");
-  const std::string scene = glossy_mirror_box(dir);
+  const std::string scene = test::write_glossy_mirror_box(test::source_dir(), dir);
   RenderJob local = job_for(scene, kCornellCamera, 8, 8, 64 * 48, 48);
   RenderJob forward = job_for(scene, kCornellCamera, 8, 8, 64 * 64, 64);
   forward.params.estimator = EstimatorKind::Forward;

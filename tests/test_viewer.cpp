@@ -24,6 +24,7 @@
 #include "sh_mesh_query.h"
 #include "sh_ply.h"
 #include "probe_visibility.h"
+#include "scene_variants.h"
 #include "sh_vdb.h"
 #include "tone_map.h"
 
@@ -495,16 +496,7 @@ TEST(Viewer, VolumeScreenshotMatchesTheCpuReconstruction) {
   compare_volume_with_cpu(source("scenes/cornell-box/cornell-box.obj"), "diffuse", "diffuse box");
   // The same box with glossy white walls (Kd 0.45, Ks 0.25, Ns 20) and a mirror for the green
   // wall (illum 3, Ks 0.8-0.9): the Phong lobe and the mirror lookup against the CPU.
-  const fs::path dir = work_dir();
-  std::ifstream in(source("scenes/cornell-box/cornell-box.obj"));
-  std::string obj((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  obj.replace(obj.find("mtllib cornell-box.mtl"), 22, "mtllib glossy.mtl");
-  std::ofstream(dir / "glossy.obj") << obj;
-  std::ofstream(dir / "glossy.mtl") << "newmtl white\nKd 0.45 0.45 0.45\nKs 0.25 0.25 0.25\nNs 20\n"
-                                      "newmtl green\nKd 0 0 0\nKs 0.8 0.9 0.8\nillum 3\n"
-                                      "newmtl red\nKd 0.63 0.065 0.05\n"
-                                      "newmtl light\nKd 0.78 0.78 0.78\nKe 17 12 4\n";
-  compare_volume_with_cpu((dir / "glossy.obj").string(), "glossy", "glossy box with a mirror");
+  compare_volume_with_cpu(shbake::test::write_glossy_mirror_box(SHBAKE_SOURCE_DIR, work_dir()), "glossy", "glossy box with a mirror");
 }
 
 TEST(Viewer, McGuireCornellBoxAgreesWithMitsuba) {
