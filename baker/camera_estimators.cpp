@@ -78,7 +78,7 @@ void DoubleLocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pendi
   counts.shadow_rays += rays.size();
   for (size_t j = 0; j < rays.size(); ++j)
     if (!rays[j].blocked) {
-      add(accum, pending[j].pixel, pending[j].value);
+      add_to_pixel(accum, pending[j].pixel, pending[j].value);
       counts.connected_c0 += channel_sum(pending[j].value);
     }
   rays.clear();
@@ -95,7 +95,7 @@ void DoubleLocalEstimator::gather(uint32_t pixel, const VisualizationPoint& v, P
   const Vec3 t = v.throughput * scale;
   auto deposit = [&](int reflections, const Vec3& value) {
     if (!view_.keeps(reflections) || !nonzero(value)) return;
-    add(accum, pixel, value);
+    add_to_pixel(accum, pixel, value);
     counts.compensated_c0 += channel_sum(value);
   };
   // Emitter strategy, for the emitted part of the near field (none without a clamp).
@@ -170,7 +170,7 @@ BatchCounts DoubleLocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint3
       vis[i] = trace_visualization_chain(
           ctx_, view_.eye(), view_.ray(px + u.u1, py + u.u2), view_.max_mirrors,
           [&](int k, const Vec3& le) {
-            if (view_.keeps(k)) add(accum, i, le * per_batch);
+            if (view_.keeps(k)) add_to_pixel(accum, i, le * per_batch);
           },
           counts.path_rays);
     }
@@ -211,8 +211,7 @@ BatchCounts CameraPathEstimator::run_batch(uint64_t seed, uint64_t batch, uint32
     for (int px = 0; px < view_.width; ++px) {
       const size_t i = size_t(py) * size_t(view_.width) + size_t(px);
       auto deposit = [&](int k, const Vec3& l) {
-        if (view_.keeps(k))
-          for (int c = 0; c < 3; ++c) accum[3 * i + c] += l[c];
+        if (view_.keeps(k)) add_to_pixel(accum, i, l);
       };
       for (uint32_t s = 0; s < paths; ++s) {
         const Pcg32::Draw2 u = rng.uniform2();

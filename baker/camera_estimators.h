@@ -9,6 +9,11 @@
 
 namespace shbake {
 
+/// Adds an RGB value to a pixel's three accumulator slots (render_view.h's layout).
+inline void add_to_pixel(std::vector<double>& accum, size_t pixel, const Vec3& value) {
+  for (int c = 0; c < 3; ++c) accum[3 * pixel + c] += value[c];
+}
+
 /// `shbake render`'s estimator (docs/RENDER.md). A batch jitters one camera ray per pixel (a box
 /// filter), follows it through mirrors to its visualization point p (visualization_points.h), and
 /// traces `paths` light paths as the bake does (light_path.h). Every node x of every path is
@@ -38,9 +43,6 @@ class DoubleLocalEstimator final : public Estimator {
                std::vector<Pending>& pending, std::vector<double>& accum, BatchCounts& counts) const;
   void flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum, BatchCounts& counts) const;
   void gather(uint32_t pixel, const VisualizationPoint& v, Pcg32& rng, double scale, std::vector<double>& accum, BatchCounts& counts) const;
-  void add(std::vector<double>& accum, uint32_t pixel, const Vec3& value) const {
-    for (int c = 0; c < 3; ++c) accum[3 * size_t(pixel) + c] += value[c];
-  }
 
   const TraceContext& ctx_;
   RenderView view_;

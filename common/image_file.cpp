@@ -18,23 +18,20 @@
 
 namespace shbake {
 
-void write_exr(const std::string& path, int width, int height, const std::vector<float>& rgba) {
-  std::vector<float> rgb(size_t(width) * height * 3);
-  for (size_t i = 0; i < size_t(width) * height; ++i)
-    for (int c = 0; c < 3; ++c) rgb[3 * i + c] = rgba[4 * i + c];
+void write_exr(const std::string& path, const ImageRgb& image) {
   std::string bytes;
   try {
-    Imf::Header header(width, height);
+    Imf::Header header(image.width, image.height);
     for (const char* ch : {"R", "G", "B"}) header.channels().insert(ch, Imf::Channel(Imf::FLOAT));
     Imf::StdOSStream memory;
     Imf::OutputFile file(memory, header);
     Imf::FrameBuffer fb;
-    const size_t xs = 3 * sizeof(float), ys = xs * width;
+    const size_t xs = 3 * sizeof(float), ys = xs * image.width;
     for (int c = 0; c < 3; ++c)
       fb.insert(std::string(1, "RGB"[c]),
-                Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(rgb.data() + c), xs, ys));
+                Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(image.rgb.data() + c)), xs, ys));
     file.setFrameBuffer(fb);
-    file.writePixels(height);
+    file.writePixels(image.height);
     bytes = memory.str();
   } catch (const std::exception& e) {
     throw InputError(path, std::string("cannot encode the EXR: ") + e.what());
@@ -44,11 +41,14 @@ void write_exr(const std::string& path, int width, int height, const std::vector
   out.commit();
 }
 
-void write_exr(const std::string& path, const ImageRgb& image) {
-  std::vector<float> rgba(size_t(image.width) * image.height * 4, 1.0f);
-  for (size_t i = 0; i < size_t(image.width) * image.height; ++i)
-    for (int c = 0; c < 3; ++c) rgba[4 * i + c] = image.rgb[3 * i + c];
-  write_exr(path, image.width, image.height, rgba);
+void write_exr(const std::string& path, int width, int height, const std::vector<float>& rgba) {
+  ImageRgb image;
+  image.width = width;
+  image.height = height;
+  image.rgb.resize(size_t(width) * height * 3);
+  for (size_t i = 0; i < size_t(width) * height; ++i)
+    for (int c = 0; c < 3; ++c) image.rgb[3 * i + c] = rgba[4 * i + c];
+  write_exr(path, image);
 }
 
 namespace {

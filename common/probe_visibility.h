@@ -83,7 +83,8 @@ void visibility_moments(const Vec3& d, int resolution, Moments&& moments, double
   // Texel centres at ((i + 0.5) / N) * 2 - 1.
   const double fx = std::clamp((u + 1.0) * 0.5 * resolution - 0.5, 0.0, resolution - 1.0);
   const double fy = std::clamp((v + 1.0) * 0.5 * resolution - 0.5, 0.0, resolution - 1.0);
-  const int x0 = std::min(int(fx), resolution - 2 < 0 ? 0 : resolution - 2), y0 = std::min(int(fy), resolution - 2 < 0 ? 0 : resolution - 2);
+  const int last_pair = std::max(resolution - 2, 0);  // the lower corner of the last 2x2 block
+  const int x0 = std::min(int(fx), last_pair), y0 = std::min(int(fy), last_pair);
   const int x1 = std::min(x0 + 1, resolution - 1), y1 = std::min(y0 + 1, resolution - 1);
   const double ax = fx - x0, ay = fy - y0;
   double m[2];
