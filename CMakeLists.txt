@@ -18,6 +18,7 @@ find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)
+find_package(TinyGLTF REQUIRED)  # glTF 2.0 scenes (Debian ships it as a shared library)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Debian ships FindOpenVDB.cmake in OpenVDB's own cmake folder; it needs Boost iostreams, and it

@@ -1,10 +1,10 @@
 # shbake_lib: scene loading, ray tracing (Embree, private), light paths and estimators.
 add_library(shbake_lib STATIC
-  scene.cpp ray_tracer.cpp bsdf.cpp emitters.cpp sample_points.cpp probe_grid.cpp
+  scene.cpp ray_tracer.cpp bsdf.cpp emitters.cpp lights.cpp environment_map.cpp sample_points.cpp probe_grid.cpp
   radiance_estimate.cpp sobol.cpp exact_statistics.cpp lobe_projector.cpp estimator.cpp local_estimator.cpp forward_estimator.cpp reference.cpp bake.cpp
-  render_view.cpp camera_estimators.cpp probe_depth.cpp)
+  render_view.cpp camera_estimators.cpp probe_depth.cpp gltf_scene.cpp)
 target_include_directories(shbake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree tinyobjloader::tinyobjloader shbake_warnings)
+target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF shbake_warnings)
 # What a baked file holds (bake_info.h, `shbake info`); its JSON is nlohmann's.
 target_sources(shbake_lib PRIVATE bake_info.cpp)
 target_link_libraries(shbake_lib PUBLIC nlohmann_json::nlohmann_json)
@@ -16,7 +16,7 @@ target_include_directories(shbake_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shbake_pipeline PUBLIC shbake_lib shbake_dering nlohmann_json::nlohmann_json PRIVATE shbake_warnings)
 
 # shbake: the command line.
-add_executable(shbake main.cpp progress_bar.cpp render_command.cpp)
+add_executable(shbake main.cpp progress_bar.cpp render_command.cpp light_options.cpp)
 target_link_libraries(shbake PRIVATE shbake_pipeline CLI11::CLI11 shbake_warnings)
 install(TARGETS shbake RUNTIME DESTINATION bin)
 

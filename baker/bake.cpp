@@ -98,7 +98,7 @@ double relative_error(const std::vector<double>& side_errors, size_t begin = 0, 
 int statistics_scale_exponent(const TraceContext& ctx) {
   double area = 0;
   for (size_t t = 0; t < ctx.scene.triangles.size(); ++t) area += 0.5 * glm::length(ctx.scene.triangle_cross(t));
-  const Vec3 phi = ctx.emitters.total_power();
+  const Vec3 phi = ctx.lights.total_power();
   const double typical = std::max({phi.x, phi.y, phi.z}) / (3.141592653589793 * area);
   return std::isfinite(typical) && typical > 0 ? std::ilogb(typical) : 0;
 }

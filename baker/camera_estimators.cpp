@@ -50,8 +50,7 @@ DoubleLocalEstimator::DoubleLocalEstimator(const TraceContext& ctx, const Render
 void DoubleLocalEstimator::connect(const PathNode& node, const std::vector<VisualizationPoint>& vis, std::vector<ShadowRay>& rays,
                                    std::vector<Pending>& pending, std::vector<double>& accum, BatchCounts& counts) const {
   const double eps = ctx_.tracer.epsilon();
-  const Material& mx = ctx_.scene.material_of(node.triangle);
-  const Vec3 node_org = node.position + node.normal * eps;
+  const Vec3 node_org = node.position + node.normal * eps;  // a lamp's normal is 0: its own point
   for (uint32_t i = 0; i < vis.size(); ++i) {
     const VisualizationPoint& v = vis[i];
     if (!v.valid || !view_.keeps(node.depth + 1 + v.mirrors)) continue;
@@ -59,10 +58,11 @@ void DoubleLocalEstimator::connect(const PathNode& node, const std::vector<Visua
     const double d2 = glm::dot(w, w);
     if (!(d2 > 0)) continue;
     w /= std::sqrt(d2);
-    const double cos_x = -glm::dot(node.normal, w), cos_p = glm::dot(v.normal, w);
-    if (cos_x <= 0 || cos_p <= 0) continue;  // reflectors are two-sided but do not transmit
-    const Vec3 fx = node.depth == 0 ? Vec3(1.0 / std::numbers::pi) : bsdf_eval(mx, node.normal, node.wi, -w);
-    if (!nonzero(fx)) continue;
+    const double cos_p = glm::dot(v.normal, w);
+    if (cos_p <= 0) continue;  // reflectors are two-sided but do not transmit
+    double cos_x;
+    Vec3 fx;
+    if (!node_toward(ctx_, node, -w, cos_x, fx)) continue;
     const Vec3 fp = bsdf_eval(ctx_.scene.material_of(v.triangle), v.normal, w, v.wo);
     if (!nonzero(fp)) continue;
     const double g = std::min(cos_x * cos_p / d2, clamp_b_);
@@ -98,24 +98,22 @@ void DoubleLocalEstimator::gather(uint32_t pixel, const VisualizationPoint& v, P
     add_to_pixel(accum, pixel, value);
     counts.compensated_c0 += channel_sum(value);
   };
-  // Emitter strategy, for the emitted part of the near field (none without a clamp).
+  // Light strategy, for the emitted part of the near field (none without a clamp) and all of the
+  // sun's and the sky's direct light.
   {
     const Pcg32::Draw3 u = rng.uniform3();
-    if (std::isfinite(b)) {
-      const EmitterSample e = ctx_.emitters.sample(u.u1, u.u2, u.u3);
-      const Vec3 to = e.position - v.position;
-      const double d2 = glm::dot(to, to);
-      const Vec3 w = d2 > 0 ? to / std::sqrt(d2) : Vec3(0.0);
-      const double cos_e = -glm::dot(e.normal, w), cos_p = glm::dot(v.normal, w);
-      const double g = cos_e > 0 && cos_p > 0 ? cos_e * cos_p / d2 : 0.0;
-      if (g > b && view_.keeps(base)) {
+    if (std::isfinite(b) || ctx_.lights.has_infinite()) {
+      const LightSample e = ctx_.lights.sample(v.position, u.u1, u.u2, u.u3);
+      const Vec3& w = e.wi;
+      const double cos_p = e.valid ? glm::dot(v.normal, w) : 0.0;
+      const double share = !(cos_p > 0) ? 0.0 : e.infinite ? 1.0 : clamped_share(e.cos_light * cos_p / e.d2, b);
+      if (share > 0 && view_.keeps(base)) {
         const Vec3 f = bsdf_eval(m, v.normal, w, v.wo);
         if (nonzero(f)) {
           ++counts.gather_rays;
-          if (emitter_point_visible(ctx_, org, e)) {
-            const double p_light = e.pdf_area * d2 / cos_e;
-            const double mis = power_heuristic(p_light, bsdf_pdf(m, v.normal, v.wo, w));
-            deposit(base, t * f * e.radiance * (cos_p / p_light * mis * (1.0 - b / g)));
+          if (light_visible(ctx_, org, e)) {
+            const double mis = e.delta ? 1.0 : power_heuristic(e.pdf, bsdf_pdf(m, v.normal, v.wo, w));
+            deposit(base, t * f * e.li * (cos_p / e.pdf * mis * share));
           }
         }
       }
@@ -126,24 +124,29 @@ void DoubleLocalEstimator::gather(uint32_t pixel, const VisualizationPoint& v, P
   const BsdfSample s = bsdf_sample(m, v.normal, v.wo, u.u1, u.u2, u.u3);
   if (!s.valid) return;
   const double pdf = bsdf_pdf(m, v.normal, v.wo, s.wo);
-  // Without mirrors only the near field (d < clamp radius) can add anything; with them, a mirror at any distance can.
-  const double reach = has_mirrors_ ? std::numeric_limits<double>::infinity() : 1.0 / std::sqrt(b);
+  // Without mirrors or lights at infinity only the near field (d < clamp radius) can add anything;
+  // with them, a mirror at any distance can, and so can the sky.
+  const bool far = has_mirrors_ || ctx_.lights.has_infinite();
+  const double reach = far ? std::numeric_limits<double>::infinity() : 1.0 / std::sqrt(b);
   Hit hit;
   ++counts.gather_rays;
-  if (!ctx_.tracer.intersect(org, s.wo, 0.0, reach, hit)) return;
+  if (!ctx_.tracer.intersect(org, s.wo, 0.0, reach, hit)) {
+    if (ctx_.lights.has_infinite())
+      deposit(base, t * s.weight * ctx_.lights.escaped(s.wo) * power_heuristic(pdf, ctx_.lights.pdf_escaped(s.wo)));
+    return;
+  }
   const SurfaceHit y = make_surface_hit(ctx_.scene, hit, s.wo);
   const bool via_mirror = ctx_.scene.material_of(y.triangle).mirror;
   const Vec3 to_y = y.position - v.position;
   const double d2 = glm::dot(to_y, to_y);
   const double cos_y = std::abs(glm::dot(y.face_normal, s.wo)), cos_p = glm::dot(v.normal, s.wo);
   const double g = cos_y * cos_p / d2;
-  const double near = g > b ? 1.0 - b / g : 0.0;  // the share of this direction's kernel the clamp left out
+  const double near = clamped_share(g, b);  // the share of this direction's kernel the clamp left out
   if (!(near > 0) && !via_mirror) return;
   if (near > 0) {
     const Vec3 le = emitted_radiance(ctx_.scene, y, -s.wo);
     if (nonzero(le)) {
-      const double p_light = ctx_.emitters.pdf_area(y.triangle) * d2 / std::max(cos_y, 1e-300);
-      deposit(base, t * s.weight * le * (power_heuristic(pdf, p_light) * near));
+      deposit(base, t * s.weight * le * (power_heuristic(pdf, ctx_.lights.pdf_hit(y.triangle, d2, cos_y)) * near));
     }
   }
   // Reflected at y: off a mirror no connection carries any of it (weight 1), off anything else the
@@ -182,8 +185,8 @@ BatchCounts DoubleLocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint3
   counts.paths += paths;
   flush(rays, pending, accum, counts);
   // Gathers: gathers_per_path per path and pixel, rounded at random and weighted to keep the mean
-  // (Wald's identity, as in the bake); at least one per batch where mirrors need them.
-  if ((std::isfinite(clamp_b_) && kernel_.gathers_per_path > 0) || has_mirrors_) {
+  // (Wald's identity, as in the bake); at least one per batch where mirrors or the sun and the sky need them.
+  if ((std::isfinite(clamp_b_) && kernel_.gathers_per_path > 0) || has_mirrors_ || ctx_.lights.has_infinite()) {
     double expected = kernel_.gathers_per_path * paths;
     if (!(expected > 0)) expected = 1;
     const double scale = double(paths) / expected;
@@ -219,7 +222,10 @@ BatchCounts CameraPathEstimator::run_batch(uint64_t seed, uint64_t batch, uint32
         Hit hit;
         ++counts.path_rays;
         ++counts.nodes;
-        if (!ctx_.tracer.intersect(eye, dir, 0.0, 1e300, hit)) continue;
+        if (!ctx_.tracer.intersect(eye, dir, 0.0, 1e300, hit)) {
+          deposit(0, ctx_.lights.escaped(dir));  // the sky and the sun's disk, seen directly
+          continue;
+        }
         const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
         deposit(0, emitted_radiance(ctx_.scene, y, -dir));
         counts.path_rays += trace_reflected_radiance(ctx_, y, -dir, rng, deposit);

@@ -7,9 +7,11 @@
 //   directions: w from the density p_dir (cosine about the side's normal, or uniform over the
 //     sphere), the ray's first hit y, and L_in = Le(y, -w) * weight + L_reflected(y, -w), the latter
 //     an unbiased path-traced estimate; deposit L_in c / p_dir;
-//   emitters:   a point e on an emitter (area density converted to solid angle, p_light =
-//     pdf_area d^2 / cos_e), deposit Le c / p_light * weight when it is visible.
-// Only the emission reached directly is weighted; the reflected part has no second strategy.
+//   lights:     a next-event sample of the lights (lights.h: an emitter point, its area density
+//     converted to solid angle, p_light = pdf_area d^2 / cos_e; a lamp or a delta sun, weight 1;
+//     a direction of the sun's disk or the sky), deposit Le c / p_light * weight when visible.
+// Only the emission reached directly is weighted; the reflected part has no second strategy. A
+// direction that leaves the scene sees the sky and the sun's disk (lights.h escaped).
 #include "forward_estimator.h"
 
 #include <cmath>
@@ -38,21 +40,18 @@ void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vecto
   auto dir_pdf = [&](const Vec3& w) { return incident ? kUniformSpherePdf : cosine_hemisphere_pdf(glm::dot(n, w)); };
   auto point_factor = [&](const Vec3& w) { return incident ? 1.0 : std::max(0.0, glm::dot(n, w)); };
 
-  // Emitter strategy.
+  // Light strategy.
   {
     const Pcg32::Draw3 u = rng.uniform3();
-    const EmitterSample e = ctx_.emitters.sample(u.u1, u.u2, u.u3);
-    const Vec3 to = e.position - p;
-    const double d2 = glm::dot(to, to);
-    if (d2 > 0) {
-      const Vec3 w = to / std::sqrt(d2);
-      const double cos_e = -glm::dot(e.normal, w), c = point_factor(w);
-      if (cos_e > 0 && c > 0) {
+    const LightSample e = ctx_.lights.sample(p, u.u1, u.u2, u.u3);
+    if (e.valid) {
+      const Vec3& w = e.wi;
+      const double c = point_factor(w);
+      if (c > 0) {
         ++counts.shadow_rays;
-        if (emitter_point_visible(ctx_, origin_toward(w), e)) {
-          const double p_light = e.pdf_area * d2 / cos_e;
-          const double weight = power_heuristic(p_light, dir_pdf(w));
-          lobes_.deposit(i, side, e.radiance * (c / p_light * weight), w, accum, sh);
+        if (light_visible(ctx_, origin_toward(w), e)) {
+          const double weight = e.delta ? 1.0 : power_heuristic(e.pdf, dir_pdf(w));
+          lobes_.deposit(i, side, e.li * (c / e.pdf * weight), w, accum, sh);
         }
       }
     }
@@ -71,15 +70,16 @@ void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vecto
   Hit hit;
   ++counts.path_rays;
   ++counts.nodes;
-  if (!ctx_.tracer.intersect(origin_toward(w), w, 0.0, 1e300, hit)) return;
+  if (!ctx_.tracer.intersect(origin_toward(w), w, 0.0, 1e300, hit)) {
+    const Vec3 le = ctx_.lights.escaped(w);  // the sky, a sun's disk
+    if (le.x > 0 || le.y > 0 || le.z > 0) lobes_.deposit(i, side, le * (c / pdf * power_heuristic(pdf, ctx_.lights.pdf_escaped(w))), w, accum, sh);
+    return;
+  }
   const SurfaceHit y = make_surface_hit(ctx_.scene, hit, w);
   Vec3 radiance(0.0);
   const Vec3 le = emitted_radiance(ctx_.scene, y, -w);
-  if (le.x > 0 || le.y > 0 || le.z > 0) {
-    const double cos_e = std::abs(glm::dot(y.face_normal, w));
-    const double p_light = ctx_.emitters.pdf_area(y.triangle) * hit.t * hit.t / std::max(cos_e, 1e-300);
-    radiance += le * power_heuristic(pdf, p_light);
-  }
+  if (le.x > 0 || le.y > 0 || le.z > 0)
+    radiance += le * power_heuristic(pdf, ctx_.lights.pdf_hit(y.triangle, hit.t * hit.t, std::abs(glm::dot(y.face_normal, w))));
   const RadianceEstimate reflected = estimate_reflected_radiance(ctx_, y, -w, rng);
   counts.path_rays += reflected.rays;
   radiance += reflected.radiance;

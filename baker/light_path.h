@@ -1,4 +1,4 @@
-// Light paths: Markov chains that start on the emitters and carry flux through the scene.
+// Light paths: Markov chains that start on the lights and carry flux through the scene.
 #pragma once
 
 #include "bsdf.h"
@@ -8,18 +8,41 @@
 namespace shbake {
 
 /// A node of a light path that can be connected to sample points.
-/// depth 0: a point on an emitter (normal = its front side; the connection factor is 1/pi).
+/// depth 0: a point on an emitter (normal = its front side; the connection factor is 1/pi), or a
+///   lamp (lamp >= 0; beta is I / p(pick), the lamp's profile applies toward each point, and there
+///   is no emitter cosine). The sun and the sky have no depth-0 node.
 /// depth >= 1: a surface hit; normal faces the side the light came from, wi points back along it.
 struct PathNode {
   Vec3 position, normal, wi;
   Vec3 beta;  // flux carried (RGB), already divided by every sampling pdf
   uint32_t triangle = 0;
   int depth = 0;
+  int lamp = -1;
 };
 
+/// The factors of connecting node x to a point in direction w_out (unit, from x toward the point):
+/// the node's cosine cos_x (1 for a lamp) and its f (1/pi for an emitter's point, the lamp's
+/// profile, else the BSDF). False when nothing leaves x toward w_out.
+inline bool node_toward(const TraceContext& ctx, const PathNode& node, const Vec3& w_out, double& cos_x, Vec3& f) {
+  if (node.lamp >= 0) {
+    cos_x = 1.0;
+    f = Vec3(ctx.lights.lamp_profile(node.lamp, w_out));
+    return f.x > 0;
+  }
+  cos_x = glm::dot(node.normal, w_out);
+  if (cos_x <= 0) return false;
+  if (node.depth == 0) {
+    f = Vec3(1.0 / std::numbers::pi);
+    return true;
+  }
+  f = bsdf_eval(ctx.scene.material_of(node.triangle), node.normal, node.wi, w_out);
+  return f.x > 0 || f.y > 0 || f.z > 0;
+}
+
 /// The first random numbers of a light path, when they come from a randomized quasi-Monte Carlo
-/// point (sobol.h) instead of the path's stream: u[0], u[1] the point on the emitter triangle,
-/// u[2] the triangle, u[3], u[4] the emission direction, u[5..7] the first bounce. The emitter's
+/// point (sobol.h) instead of the path's stream: u[0], u[1] the point on the light (on the emitter
+/// triangle, or on the disk of a sun's or the sky's paths), u[2] the light and triangle, u[3],
+/// u[4] the emission direction, u[5..7] the first bounce. The emitter's
 /// point takes Sobol' dimensions 0 and 1, the pair that forms a (0, m, 2)-net: the set of a
 /// batch's emitter points is then stratified over the lights, for every sample point at once.
 struct LightPathDims {
@@ -27,29 +50,34 @@ struct LightPathDims {
   double u[kCount];
 };
 
-/// Traces one light path: emitter triangle by power, point uniform on it, cosine direction; then
+/// Traces one light path: a light by power, a point on it (lights.h emit), a direction; then
 /// BSDF sampling with Russian roulette. Calls visit(node) for every node a shadow ray can reach
-/// (the emitter point and every non-delta surface hit). Returns the number of rays traced. With
-/// `dims`, the emission and the first bounce use its numbers (the rest, and Russian roulette,
-/// draw from rng); without, everything draws from rng.
+/// (an emitter's point or a lamp, and every non-delta surface hit). Returns the number of rays
+/// traced. With `dims`, the emission and the first bounce use its numbers (the rest, and Russian
+/// roulette, draw from rng); without, everything draws from rng.
 template <class Visit>
 int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const LightPathDims* dims = nullptr) {
   const Pcg32::Draw3 ue = dims ? Pcg32::Draw3{dims->u[2], dims->u[0], dims->u[1]} : rng.uniform3();
-  const EmitterSample e = ctx.emitters.sample(ue.u1, ue.u2, ue.u3);
+  EmittedRay e = ctx.lights.emit(ue.u1, ue.u2, ue.u3);
   PathNode node;
-  node.position = e.position;
-  node.normal = e.normal;
-  node.wi = e.normal;
-  // Flux: Le cos / (pdf_area * cos / pi) = pi Le / pdf_area.
-  node.beta = e.radiance * (std::numbers::pi / e.pdf_area);
-  node.triangle = e.triangle;
-  node.depth = 0;
-  visit(node);
-  const Vec3 beta0 = node.beta;
-  Vec3 throughput(1.0);  // product of the f cos / pdf factors and roulette weights
+  if (e.has_node) {
+    node.position = e.node_position;
+    node.normal = e.node_normal;
+    node.wi = e.node_normal;
+    node.beta = e.node_beta;
+    node.triangle = e.triangle;
+    node.depth = 0;
+    node.lamp = e.lamp;
+    visit(node);
+  }
+  node.lamp = -1;
   const Pcg32::Draw2 ud = dims ? Pcg32::Draw2{dims->u[3], dims->u[4]} : rng.uniform2();
-  Vec3 dir = Frame(e.normal).to_world(sample_cosine_hemisphere(ud.u1, ud.u2));
-  Vec3 origin = e.position + e.normal * ctx.tracer.epsilon();
+  ctx.lights.emit_direction(e, ud.u1, ud.u2);
+  const Vec3 beta0 = e.beta;
+  node.beta = beta0;  // the first hit's (an area emitter's beta0 is its node's)
+  Vec3 throughput(1.0);  // product of the f cos / pdf factors and roulette weights
+  Vec3 dir = e.dir;
+  Vec3 origin = e.origin + e.offset_normal * ctx.tracer.epsilon();
   int rays = 0;
   for (int depth = 1; depth <= ctx.max_depth; ++depth) {
     Hit hit;

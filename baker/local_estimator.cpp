@@ -44,8 +44,7 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
 void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
                              std::vector<double>& accum, std::vector<double>& sh, BatchCounts& counts) const {
   const double eps = ctx_.tracer.epsilon();
-  const Material& mx = ctx_.scene.material_of(node.triangle);
-  const Vec3 node_org = node.position + node.normal * eps;
+  const Vec3 node_org = node.position + node.normal * eps;  // a lamp's normal is 0: its own point
   // Every stride-th point from a uniform offset: each point with probability 1/stride, weight stride.
   const uint32_t first = stride_ > 1 ? static_cast<uint32_t>(rng.uniform() * stride_) : 0;
   const double weight = double(stride_);
@@ -58,15 +57,9 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
     const double d2 = glm::dot(w, w);
     if (!(d2 > 0)) continue;
     w /= std::sqrt(d2);
-    const double cos_x = -glm::dot(node.normal, w);
-    if (cos_x <= 0) continue;
+    double cos_x;
     Vec3 f;
-    if (node.depth == 0) {
-      f = Vec3(1.0 / std::numbers::pi);
-    } else {
-      f = bsdf_eval(mx, node.normal, node.wi, -w);
-      if (!(f.x > 0 || f.y > 0 || f.z > 0)) continue;
-    }
+    if (!node_toward(ctx_, node, -w, cos_x, f)) continue;
     const double cos_p = glm::dot(pts_.normal[i], w);
     int side = 0;
     double g;
@@ -143,23 +136,19 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   auto point_factor = [&](const Vec3& w) { return mirror ? 1.0 : std::max(0.0, glm::dot(n_side, w)); };
   auto origin_toward = [&](const Vec3& w) { return p + (glm::dot(pts_.normal[i], w) >= 0 ? eps : -eps) * pts_.normal[i]; };
 
-  // Emitter strategy, for the Le part of the near field.
+  // Light strategy: for the Le part of the near field, and all of the sun's and the sky's.
   {
     ++counts.gather_rays;
     const Pcg32::Draw3 u = rng.uniform3();
-    const EmitterSample e = ctx_.emitters.sample(u.u1, u.u2, u.u3);
-    const Vec3 to = e.position - p;
-    const double d2 = glm::dot(to, to);
-    if (d2 > 0) {
-      const Vec3 w = to / std::sqrt(d2);
-      const double cos_e = -glm::dot(e.normal, w), c = point_factor(w);
-      const double g = cos_e * c / d2;
-      if (cos_e > 0 && c > 0 && g > b) {
-        if (emitter_point_visible(ctx_, origin_toward(w), e)) {
-          const double p_light = e.pdf_area * d2 / cos_e;
-          const double weight = power_heuristic(p_light, dir_pdf(w));
-          counts.compensated_c0 +=
-              lobes_.deposit(i, side, e.radiance * (scale * c / p_light * weight * (1.0 - b / g)), w, accum, sh);
+    const LightSample e = ctx_.lights.sample(p, u.u1, u.u2, u.u3);
+    if (e.valid) {
+      const Vec3& w = e.wi;
+      const double c = point_factor(w);
+      const double share = e.infinite ? 1.0 : clamped_share(e.cos_light * c / e.d2, b);
+      if (c > 0 && share > 0) {
+        if (light_visible(ctx_, origin_toward(w), e)) {
+          const double weight = e.delta ? 1.0 : power_heuristic(e.pdf, dir_pdf(w));
+          counts.compensated_c0 += lobes_.deposit(i, side, e.li * (scale * c / e.pdf * weight * share), w, accum, sh);
         }
       }
     }
@@ -177,10 +166,21 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   if (!(pdf > 0) || !(c > 0)) return;
   Hit hit;
   ++counts.gather_rays;
-  // Without mirrors only the near field (d < clamp radius) can contribute; with them, a mirror at
-  // any distance can.
-  const double reach = has_mirrors_ ? std::numeric_limits<double>::infinity() : 1.0 / std::sqrt(b);
-  if (!ctx_.tracer.intersect(origin_toward(dir), dir, 0.0, reach, hit)) return;
+  // Without mirrors or lights at infinity only the near field (d < clamp radius) can contribute;
+  // with them, a mirror at any distance can, and so can the sky.
+  const bool far = has_mirrors_ || ctx_.lights.has_infinite();
+  const double reach = far ? std::numeric_limits<double>::infinity() : 1.0 / std::sqrt(b);
+  if (!ctx_.tracer.intersect(origin_toward(dir), dir, 0.0, reach, hit)) {
+    // Left the scene: the sky and the sun's disk, which no connection carries (weight against the
+    // light strategy above).
+    if (ctx_.lights.has_infinite()) {
+      const Vec3 le = ctx_.lights.escaped(dir);
+      if (le.x > 0 || le.y > 0 || le.z > 0)
+        counts.compensated_c0 +=
+            lobes_.deposit(i, side, le * (scale * c / pdf * power_heuristic(pdf, ctx_.lights.pdf_escaped(dir))), dir, accum, sh);
+    }
+    return;
+  }
   const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
   const bool via_mirror = ctx_.scene.material_of(y.triangle).mirror;
   const Vec3 to_y = y.position - p;
@@ -206,8 +206,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   if (near > 0) {
     const Vec3 le = emitted_radiance(ctx_.scene, y, wo);
     if (le.x > 0 || le.y > 0 || le.z > 0) {
-      const double p_light = ctx_.emitters.pdf_area(y.triangle) * d2 / std::max(cos_y, 1e-300);
-      radiance += le * (power_heuristic(pdf, p_light) * near);
+      radiance += le * (power_heuristic(pdf, ctx_.lights.pdf_hit(y.triangle, d2, cos_y)) * near);
     }
   }
   if (!(radiance.x > 0 || radiance.y > 0 || radiance.z > 0)) return;
@@ -328,11 +327,13 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   flush(rays, pending, accum, sh, counts);
   // Gathers are averaged over their count; the caller divides the whole batch by `paths`.
   // Gathers carry the clamped near field and, where the scene has mirrors, all the light that
-  // reaches a point straight off a mirror: then they run even with the clamp or the
-  // compensation turned off (at least one per point and batch), or that light would be lost.
-  if (kernel_.gathers_per_path > 0 || has_mirrors_) {
+  // reaches a point straight off a mirror, and all of the sun's and the sky's direct light: then
+  // they run even with the clamp or the compensation turned off (at least one per point and
+  // batch), or that light would be lost.
+  const bool far = has_mirrors_ || ctx_.lights.has_infinite();
+  if (kernel_.gathers_per_path > 0 || far) {
     for (uint32_t i = 0; i < pts_.size(); ++i) {
-      if (!std::isfinite(clamp_b(i)) && !has_mirrors_) continue;  // no clamp, nothing to compensate
+      if (!std::isfinite(clamp_b(i)) && !far) continue;  // no clamp, nothing to compensate
       if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
       // Expected gathers per side g = gathers_per_path * boost * paths (one per batch for mirrors
       // when the compensation is off). The count is g rounded at random, floor(g) plus one with

@@ -17,6 +17,7 @@
 #include "collective.h"
 #include "dering_command.h"
 #include "error.h"
+#include "light_options.h"
 #include "partial_file.h"
 #include "progress_bar.h"
 #include "render_command.h"
@@ -49,6 +50,7 @@ struct BakeCli {
   bool speaks = true;  // false on MPI ranks other than 0, which print nothing
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
   std::string batches;                // --batches A-B
+  LightCli lights;
   CLI::Option* paths_opt = nullptr;
 };
 
@@ -56,12 +58,13 @@ struct BakeCli {
 /// `check_scene` false leaves the scene's existence to the loader (shbake merge: a recorded
 /// command line's relative path is relative to where it ran).
 void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
-  CLI::Option* scene = app.add_option("scene", o.job.scene, "Scene to bake (Wavefront OBJ with its MTL)")->required();
+  CLI::Option* scene = app.add_option("scene", o.job.scene, "Scene to bake (Wavefront OBJ with its MTL, or glTF 2.0: .gltf, .glb)")->required();
   if (check_scene) scene->check(CLI::ExistingFile);
   app.add_option("--out", o.outs,
                  "Output file: .ply bakes the mesh vertices (outgoing radiance), .vdb probes in free space (incident "
                  "radiance); give one of each to bake both from the same light paths")
       ->required();
+  add_light_options(app, o.lights);
   app.add_option("--order", o.job.params.order, "SH order L: (L+1)^2 coefficients per channel")->check(cli::between(0, kMaxShOrder))->capture_default_str();
   app.add_option("--voxel", o.job.probe.voxel, "Probe spacing for .vdb output, in scene units (default: 1/32 of the longest side)")
       ->check(cli::positive());
@@ -197,6 +200,10 @@ int finish_job(BakeCli& o) {
   job.compress_vdb = !o.no_compress;
   if (job.dering && job.params.order > kMaxDeringOrder) {
     std::fprintf(stderr, "shbake: --dering supports orders up to %d (--order %d)\n", kMaxDeringOrder, job.params.order);
+    return kBadArgument;
+  }
+  if (const std::string bad = finish_light_options(o.lights, job.lights); !bad.empty()) {
+    std::fprintf(stderr, "shbake: %s\n", bad.c_str());
     return kBadArgument;
   }
   if (job.params.paths == 0 && job.params.seconds == 0 && job.params.target_error == 0) job.params.seconds = 10.0;

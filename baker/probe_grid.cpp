@@ -65,7 +65,7 @@ NearSurface nearest_surface(const Scene& scene, const RayTracer& tracer, const s
 Probe test_probe(const Scene& scene, const RayTracer& tracer, const std::vector<Vec3>& dirs, const ProbeParams& params,
                  double clearance, const Vec3& centre) {
   const RaySummary s = cast(scene, tracer, dirs, centre);
-  if (s.hits == 0) return {Verdict::NoGeometry, centre};
+  if (s.hits == 0) return params.keep_open ? Probe{Verdict::Valid, centre} : Probe{Verdict::NoGeometry, centre};
   if (s.back > params.back_face_share * s.hits) return {Verdict::InsideSolid, centre};
   NearSurface near = nearest_surface(scene, tracer, dirs, centre, clearance);
   if (!near.found || std::abs(near.distance) >= clearance) return {Verdict::Valid, centre};

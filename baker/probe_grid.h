@@ -22,6 +22,9 @@ struct ProbeParams {
   /// A probe whose test rays hit back faces more often than this share of its hits lies inside a
   /// solid, or outside a closed scene.
   double back_face_share = 0.5;
+  /// Keep a probe whose test rays all leave the scene (it sees the sun or the sky); without
+  /// lights at infinity it would see nothing and is left out.
+  bool keep_open = false;
 };
 
 struct ProbeSet {

@@ -16,8 +16,9 @@ struct RadianceEstimate {
 
 /// Radiance reflected at s toward wo (emission at s itself excluded): a path from s that samples
 /// the BSDF, ends by Russian roulette, and at every non-delta node estimates the direct light both
-/// by one emitter point (chosen as the light paths choose theirs) and by the BSDF-sampled ray,
-/// combined by multiple importance sampling. After a mirror bounce only the ray can see emission.
+/// by one next-event sample of the lights (lights.h) and by the BSDF-sampled ray (which sees
+/// emitters it hits, and the sky and sun disks when it leaves the scene), combined by multiple
+/// importance sampling. After a mirror bounce only the ray can see emission.
 RadianceEstimate estimate_reflected_radiance(const TraceContext& ctx, const SurfaceHit& s, const Vec3& wo, Pcg32& rng);
 
 /// Ke of the hit's material if wo leaves its front (emitting) side, else 0.
@@ -42,22 +43,20 @@ int trace_reflected_radiance(const TraceContext& ctx, const SurfaceHit& start, c
     if (!m.reflects()) break;
     const Vec3 n = s.facing_normal;  // faces wo
     if (!m.mirror) {
-      // Emitter sample: f Le cos_s / p_light, weighted against the BSDF's pdf for the same direction.
+      // Light sample: f Li cos_s / p_light, weighted against the BSDF's pdf for the same direction
+      // (weight 1 for a delta light, which no direction can find).
       const Pcg32::Draw3 u = rng.uniform3();
-      const EmitterSample e = ctx.emitters.sample(u.u1, u.u2, u.u3);
-      const Vec3 to = e.position - s.position;
-      const double d2 = glm::dot(to, to);
-      if (d2 > 0) {
-        const Vec3 w = to / std::sqrt(d2);
-        const double cos_s = glm::dot(n, w), cos_e = -glm::dot(e.normal, w);
-        if (cos_s > 0 && cos_e > 0) {
+      const LightSample e = ctx.lights.sample(s.position, u.u1, u.u2, u.u3);
+      if (e.valid) {
+        const Vec3& w = e.wi;
+        const double cos_s = glm::dot(n, w);
+        if (cos_s > 0) {
           const Vec3 f = bsdf_eval(m, n, wo, w);
           if (f.x > 0 || f.y > 0 || f.z > 0) {
             ++rays;
-            if (emitter_point_visible(ctx, s.position + n * eps, e)) {
-              const double p_light = e.pdf_area * d2 / cos_e;
-              const double mis = power_heuristic(p_light, bsdf_pdf(m, n, wo, w));
-              deposit(depth + 1, throughput * f * e.radiance * (cos_s / p_light * mis));
+            if (light_visible(ctx, s.position + n * eps, e)) {
+              const double mis = e.delta ? 1.0 : power_heuristic(e.pdf, bsdf_pdf(m, n, wo, w));
+              deposit(depth + 1, throughput * f * e.li * (cos_s / e.pdf * mis));
             }
           }
         }
@@ -71,16 +70,18 @@ int trace_reflected_radiance(const TraceContext& ctx, const SurfaceHit& start, c
     if (!russian_roulette(throughput, rng, ctx.rr_threshold)) break;
     Hit hit;
     ++rays;
-    if (!ctx.tracer.intersect(s.position + n * eps, b.wo, 0.0, 1e300, hit)) break;
+    if (!ctx.tracer.intersect(s.position + n * eps, b.wo, 0.0, 1e300, hit)) {
+      // Left the scene: the sky and the sun's disk (after a mirror bounce, weight 1).
+      const Vec3 le = ctx.lights.escaped(b.wo);
+      if (le.x > 0 || le.y > 0 || le.z > 0)
+        deposit(depth + 1, throughput * le * (b.delta ? 1.0 : power_heuristic(p_bsdf, ctx.lights.pdf_escaped(b.wo))));
+      break;
+    }
     const SurfaceHit next = make_surface_hit(ctx.scene, hit, b.wo);
     const Vec3 le = emitted_radiance(ctx.scene, next, -b.wo);
     if (le.x > 0 || le.y > 0 || le.z > 0) {
       double mis = 1.0;  // after a mirror bounce only this strategy can find the emitter
-      if (!b.delta) {
-        const double cos_e = std::abs(glm::dot(next.face_normal, b.wo));
-        const double p_light = ctx.emitters.pdf_area(next.triangle) * hit.t * hit.t / std::max(cos_e, 1e-300);
-        mis = power_heuristic(p_bsdf, p_light);
-      }
+      if (!b.delta) mis = power_heuristic(p_bsdf, ctx.lights.pdf_hit(next.triangle, hit.t * hit.t, std::abs(glm::dot(next.face_normal, b.wo))));
       deposit(depth + 1, throughput * le * mis);
     }
     s = next;

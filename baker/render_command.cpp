@@ -18,10 +18,11 @@ std::string preview_path_of(const std::string& exr) { return exr.substr(0, exr.s
 
 void add_render_options(CLI::App& app, RenderCli& o) {
   RenderJob& job = o.job;
-  app.add_option("scene", job.scene, "Scene to render (Wavefront OBJ with its MTL)")->required()->check(CLI::ExistingFile);
+  app.add_option("scene", job.scene, "Scene to render (Wavefront OBJ with its MTL, or glTF 2.0: .gltf, .glb)")->required()->check(CLI::ExistingFile);
   app.add_option("--camera", o.camera, "ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees: eye, target, up and vertical field of view (shview's)")
       ->required();
   app.add_option("--size", o.size, "Image size WxH")->capture_default_str();
+  add_light_options(app, o.lights);
   app.add_option("--out", job.exr_path, "Linear radiance, float RGB OpenEXR (.exr)")->required();
   o.preview_opt = app.add_option("--preview", job.png_path, "Tone-mapped preview PNG (default: the --out name with .png)");
   app.add_flag("--no-preview", o.no_preview, "Write no preview PNG");
@@ -75,6 +76,7 @@ int finish_render_job(RenderCli& o) {
     std::fprintf(stderr, "shbake render: %s\n", what.c_str());
     return kBadArgument;
   };
+  if (const std::string e = finish_light_options(o.lights, job.lights); !e.empty()) return bad(e);
   try {
     job.view.camera = parse_camera(o.camera);
   } catch (const std::invalid_argument& e) {

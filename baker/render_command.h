@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "light_options.h"
 #include "run_render.h"
 
 namespace shbake {
@@ -15,6 +16,7 @@ struct RenderCli {
   RenderJob job;
   std::string camera, size = "256x256", tone = "aces", light_paths = "sobol";
   std::string report_path;
+  LightCli lights;
   bool no_preview = false, quiet = false;
   CLI::Option* paths_opt = nullptr;
   CLI::Option* preview_opt = nullptr;

@@ -9,6 +9,7 @@
 #include "collective.h"
 #include "error.h"
 #include "fingerprint.h"
+#include "gltf_scene.h"
 #include "number_format.h"
 #include "partial_file.h"
 
@@ -21,18 +22,21 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   const auto t0 = std::chrono::steady_clock::now();
   std::filesystem::path scene_path(job.scene);
   if (!job.scene_dir.empty() && scene_path.is_relative()) scene_path = std::filesystem::path(job.scene_dir) / scene_path;
-  out.scene = std::make_unique<Scene>(load_obj_scene(scene_path.string()));
+  SceneFile file = load_scene_file(scene_path.string());
+  out.scene = std::make_unique<Scene>(std::move(file.scene));
   Scene& scene = *out.scene;
   if (job.max_edge > 0) subdivide_scene(scene, job.max_edge);
   if (cb.warning)
     for (const auto& w : scene.warnings) cb.warning(w);
   out.tracer = std::make_unique<RayTracer>(scene);
-  out.emitters = std::make_unique<EmitterSet>(scene);
-  out.ctx = std::make_unique<TraceContext>(TraceContext{scene, *out.tracer, *out.emitters, job.params.max_depth, job.params.rr_threshold});
+  out.lights = std::make_unique<LightSet>(scene, merge_lights(file.lights, job.lights));
+  out.ctx = std::make_unique<TraceContext>(TraceContext{scene, *out.tracer, *out.lights, job.params.max_depth, job.params.rr_threshold});
   out.points = std::make_unique<SamplePoints>();
   out.points->order = job.params.order;
   if (job.vertices) *out.points = build_surface_points(scene, job.params.order);
   ProbeParams pp = job.probe;
+  // Under the sun or the sky, a probe that sees no geometry at all still sees light.
+  pp.keep_open = pp.keep_open || out.lights->has_infinite();
   if (job.probes) {
     if (pp.voxel == 0) {
       const Vec3 extent = scene.bounds.hi - scene.bounds.lo;
@@ -47,7 +51,7 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   if (!job.references.empty())
     out.reference = load_references(job.references, scene, *out.points, job.probes ? &out.probes : nullptr);
   out.setup.triangles = scene.triangles.size();
-  out.setup.emitter_triangles = out.emitters->size();
+  out.setup.emitter_triangles = out.lights->emitter_triangles();
   out.setup.sample_vertices = out.points->surface_count;
   out.setup.probes = job.probes ? &out.probes : nullptr;
   out.setup.voxel = pp.voxel;

@@ -18,7 +18,7 @@ namespace shbake {
 /// Everything a bake needs, with the command line's defaults. The command line, the tests and any
 /// later driver (distribution, the camera-bound renderer) fill one and call run_bake.
 struct BakeJob {
-  std::string scene;  // Wavefront OBJ with its MTL
+  std::string scene;  // Wavefront OBJ with its MTL, or glTF 2.0 (gltf_scene.h)
   /// Where a relative `scene` is found ("": the working directory); the files' metadata still
   /// names `scene` as given (a merge bakes its points where the partials' bake ran).
   std::string scene_dir;
@@ -33,6 +33,8 @@ struct BakeJob {
   /// The probes' depth moments for the viewer's test against light through walls (probe_depth.h;
   /// resolution 0: none).
   DepthParams depth;
+  /// Lights besides the scene's emissive triangles: sun, sky, lamps (lights.h).
+  LightSpecs lights;
   /// Estimator, order, stop rule, kernel, seed and threads (bake.h).
   BakeParams params;
   /// References to measure the true error against (reference.h: a .ply, a .vdb, "uniform:L").
@@ -83,7 +85,7 @@ struct BakeCallbacks {
 struct BakeOutcome {
   std::unique_ptr<Scene> scene;
   std::unique_ptr<RayTracer> tracer;
-  std::unique_ptr<EmitterSet> emitters;
+  std::unique_ptr<LightSet> lights;
   std::unique_ptr<TraceContext> ctx;
   std::unique_ptr<SamplePoints> points;
   ProbeSet probes;

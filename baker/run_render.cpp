@@ -1,4 +1,5 @@
 // The render pipeline. See run_render.h.
+#include "gltf_scene.h"
 #include "run_render.h"
 
 #include <chrono>
@@ -25,12 +26,13 @@ RenderOutcome run_render(const RenderJob& job, const BakeCallbacks& cb) {
   RenderOutcome out;
   const auto t0 = std::chrono::steady_clock::now();
   if (job.view.width <= 0 || job.view.height <= 0) throw InputError(job.exr_path, "the image size must be positive");
-  out.scene = std::make_unique<Scene>(load_obj_scene(job.scene));
+  SceneFile file = load_scene_file(job.scene);
+  out.scene = std::make_unique<Scene>(std::move(file.scene));
   if (cb.warning)
     for (const auto& w : out.scene->warnings) cb.warning(w);
   out.tracer = std::make_unique<RayTracer>(*out.scene);
-  out.emitters = std::make_unique<EmitterSet>(*out.scene);
-  out.ctx = std::make_unique<TraceContext>(TraceContext{*out.scene, *out.tracer, *out.emitters, job.params.max_depth, job.params.rr_threshold});
+  out.lights = std::make_unique<LightSet>(*out.scene, merge_lights(file.lights, job.lights));
+  out.ctx = std::make_unique<TraceContext>(TraceContext{*out.scene, *out.tracer, *out.lights, job.params.max_depth, job.params.rr_threshold});
   out.pixels = image_points(job.view);
   BakeParams params = job.params;
   params.order = 0;
@@ -43,7 +45,7 @@ RenderOutcome run_render(const RenderJob& job, const BakeCallbacks& cb) {
     params.reference = &out.reference;
   }
   out.setup.triangles = out.scene->triangles.size();
-  out.setup.emitter_triangles = out.emitters->size();
+  out.setup.emitter_triangles = out.lights->emitter_triangles();
   out.setup.load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (cb.loaded) cb.loaded(out.setup);
 

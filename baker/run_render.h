@@ -13,8 +13,9 @@ namespace shbake {
 
 /// Everything a render needs, with the command line's defaults (docs/RENDER.md).
 struct RenderJob {
-  std::string scene;  // Wavefront OBJ with its MTL
+  std::string scene;  // Wavefront OBJ with its MTL, or glTF 2.0 (gltf_scene.h)
   RenderView view;
+  LightSpecs lights;  // besides the scene's emissive triangles (lights.h)
   /// The stop rule, seed, threads, batch size, path limits and kernel (clamp radius, gathers,
   /// Sobol' light paths) as for a bake. params.estimator Local is the double local estimate,
   /// Forward path tracing from the eye (then params.paths counts samples per pixel).
@@ -33,7 +34,7 @@ struct RenderJob {
 struct RenderOutcome {
   std::unique_ptr<Scene> scene;
   std::unique_ptr<RayTracer> tracer;
-  std::unique_ptr<EmitterSet> emitters;
+  std::unique_ptr<LightSet> lights;
   std::unique_ptr<TraceContext> ctx;
   SamplePoints pixels;  // render_view.h
   Reference reference;

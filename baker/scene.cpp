@@ -262,9 +262,6 @@ Scene load_obj_scene(const std::string& path) {
 
   add_triangles(path, reader, scene);
   if (scene.triangles.empty()) throw InputError(path, "the scene has no (non-degenerate) triangles");
-  bool has_emitter = false;
-  for (size_t t = 0; t < scene.triangles.size(); ++t) has_emitter |= scene.material_of(t).is_emitter();
-  if (!has_emitter) throw InputError(path, "the scene has no emitter: give at least one material a Ke > 0");
   return scene;
 }
 

@@ -51,8 +51,9 @@ struct Scene {
 };
 
 /// Loads an OBJ (and the MTL files it names) with tinyobjloader and checks it: every coordinate
-/// finite, the MTL present, Kd + Ks <= 1 per channel, at least one emitter. Throws InputError with
-/// the file and, where known, the line.
+/// finite, the MTL present, Kd + Ks <= 1 per channel. Throws InputError with the file and, where
+/// known, the line. (That the scene has a light at all, emissive or given on the command line, is
+/// LightSet's check.)
 Scene load_obj_scene(const std::string& path);
 
 /// Splits triangles until no edge is longer than max_edge, by conforming edge-midpoint refinement

@@ -1,9 +1,11 @@
-// What every path-tracing routine needs to see of the scene: geometry, rays, emitters and the path limits.
+// What every path-tracing routine needs to see of the scene: geometry, rays, lights and the path limits.
 #pragma once
 
 #include <algorithm>
 
-#include "emitters.h"
+#include <limits>
+
+#include "lights.h"
 #include "ray_tracer.h"
 #include "rng.h"
 #include "scene.h"
@@ -13,7 +15,7 @@ namespace shbake {
 struct TraceContext {
   const Scene& scene;
   const RayTracer& tracer;
-  const EmitterSet& emitters;
+  const LightSet& lights;
   /// Safety net only: paths end by Russian roulette. At albedo rho a cap of K bounces loses
   /// rho^(K+1) of the light: at the default 100000 that is e^-100 at rho = 0.999 (a cap of 1000
   /// would lose 37% there).
@@ -58,13 +60,27 @@ inline ShadowRay shadow_ray_between(const TraceContext& ctx, const Vec3& from, c
   return ray;
 }
 
-/// Whether the emitter point e is visible from `org` (already offset off its surface): one shadow
-/// ray to just in front of e.
-inline bool emitter_point_visible(const TraceContext& ctx, const Vec3& org, const EmitterSample& e) {
-  ShadowRay ray = shadow_ray_between(ctx, org, e.position + e.normal * ctx.tracer.epsilon());
+/// Whether the light of next-event sample s reaches `org` (already offset off its surface): one
+/// shadow ray, to just in front of an emitter's point, to a lamp, or to infinity for the sun and
+/// the sky.
+inline bool light_visible(const TraceContext& ctx, const Vec3& org, const LightSample& s) {
+  ShadowRay ray;
+  if (s.infinite) {
+    ray.org = org;
+    ray.dir = s.wi;
+    ray.tnear = 0;
+    ray.tfar = std::numeric_limits<double>::infinity();
+    ray.blocked = false;
+  } else {
+    ray = shadow_ray_between(ctx, org, s.target + s.target_normal * ctx.tracer.epsilon());
+  }
   ctx.tracer.occluded({&ray, 1});
   return !ray.blocked;
 }
+
+/// The share of a near-field contribution that the connections' clamp min(G, b) left out,
+/// (1 - b / G)^+: what the Kollig-Keller gathers add back.
+inline double clamped_share(double g, double b) { return g > b ? 1.0 - b / g : 0.0; }
 
 /// Russian roulette on the path throughput t (the product of the f cos / pdf factors): survive with
 /// q = min(1, max channel of t / threshold) and divide t by q, so that an ended path's expected

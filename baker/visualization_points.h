@@ -25,7 +25,7 @@ struct VisualizationPoint {
 };
 
 /// Follows the ray from the eye through mirrors to its visualization point. Each emitter the chain
-/// meets (on the way, or at its end) is reported as emitted(k, throughput * Le toward the viewer),
+/// meets (on the way, or at its end; the sky and a sun's disk where it leaves the scene) is reported as emitted(k, throughput * Le toward the viewer),
 /// k the mirror reflections before it: that light reaches the eye with no other sampling, so it is
 /// exact given the ray. Adds the rays it traced to `rays`.
 template <class Emitted>
@@ -35,7 +35,11 @@ VisualizationPoint trace_visualization_chain(const TraceContext& ctx, Vec3 origi
   for (int mirrors = 0;; ++mirrors) {
     Hit hit;
     ++rays;
-    if (!ctx.tracer.intersect(origin, dir, 0.0, 1e300, hit)) return v;
+    if (!ctx.tracer.intersect(origin, dir, 0.0, 1e300, hit)) {
+      const Vec3 le = ctx.lights.escaped(dir);  // the sky and the sun's disk, exact given the ray
+      if (le.x > 0 || le.y > 0 || le.z > 0) emitted(mirrors, throughput * le);
+      return v;
+    }
     const SurfaceHit s = make_surface_hit(ctx.scene, hit, dir);
     const Material& m = ctx.scene.material_of(s.triangle);
     const Vec3 le = emitted_radiance(ctx.scene, s, -dir);

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libembree-dev libtbb-dev libglm-dev
-  libtinyobjloader-dev libcli11-dev nlohmann-json3-dev
+  libtinyobjloader-dev libtinygltf-dev libstb-dev libcli11-dev nlohmann-json3-dev
   libopenvdb-dev libboost-iostreams-dev python3-openvdb
   libgtest-dev googletest
   python3 python3-numpy python3-matplotlib

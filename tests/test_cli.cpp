@@ -135,7 +135,7 @@ TEST_F(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
       {(dir / "nan.obj").string(), "nan.obj:3: vertex coordinate 'nan' is not finite"},
       {(dir / "broken.obj").string(), "broken.obj:7: face refers to vertex 7, but the file has 4 vertices"},
       {(dir / "nomtl.obj").string(), "missing material library"},
-      {(dir / "dark.obj").string(), "no emitter"},
+      {(dir / "dark.obj").string(), "no light: give a material Ke > 0, or add one on the command line"},
       {(dir / "hot.obj").string(), "hot.mtl:4: material 'hot': Kd + Ks = 1.1 > 1"},
   };
   for (const auto& c : cases) {
@@ -162,6 +162,52 @@ TEST_F(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
 }  // namespace shbake
 
 namespace shbake {
+
+// The lights of the command line (docs/LIGHTS.md): a scene with no emitter bakes under --sun,
+// --sky, --point-light or --spot-light (and renders under them); a malformed value exits 2 naming
+// the option and what it expected; a sky map that is not an EXR exits 1 naming the file; none
+// leaves an output.
+TEST_F(Cli, LightOptionsAreCheckedAndUsed) {
+  const fs::path dir = temp_dir();
+  std::ofstream(dir / "dark.mtl") << "newmtl dark\nKd 0.5 0.5 0.5\n";
+  std::ofstream(dir / "dark.obj") << "mtllib dark.mtl\nv -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nusemtl dark\nf 1 3 2\nf 1 4 3\n";
+  const std::string scene = (dir / "dark.obj").string(), out = (dir / "o.ply").string();
+  for (const std::string light : {"--sun 0,1,0,1,1,1", "--sun 0.2,1,0,1,1,1,0.53 --sky 0.1,0.1,0.2", "--sky 1,1,1 --sky-scale 0.5",
+                                  "--point-light 0,1,0,2,2,2", "--spot-light 0,1,0,0,-1,0,1,1,1,20,40"}) {
+    fs::remove(out);
+    const CliRun r = run_shbake(scene + " --out " + out + " --paths 200 --quiet " + light);
+    EXPECT_EQ(r.code, 0) << light << ": " << r.output;
+    EXPECT_TRUE(fs::exists(out)) << light;
+  }
+  const CliRun render = run_shbake("render " + scene + " --camera 0,2,2,0,0,0,0,1,0,50 --size 8x8 --paths 40 --out " + (dir / "r.exr").string() +
+                                   " --no-preview --quiet --sun 0,1,0,1,1,1 --sky 0.2,0.2,0.3");
+  EXPECT_EQ(render.code, 0) << render.output;
+  fs::remove(out);
+  std::ofstream(dir / "fake.exr") << "not an image\n";
+  const struct {
+    std::string args, expect;
+    int code;
+  } cases[] = {
+      {"--sun 0,1,0,1,1", "--sun 0,1,0,1,1: expected DX,DY,DZ,R,G,B or DX,DY,DZ,R,G,B,ANGLE_DEG", 2},
+      {"--sun 0,0,0,1,1,1", "the direction toward the sun must be nonzero", 2},
+      {"--sun 0,1,0,1,-1,1", "the irradiance must be non-negative", 2},
+      {"--sun 0,1,0,1,1,1,200", "the angular diameter must be from 0 to below 180 degrees", 2},
+      {"--sky 1,2", "--sky 1,2: expected R,G,B (a constant radiance) or an equirectangular .exr file", 2},
+      {"--sky " + (dir / "missing.exr").string(), "missing.exr: no such file", 2},
+      {"--sky " + (dir / "fake.exr").string(), "fake.exr: not a readable EXR", 1},
+      {"--sky 1,1,1 --up 0,0,0", "--up 0,0,0: expected X,Y,Z, a nonzero vector", 2},
+      {"--point-light 0,1,0,1,1", "--point-light 0,1,0,1,1: expected X,Y,Z,R,G,B", 2},
+      {"--spot-light 0,1,0,0,-1,0,1,1,1,60,30", "the cone angles must satisfy 0 <= INNER <= OUTER <= 180", 2},
+      {"--spot-light 0,1,0,0,0,0,1,1,1,20,30", "--spot-light 0,1,0,0,0,0,1,1,1,20,30: the direction must be nonzero", 2},
+      {"--sun 0,1,0,0,0,0", "the scene has no light", 1},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = run_shbake(scene + " --out " + out + " --paths 10 --quiet " + c.args);
+    EXPECT_EQ(r.code, c.code) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n  expected: " << c.expect << "\n  got:      " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+}
 
 // A forward bake measured against a reference file: the report's checkpoints carry the true error,
 // the figure of merit and the rays, and a reference of other points is refused by name.
@@ -364,10 +410,10 @@ TEST_F(Cli, LibraryDefaultsAreTheCommandLinesDefaults) {
   Scene scene = load_obj_scene(box);
   subdivide_scene(scene, 100);
   const RayTracer tracer(scene);
-  const EmitterSet emitters(scene);
+  const LightSet lights(scene, LightSpecs{});
   BakeParams params;
   params.paths = 2000;
-  const TraceContext ctx{scene, tracer, emitters, params.max_depth, params.rr_threshold};
+  const TraceContext ctx{scene, tracer, lights, params.max_depth, params.rr_threshold};
   const SamplePoints points = build_surface_points(scene, params.order);
   const BakeResult result = bake(ctx, points, params);
   const ShMesh lib = make_sh_mesh(points, result);
@@ -395,8 +441,8 @@ TEST_F(Cli, ReportStatesWhatTheBakeUsed) {
   // In the library: a context whose limits differ from BakeParams's defaults.
   Scene scene = load_obj_scene(box);
   const RayTracer tracer(scene);
-  const EmitterSet emitters(scene);
-  const TraceContext ctx{scene, tracer, emitters, 7, 0.25};
+  const LightSet lights(scene, LightSpecs{});
+  const TraceContext ctx{scene, tracer, lights, 7, 0.25};
   const SamplePoints points = build_surface_points(scene, 2);
   BakeParams params;
   params.paths = 64;

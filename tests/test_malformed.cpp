@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "error.h"
+#include "gltf_scene.h"
+#include "lights.h"
 #include "scene.h"
 #include "sh_ply.h"
 #include "sh_vdb.h"
@@ -51,7 +53,10 @@ std::vector<Case> read_manifest() {
 /// What the in-process reader says: the InputError's message, or a description of what went wrong.
 std::string reader_error(const Case& c, const std::string& path) {
   try {
-    if (c.reader == "scene") load_obj_scene(path);
+    if (c.reader == "scene") {
+      const SceneFile file = load_scene_file(path);
+      const LightSet lights(file.scene, file.lights);  // a scene with no light is refused here
+    }
     else if (c.reader == "ply") read_sh_ply(path);
     else if (c.reader == "vdb") read_sh_vdb(path);
     else return "(unknown reader '" + c.reader + "')";
@@ -76,7 +81,7 @@ TEST(Malformed, EveryFileIsListedAndEveryListedFileExists) {
   }
   for (const auto& entry : fs::directory_iterator(battery_dir())) {
     const std::string ext = entry.path().extension().string();
-    if (ext == ".obj" || ext == ".ply" || ext == ".vdb")
+    if (ext == ".obj" || ext == ".ply" || ext == ".vdb" || ext == ".gltf" || ext == ".glb")
       {
         EXPECT_TRUE(listed.count(entry.path().filename().string())) << entry.path().filename() << " has no expected message";
       }

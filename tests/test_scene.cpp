@@ -6,6 +6,7 @@
 #include <map>
 
 #include "error.h"
+#include "lights.h"
 #include "scene.h"
 #include "test_util.h"
 
@@ -34,7 +35,8 @@ const char* kLightMtl = "newmtl light\nKd 0.5 0.5 0.5\nKe 1 1 1\n";
 
 std::string load_error(const std::string& path) {
   try {
-    load_obj_scene(path);
+    const Scene scene = load_obj_scene(path);
+    const LightSet lights(scene, LightSpecs{});  // the scene must have a light
   } catch (const InputError& e) {
     return e.what();
   }
@@ -83,10 +85,11 @@ TEST(Scene, BadInputsGiveClearErrors) {
   // usemtl of an undefined material.
   const std::string undefined = write_file("undef.obj", std::string("mtllib light.mtl\n") + kQuad + "usemtl nosuch\nf 1 2 3\n");
   EXPECT_NE(load_error(undefined).find("nosuch"), std::string::npos) << load_error(undefined);
-  // No emitter.
+  // No light at all (no emitter, and none given besides).
   write_file("dark.mtl", "newmtl dark\nKd 0.5 0.5 0.5\n");
   const std::string dark = write_file("dark.obj", std::string("mtllib dark.mtl\n") + kQuad + "usemtl dark\nf 1 2 3\n");
-  EXPECT_NE(load_error(dark).find("no emitter"), std::string::npos) << load_error(dark);
+  EXPECT_NE(load_error(dark).find("the scene has no light: give a material Ke > 0, or add one on the command line: --sun"), std::string::npos)
+      << load_error(dark);
   // Kd + Ks > 1: rejected, naming the MTL line of the material.
   write_file("hot.mtl", "# comment\nnewmtl light\nKe 1 1 1\n\nnewmtl hot\nKd 0.6 0.5 0.5\nKs 0.5 0.1 0.1\nNs 10\n");
   const std::string hot = write_file("hot.obj", std::string("mtllib hot.mtl\n") + kQuad + "usemtl light\nf 1 2 3\nusemtl hot\nf 1 3 4\n");
