@@ -11,8 +11,7 @@ Mitsuba 3 (path tracer, unlimited depth, SPP samples per pixel, two-sided diffus
 reflectors are two-sided) and by `shbake render` for SECONDS with the double local estimate and with
 its forward path tracer. Prints a Markdown table: relative MSE of each against Mitsuba's image and
 the ratio of the images' sums per channel (a bias would show there; the noise of both sides is in
-the relative MSE). Mitsuba's `envmap` filters the map bilinearly while shbake's sky map is piecewise
-constant, so the sky-map row differs by that too (the map is smooth to keep it small).
+the relative MSE). Mitsuba gets the sky map upsampled 8x (write_sky_map says why).
 """
 import json
 import os
@@ -71,8 +70,12 @@ def write_scene(out):
                 f.write(f"f {a} {b} {c}\n")
 
 
-def write_sky_map(path):
-    """A smooth 64x32 sky: blue by elevation, a soft bright blob (peak 30) at u = 0.3, 35 degrees up."""
+def write_sky_map(path, mitsuba_path):
+    """A smooth 64x32 sky: blue by elevation, a soft bright blob (peak 30) at u = 0.3, 54 degrees from
+    the zenith; and for Mitsuba the same map repeated 8 x 8 times per pixel (nearest). Mitsuba's
+    envmap interpolates bilinearly and puts its rows' centres at theta = pi j / (H - 1), the poles on
+    the first and last rows, where shbake's pixel j covers theta in [pi j / H, pi (j + 1) / H]: the
+    upsampled copy is the same piecewise-constant function to within 1/16 of a pixel."""
     h, w = 32, 64
     v = (np.arange(h) + 0.5) / h
     u = (np.arange(w) + 0.5) / w
@@ -86,6 +89,7 @@ def write_sky_map(path):
     d2 = ((u[None, :] - 0.3) * 64) ** 2 + ((v[:, None] - 0.3) * 32) ** 2
     img += (30 * np.exp(-d2 / (2 * 2.0 ** 2)))[..., None].astype(np.float32)
     mi.Bitmap(img).write(path)
+    mi.Bitmap(np.ascontiguousarray(np.repeat(np.repeat(img, 8, axis=0), 8, axis=1))).write(mitsuba_path)
 
 
 def mitsuba_render(out, light, spp):
@@ -104,15 +108,13 @@ def mitsuba_render(out, light, spp):
 def main():
     out, seconds, spp = sys.argv[1], float(sys.argv[2]), int(sys.argv[3])
     os.makedirs(out, exist_ok=True)
-    variant = "llvm_ad_rgb" if "llvm_ad_rgb" in mi.variants() else "scalar_rgb"
-    try:
-        mi.set_variant(variant)
-    except Exception:
-        variant = "scalar_rgb"
-        mi.set_variant(variant)
+    # scalar_rgb: the JIT variants need a libLLVM that Debian 12's is too old for (drjit aborts).
+    variant = os.environ.get("MI_VARIANT", "scalar_rgb")
+    mi.set_variant(variant)
     write_scene(out)
     sky = os.path.join(out, "sky.exr")
-    write_sky_map(sky)
+    sky_mitsuba = os.path.join(out, "sky-mitsuba.exr")
+    write_sky_map(sky, sky_mitsuba)
     camera = ",".join(str(x) for x in EYE + TARGET + UP + (FOV,))
     print(f"Mitsuba {mi.__version__} ({variant}), {spp} spp; shbake render {seconds:g} s per image; {W}x{H}")
     print()
@@ -120,12 +122,12 @@ def main():
     print("|---|---|---|---|---|")
     for name, (args, light) in LIGHTS.items():
         args = [a.replace("SKYMAP", sky) for a in args]
-        light = json.loads(json.dumps(light).replace("SKYMAP", sky))
+        light = json.loads(json.dumps(light).replace("SKYMAP", sky_mitsuba))
         if light.get("to_world") == "look_at":
             light["to_world"] = mi.ScalarTransform4f().look_at(origin=[0.5, 0.9, 0.5], target=[0.5 - 0.3, 0.9 - 1.0, 0.5 - 0.4], up=[0, 0, 1])
         tag = name.split()[0] + ("-map" if "map" in name else "")
         ref_path = os.path.join(out, f"{tag}-mitsuba.exr")
-        mi.util.write_bitmap(ref_path, mitsuba_render(out, light, spp))
+        mi.util.write_bitmap(ref_path, mitsuba_render(out, light, spp), write_async=False)
         ref = np.array(mi.Bitmap(ref_path), dtype=np.float64)[..., :3]
         row = [name]
         for est in ("local", "forward"):
