@@ -151,6 +151,23 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : scene_(scene),
     if (c.kind == Kind::Lamp) lamps_[size_t(c.index)].p = p;
   }
   has_infinite_ = has_sky_ || !suns_.empty();
+
+  auto v3 = [](const Vec3& v) { return "(" + format_double(v.x) + ", " + format_double(v.y) + ", " + format_double(v.z) + ")"; };
+  std::vector<std::string> parts;
+  if (area_.size() > 0) parts.push_back(std::to_string(area_.size()) + " emitter triangles");
+  for (const PointLight& l : specs.points) parts.push_back("point lamp at " + v3(l.position) + ", I " + v3(l.intensity));
+  for (const SpotLight& l : specs.spots)
+    parts.push_back("spot at " + v3(l.position) + " along " + v3(l.axis) + ", I " + v3(l.intensity) + ", cones " + format_double(l.inner_deg) +
+                    "-" + format_double(l.outer_deg) + " degrees");
+  for (const SunLight& l : specs.suns)
+    parts.push_back("sun toward " + v3(l.direction) + ", E " + v3(l.irradiance) + ", " + format_double(l.angle_deg) + " degrees");
+  if (specs.sky) {
+    const SkyLight& s = *specs.sky;
+    parts.push_back(s.map_path.empty() ? "sky " + v3(s.radiance) + (s.scale != 1 ? " times " + format_double(s.scale) : "")
+                                       : "sky map " + s.map_path + " rotated " + format_double(s.rotate_deg) + " degrees about " + v3(specs.up) +
+                                             ", scaled " + format_double(s.scale));
+  }
+  for (size_t i = 0; i < parts.size(); ++i) description_ += (i ? "; " : "") + parts[i];
 }
 
 LightSpecs merge_lights(const LightSpecs& a, const LightSpecs& b) {

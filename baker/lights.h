@@ -126,6 +126,10 @@ class LightSet {
   /// bounding sphere's radius: the flux through the disk their paths start on).
   Vec3 total_power() const { return total_power_; }
   const EmitterSet& area() const { return area_; }
+  /// What the scene is lit by, in words and numbers, for the files' metadata, the report and the
+  /// log: e.g. "12 emitter triangles; sun toward (0.33, 0.9, 0.24), E (6, 5.6, 5), 0.53 degrees;
+  /// sky (0.25, 0.35, 0.55)".
+  const std::string& description() const { return description_; }
   size_t emitter_triangles() const { return area_.size(); }
 
  private:
@@ -166,6 +170,7 @@ class LightSet {
   Vec3 centre_{0.0};
   double radius_ = 0;  // the disk of the sun's and the sky's paths
   Vec3 total_power_{0.0};
+  std::string description_;
 };
 
 }  // namespace shbake

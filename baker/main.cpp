@@ -253,6 +253,7 @@ int finish_job(BakeCli& o) {
 void print_setup(const BakeJob& job, const BakeSetup& s) {
   std::fprintf(stderr, "shbake: %s: %zu triangles, %zu emitter triangles, order %d\n", job.scene.c_str(), s.triangles, s.emitter_triangles,
                job.params.order);
+  std::fprintf(stderr, "shbake: lights: %s\n", s.lights.c_str());
   if (job.vertices) std::fprintf(stderr, "shbake: %zu sample vertices\n", s.sample_vertices);
   if (const ProbeSet* p = s.probes)
     std::fprintf(stderr,

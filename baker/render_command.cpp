@@ -112,8 +112,8 @@ int run_render_command(const RenderCli& o, const std::atomic<bool>& interrupted)
     if (!o.quiet) {
       cb.warning = [&](const std::string& w) { std::fprintf(stderr, "shbake render: %s: warning: %s\n", job.scene.c_str(), w.c_str()); };
       cb.loaded = [&](const BakeSetup& s) {
-        std::fprintf(stderr, "shbake render: %s: %zu triangles, %zu emitter triangles; %dx%d pixels, %s\n", job.scene.c_str(), s.triangles,
-                     s.emitter_triangles, job.view.width, job.view.height,
+        std::fprintf(stderr, "shbake render: %s: %zu triangles; lights: %s; %dx%d pixels, %s\n", job.scene.c_str(), s.triangles, s.lights.c_str(),
+                     job.view.width, job.view.height,
                      job.params.estimator == EstimatorKind::Forward ? "path tracing from the eye" : "double local estimate");
       };
     }

@@ -100,6 +100,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["order"] = job.params.order;
   r["max_edge"] = job.max_edge;
   r["triangles"] = o.setup.triangles;
+  r["lights"] = o.setup.lights;
   r["sample_points"] = o.points->size();
   r["sample_vertices"] = o.points->surface_count;
   r["output_vertices"] = job.vertices ? o.mesh.vertex_count() : 0;
@@ -178,6 +179,7 @@ nlohmann::json render_report(const RenderJob& job, const RenderOutcome& o) {
   r["stopped_by"] = st.stopped_by;
   if (job.params.target_error > 0) r["target_error"] = job.params.target_error;
   r["triangles"] = o.setup.triangles;
+  r["lights"] = o.setup.lights;
   r["threads"] = st.threads;
   r["seed"] = job.params.seed;
   r["paths"] = st.counts.paths;

@@ -52,6 +52,7 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
     out.reference = load_references(job.references, scene, *out.points, job.probes ? &out.probes : nullptr);
   out.setup.triangles = scene.triangles.size();
   out.setup.emitter_triangles = out.lights->emitter_triangles();
+  out.setup.lights = out.lights->description();
   out.setup.sample_vertices = out.points->surface_count;
   out.setup.probes = job.probes ? &out.probes : nullptr;
   out.setup.voxel = pp.voxel;
@@ -65,6 +66,7 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
       {"sh_basis", kShBasisSentence},
       {"units", "radiance in the scene's Ke units (linear RGB); positions in the OBJ's units"},
       {"scene", job.scene},
+      {"lights", out.setup.lights},
       {"estimator", job.estimator_name},
       {"paths", std::to_string(st.counts.paths)}};
   auto dering_output = [&](int order, std::vector<float>& coeffs, size_t count, std::vector<std::pair<std::string, std::string>>& meta) {

@@ -63,6 +63,7 @@ struct BakeJob {
 /// What the scene and the points came to, before the bake starts.
 struct BakeSetup {
   size_t triangles = 0, emitter_triangles = 0;
+  std::string lights;  // LightSet::description()
   size_t sample_vertices = 0;
   const ProbeSet* probes = nullptr;  // null when no probes are baked
   double voxel = 0;                  // the probe spacing used

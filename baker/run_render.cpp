@@ -46,6 +46,7 @@ RenderOutcome run_render(const RenderJob& job, const BakeCallbacks& cb) {
   }
   out.setup.triangles = out.scene->triangles.size();
   out.setup.emitter_triangles = out.lights->emitter_triangles();
+  out.setup.lights = out.lights->description();
   out.setup.load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (cb.loaded) cb.loaded(out.setup);
 
