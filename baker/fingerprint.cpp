@@ -17,7 +17,7 @@ std::string BakeFingerprint::digest() const {
   return h.hex();
 }
 
-BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const SamplePoints& points, double voxel) {
+BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const SamplePoints& points, double voxel, const std::string& lights) {
   const BakeParams& p = job.params;
   const KernelParams& k = p.kernel;
   BakeFingerprint f;
@@ -61,7 +61,9 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
     s.value(m.ns);
     s.value(m.mirror);
   }
-  // The lights the command line adds (lights.h) are part of the scene.
+  // The lights are part of the scene: all of them as LightSet describes them (a glTF file's too),
+  // and the command line's exactly.
+  s.bytes(lights.data(), lights.size());
   const LightSpecs& l = job.lights;
   for (const PointLight& x : l.points) {
     s.value(x.position);

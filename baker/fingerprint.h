@@ -20,8 +20,9 @@ struct BakeFingerprint {
   std::string digest() const;
 };
 
-/// `voxel` is the probe spacing the bake used (BakeSetup::voxel; the job's 0 means a default).
-BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const SamplePoints& points, double voxel);
+/// `voxel` is the probe spacing the bake used (BakeSetup::voxel; the job's 0 means a default);
+/// `lights` what the scene is lit by (BakeSetup::lights).
+BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const SamplePoints& points, double voxel, const std::string& lights);
 
 /// What differs, in words ("--order: 2 in a.part, 4 in b.part"; "the scene's geometry or materials"),
 /// or "" when they are the same bake.

@@ -140,7 +140,7 @@ BakeOutcome run_bake(const BakeJob& job, const BakeCallbacks& cb) {
   if (!job.references.empty()) params.reference = &out.reference;
   const bool keeps_state = !job.partial_path.empty() || !job.checkpoint_path.empty() || !job.resume_path.empty();
   const BakeFingerprint fingerprint =
-      keeps_state ? make_fingerprint(job, *out.scene, *out.points, out.setup.voxel) : BakeFingerprint{};
+      keeps_state ? make_fingerprint(job, *out.scene, *out.points, out.setup.voxel, out.setup.lights) : BakeFingerprint{};
   std::optional<PartialFile> resume;
   if (!job.resume_path.empty()) {
     resume = read_partial(job.resume_path);
@@ -172,7 +172,7 @@ BakeOutcome merge_partials(const BakeJob& job, const std::vector<std::string>& p
   BakeOutcome out;
   load_and_place(job, cb, out);
   if (cb.loaded) cb.loaded(out.setup);
-  const BakeFingerprint fingerprint = make_fingerprint(job, *out.scene, *out.points, out.setup.voxel);
+  const BakeFingerprint fingerprint = make_fingerprint(job, *out.scene, *out.points, out.setup.voxel, out.setup.lights);
   BakeState total;
   std::vector<std::pair<std::string, BatchSet>> held;
   for (const std::string& path : partials) {

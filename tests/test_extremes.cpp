@@ -80,14 +80,7 @@ double worst_furnace_deviation(const test::BakedScene& b, double tolerance) {
 // Furnace tests): 3% is over 5 of them, so a failure means a real loss, not noise.
 constexpr double kFurnaceTolerance = 0.03;
 
-BakeParams quick(uint64_t paths, EstimatorKind kind = EstimatorKind::Local) {
-  BakeParams p;
-  p.order = 2;
-  p.paths = paths;
-  p.seed = 17;
-  p.estimator = kind;
-  return p;
-}
+BakeParams quick(uint64_t paths, EstimatorKind kind = EstimatorKind::Local) { return test::bake_params(paths, kind, 17); }
 
 }  // namespace
 

@@ -40,14 +40,7 @@ std::string write_plane(const fs::path& dir) {
   return (dir / "plane.obj").string();
 }
 
-BakeParams params(uint64_t paths, EstimatorKind kind) {
-  BakeParams p;
-  p.order = 2;
-  p.paths = paths;
-  p.seed = 7;
-  p.estimator = kind;
-  return p;
-}
+BakeParams params(uint64_t paths, EstimatorKind kind) { return test::bake_params(paths, kind, 7); }
 
 test::BakedScene bake_plane(const std::string& obj, const LightSpecs& lights, uint64_t paths, EstimatorKind kind, double max_edge = 2.0) {
   BakeJob job;

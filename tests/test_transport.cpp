@@ -20,14 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-BakeParams params(uint64_t paths, EstimatorKind kind, uint64_t seed = 23) {
-  BakeParams p;
-  p.order = 2;
-  p.paths = paths;
-  p.seed = seed;
-  p.estimator = kind;
-  return p;
-}
+BakeParams params(uint64_t paths, EstimatorKind kind, uint64_t seed = 23) { return test::bake_params(paths, kind, seed); }
 
 /// Local against forward, coefficient by coefficient (green channel, bands 0 to `max_band`), at
 /// every lit point side that `use` accepts: the two estimators reach light off a mirror by

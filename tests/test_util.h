@@ -21,6 +21,16 @@ namespace shbake::test {
 /// A bake and everything it was made from (run_bake.h).
 using BakedScene = BakeOutcome;
 
+/// The bake parameters most tests use: order 2, a path budget, a seed and an estimator.
+inline BakeParams bake_params(uint64_t paths, EstimatorKind kind, uint64_t seed) {
+  BakeParams p;
+  p.order = 2;
+  p.paths = paths;
+  p.seed = seed;
+  p.estimator = kind;
+  return p;
+}
+
 /// What to bake: vertices, probes (voxel > 0), or both.
 struct BakeSpec {
   double max_edge = 0;
