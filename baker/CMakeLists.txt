@@ -1,10 +1,16 @@
-# shbake_lib: scene loading, ray tracing (Embree, private), light paths and estimators.
+# shbake_scene: scene files (OBJ + MTL with tinyobjloader, glTF 2.0 with tinygltf) into the Scene
+# the baker works on; shview's volume mode reads its scenes through it too.
+add_library(shbake_scene STATIC scene.cpp gltf_scene.cpp)
+target_include_directories(shbake_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(shbake_scene PUBLIC shbake_common PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF shbake_warnings)
+
+# shbake_lib: ray tracing (Embree, private), lights, light paths and estimators.
 add_library(shbake_lib STATIC
-  scene.cpp ray_tracer.cpp bsdf.cpp emitters.cpp lights.cpp environment_map.cpp sample_points.cpp probe_grid.cpp
+  ray_tracer.cpp bsdf.cpp emitters.cpp lights.cpp environment_map.cpp sample_points.cpp probe_grid.cpp
   radiance_estimate.cpp sobol.cpp exact_statistics.cpp lobe_projector.cpp estimator.cpp local_estimator.cpp forward_estimator.cpp reference.cpp bake.cpp
-  render_view.cpp camera_estimators.cpp probe_depth.cpp gltf_scene.cpp)
+  render_view.cpp camera_estimators.cpp probe_depth.cpp)
 target_include_directories(shbake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(shbake_lib PUBLIC shbake_common TBB::tbb PRIVATE embree tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF shbake_warnings)
+target_link_libraries(shbake_lib PUBLIC shbake_common shbake_scene TBB::tbb PRIVATE embree shbake_warnings)
 # What a baked file holds (bake_info.h, `shbake info`); its JSON is nlohmann's.
 target_sources(shbake_lib PRIVATE bake_info.cpp)
 target_link_libraries(shbake_lib PUBLIC nlohmann_json::nlohmann_json)

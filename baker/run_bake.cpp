@@ -64,7 +64,7 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
   const BakeStats& st = out.result.stats;
   const std::vector<std::pair<std::string, std::string>> common_meta = {
       {"sh_basis", kShBasisSentence},
-      {"units", "radiance in the scene's Ke units (linear RGB); positions in the OBJ's units"},
+      {"units", "radiance in the scene's Ke units (linear RGB); positions in the scene file's units"},
       {"scene", job.scene},
       {"lights", out.setup.lights},
       {"estimator", job.estimator_name},

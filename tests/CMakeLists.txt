@@ -41,7 +41,7 @@ set_tests_properties(determinism.GccAndClangBakeTheSame PROPERTIES SKIP_RETURN_C
 # it is missing). One CTest entry per test, each with its own X server.
 if(SHBAKE_BUILD_VIEWER)
   add_executable(shview_tests test_viewer.cpp)
-  target_link_libraries(shview_tests PRIVATE shview_lib shbake_common OpenVDB::openvdb GTest::gtest_main shbake_warnings)
+  target_link_libraries(shview_tests PRIVATE shview_lib shbake_common shbake_scene OpenVDB::openvdb GTest::gtest_main shbake_warnings)
   target_compile_definitions(shview_tests PRIVATE
     SHBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SHBAKE_BINARY="$<TARGET_FILE:shbake>"
@@ -50,7 +50,8 @@ if(SHBAKE_BUILD_VIEWER)
   foreach(t HelpListsTheKeysAndOptions ExactFurnaceRendersUniformInBothModes BakedFurnaceRendersUniformAtTheExactRadiance
             ScreenshotMatchesTheCpuReconstruction VolumeScreenshotMatchesTheCpuReconstruction McGuireCornellBoxAgreesWithMitsuba McGuireCornellBoxVolumeAgreesWithMitsuba
             BadFilesGetAClearMessageAndNonZeroExit
-            PngScreenshotWindowAndBenchmark CpuToneMapIsTheViewers ThinWallKeepsTheDarkRoomDark DynamicResolutionHoldsTheFrameTime MovingBenchmarkReportsTheScale)
+            PngScreenshotWindowAndBenchmark CpuToneMapIsTheViewers ThinWallKeepsTheDarkRoomDark DynamicResolutionHoldsTheFrameTime MovingBenchmarkReportsTheScale
+            GltfSceneIsTheBakersScene)
     add_test(NAME viewer.${t}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_under_xvfb.sh $<TARGET_FILE:shview_tests> --gtest_filter=Viewer.${t})
     set_tests_properties(viewer.${t} PROPERTIES SKIP_RETURN_CODE 77 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 300)

@@ -19,6 +19,7 @@
 #include "camera.h"
 #include "dynamic_resolution.h"
 #include "image_file.h"
+#include "gltf_scene.h"
 #include "scene_mesh.h"
 #include "sh.h"
 #include "sh_mesh_query.h"
@@ -802,3 +803,36 @@ TEST(Viewer, MovingBenchmarkReportsTheScale) {
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.output.find("cannot open the camera path"), std::string::npos) << bad.output;
 }
+
+namespace shbake {
+namespace {
+
+// The volume mode reads a glTF scene through the baker's own loader (scene_mesh.h), so it draws what
+// was baked: tests/scenes/two-quads.gltf (a floor scaled 2x, a mirror quad turned upright by its
+// node; a dielectric and a metal of roughness 0) gives the baker's world-space positions (to float),
+// triangles, and mapped materials.
+TEST(Viewer, GltfSceneIsTheBakersScene) {
+  const std::string path = source("tests/scenes/two-quads.gltf");
+  const shview::SceneMesh mesh = shview::load_scene_mesh(path);
+  const Scene scene = load_gltf_scene(path).scene;
+  ASSERT_EQ(mesh.positions.size(), scene.positions.size());
+  ASSERT_EQ(mesh.faces.size(), 4u);
+  ASSERT_EQ(mesh.faces.size(), scene.triangles.size());
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mesh.positions[i][size_t(c)], scene.positions[i][c], 1e-6) << i;
+  for (size_t t = 0; t < mesh.faces.size(); ++t) {
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(uint32_t(mesh.faces[t][size_t(j)]), scene.triangles[t][size_t(j)]);
+    EXPECT_EQ(uint32_t(mesh.face_material[t]), scene.triangle_material[t]);
+  }
+  EXPECT_NEAR(mesh.positions[2][0], 2.0f, 1e-6);  // the floor's far corner, scaled
+  EXPECT_NEAR(mesh.positions[5][1], 0.0f, 1e-6);  // the upright quad: (0, 0, 1) turned to (0, -1, 0) + (0, 1, 0)
+  ASSERT_EQ(mesh.materials.size(), 2u);
+  EXPECT_FALSE(mesh.materials[0].mirror);
+  EXPECT_NEAR(mesh.materials[0].kd[0], 0.96f * 0.6f, 1e-6);
+  EXPECT_NEAR(mesh.materials[0].ke[1], 0.5f, 1e-6);
+  EXPECT_TRUE(mesh.materials[1].mirror);
+  EXPECT_NEAR(mesh.materials[1].ks[2], 0.9f, 1e-6);
+}
+
+}  // namespace
+}  // namespace shbake

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   std::string camera_text, size_text = "1280x720", window_text = "none", tone_text = "aces", mode_text, display_text = "radiance";
   app.add_option("files", files, "FILE.ply (per-vertex SH) and/or FILE.vdb (probes)")->required()->expected(1, 2);
-  app.add_option("--scene", o.scene_path, "The scene's OBJ (needed with a .vdb: the mesh the probes light)");
+  app.add_option("--scene", o.scene_path, "The scene's OBJ or glTF (needed with a .vdb: the mesh the probes light)");
   app.add_option("--camera", camera_text, "Start view: ex,ey,ez,tx,ty,tz,ux,uy,uz,fovy_degrees (gluLookAt + gluPerspective)");
   app.add_option("--size", size_text, "Window or image size WxH")->capture_default_str();
   app.add_option("--screenshot", o.screenshot, "Render one frame offscreen to OUT.exr (linear float) or OUT.png (tone mapped) and exit");

@@ -8,11 +8,45 @@
 #include <tiny_obj_loader.h>
 
 #include "error.h"
+#include "gltf_scene.h"
 
 namespace shview {
 
+namespace {
+
+/// The baker's scene (a glTF file's) as the volume mode's mesh.
+SceneMesh from_baker_scene(const shbake::Scene& s) {
+  SceneMesh mesh;
+  for (const auto& p : s.positions) mesh.positions.push_back({float(p.x), float(p.y), float(p.z)});
+  for (const auto& t : s.triangles) mesh.faces.push_back({int32_t(t[0]), int32_t(t[1]), int32_t(t[2])});
+  for (uint32_t m : s.triangle_material) mesh.face_material.push_back(int32_t(m));
+  for (const shbake::Material& m : s.materials) {
+    SceneMaterial mat;
+    mat.name = m.name;
+    for (int c = 0; c < 3; ++c) {
+      mat.kd[size_t(c)] = float(m.kd[c]);
+      mat.ks[size_t(c)] = float(m.ks[c]);
+      mat.ke[size_t(c)] = float(m.ke[c]);
+    }
+    mat.ns = float(m.ns);
+    mat.mirror = m.mirror;
+    mesh.materials.push_back(mat);
+  }
+  for (int i = 0; i < 3; ++i) {
+    mesh.lo[size_t(i)] = float(s.bounds.lo[i]);
+    mesh.hi[size_t(i)] = float(s.bounds.hi[i]);
+  }
+  mesh.warnings = s.warnings;
+  return mesh;
+}
+
+}  // namespace
+
 SceneMesh load_scene_mesh(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw shbake::InputError(path, "cannot open the scene (expected an OBJ file)");
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".gltf" || ext == ".glb") return from_baker_scene(shbake::load_gltf_scene(path).scene);
+  if (!std::filesystem::is_regular_file(path)) throw shbake::InputError(path, "cannot open the scene (expected an OBJ or glTF file)");
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = false;

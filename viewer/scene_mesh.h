@@ -1,4 +1,4 @@
-// The scene's triangles and materials as the volume mode draws them (OBJ + MTL, read with tinyobjloader, the baker's semantics).
+// The scene's triangles and materials as the volume mode draws them (OBJ + MTL read with tinyobjloader, glTF through the baker's loader; the baker's semantics).
 #pragma once
 
 #include <array>
@@ -28,6 +28,8 @@ struct SceneMesh {
 
 /// Throws shbake::InputError naming the file on a missing or broken OBJ or MTL, or no triangles.
 /// Faces without a material get the baker's default (diffuse, Kd 0.5); zero-area faces are skipped.
+/// A .gltf or .glb is read by the baker's own loader (gltf_scene.h: world-space triangles, its
+/// material rule), so that the volume mode draws what was baked.
 SceneMesh load_scene_mesh(const std::string& path);
 
 }  // namespace shview
