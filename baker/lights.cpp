@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "error.h"
@@ -168,6 +169,18 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : scene_(scene),
                                              ", scaled " + format_double(s.scale));
   }
   for (size_t i = 0; i < parts.size(); ++i) description_ += (i ? "; " : "") + parts[i];
+  if (has_sky_) {
+    auto v3s = [](const Vec3& v) { return format_double(v.x) + " " + format_double(v.y) + " " + format_double(v.z); };
+    if (sky_map_) {
+      const SkyLight& s = *specs.sky;
+      sky_metadata_ = {{"sky_map", std::filesystem::absolute(s.map_path).lexically_normal().string()},
+                       {"sky_map_rotate", format_double(s.rotate_deg)},
+                       {"sky_map_scale", format_double(s.scale)},
+                       {"sky_up", v3s(specs.up)}};
+    } else {
+      sky_metadata_ = {{"sky_radiance", v3s(sky_constant_)}};
+    }
+  }
 }
 
 LightSpecs merge_lights(const LightSpecs& a, const LightSpecs& b) {

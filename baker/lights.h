@@ -130,6 +130,10 @@ class LightSet {
   /// log: e.g. "12 emitter triangles; sun toward (0.33, 0.9, 0.24), E (6, 5.6, 5), 0.53 degrees;
   /// sky (0.25, 0.35, 0.55)".
   const std::string& description() const { return description_; }
+  /// The sky as metadata for the files, so that a viewer can draw it behind the scene: none without
+  /// a sky; else sky_radiance "R G B" (the constant sky, scale applied), or sky_map (its absolute
+  /// path), sky_map_rotate (degrees), sky_map_scale and sky_up "X Y Z".
+  const std::vector<std::pair<std::string, std::string>>& sky_metadata() const { return sky_metadata_; }
   size_t emitter_triangles() const { return area_.size(); }
 
  private:
@@ -171,6 +175,7 @@ class LightSet {
   double radius_ = 0;  // the disk of the sun's and the sky's paths
   Vec3 total_power_{0.0};
   std::string description_;
+  std::vector<std::pair<std::string, std::string>> sky_metadata_;
 };
 
 }  // namespace shbake

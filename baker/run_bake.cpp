@@ -29,7 +29,10 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   if (cb.warning)
     for (const auto& w : scene.warnings) cb.warning(w);
   out.tracer = std::make_unique<RayTracer>(scene);
-  out.lights = std::make_unique<LightSet>(scene, merge_lights(file.lights, job.lights));
+  LightSpecs given = job.lights;  // a relative sky map is where the bake ran, as the scene is (shbake merge)
+  if (given.sky && !given.sky->map_path.empty() && !job.scene_dir.empty() && std::filesystem::path(given.sky->map_path).is_relative())
+    given.sky->map_path = (std::filesystem::path(job.scene_dir) / given.sky->map_path).string();
+  out.lights = std::make_unique<LightSet>(scene, merge_lights(file.lights, given));
   out.ctx = std::make_unique<TraceContext>(TraceContext{scene, *out.tracer, *out.lights, job.params.max_depth, job.params.rr_threshold});
   out.points = std::make_unique<SamplePoints>();
   out.points->order = job.params.order;
@@ -53,6 +56,7 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   out.setup.triangles = scene.triangles.size();
   out.setup.emitter_triangles = out.lights->emitter_triangles();
   out.setup.lights = out.lights->description();
+  out.setup.sky = out.lights->sky_metadata();
   out.setup.sample_vertices = out.points->surface_count;
   out.setup.probes = job.probes ? &out.probes : nullptr;
   out.setup.voxel = pp.voxel;
@@ -62,13 +66,14 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
 /// The files' contents from the bake, with their metadata, deringed if the job asks.
 void build_outputs(const BakeJob& job, BakeOutcome& out) {
   const BakeStats& st = out.result.stats;
-  const std::vector<std::pair<std::string, std::string>> common_meta = {
+  std::vector<std::pair<std::string, std::string>> common_meta = {
       {"sh_basis", kShBasisSentence},
       {"units", "radiance in the scene's Ke units (linear RGB); positions in the scene file's units"},
       {"scene", job.scene},
       {"lights", out.setup.lights},
       {"estimator", job.estimator_name},
       {"paths", std::to_string(st.counts.paths)}};
+  common_meta.insert(common_meta.end(), out.setup.sky.begin(), out.setup.sky.end());
   auto dering_output = [&](int order, std::vector<float>& coeffs, size_t count, std::vector<std::pair<std::string, std::string>>& meta) {
     out.dering.push_back(dering_points(order, coeffs, count, job.dering_params));
     meta.emplace_back("sh_dering", dering_note(out.dering.back()));

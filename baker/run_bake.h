@@ -64,6 +64,7 @@ struct BakeJob {
 struct BakeSetup {
   size_t triangles = 0, emitter_triangles = 0;
   std::string lights;  // LightSet::description()
+  std::vector<std::pair<std::string, std::string>> sky;  // LightSet::sky_metadata()
   size_t sample_vertices = 0;
   const ProbeSet* probes = nullptr;  // null when no probes are baked
   double voxel = 0;                  // the probe spacing used

@@ -834,5 +834,49 @@ TEST(Viewer, GltfSceneIsTheBakersScene) {
   EXPECT_NEAR(mesh.materials[1].ks[2], 0.9f, 1e-6);
 }
 
+
+// The sky the bake was lit by is drawn behind the scene (viewer/sky_background.h), in the baker's
+// convention: a constant sky is its radiance in every background pixel of the linear screenshot;
+// a map whose left half (u < 1/2) is red and right half blue shows red toward +X (u = 1/4) and
+// blue toward -X (u = 3/4) with up +Y, and --sky-rotate 180 swaps them. Pixels are exact to float.
+TEST(Viewer, SkyIsDrawnBehindTheScene) {
+  const fs::path dir = work_dir();
+  std::ofstream(dir / "plane.mtl") << "newmtl grey\nKd 0.5 0.5 0.5\n";
+  std::ofstream(dir / "plane.obj") << "mtllib plane.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\nusemtl grey\nf 1 3 2\nf 1 4 3\n";
+  const std::string scene = (dir / "plane.obj").string(), ply = (dir / "p.ply").string();
+  CliRun r = run_shbake(scene + " --out " + ply + " --paths 64 --sky 0.7,0.6,0.5");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string up_shot = (dir / "up.exr").string();
+  r = run_shview(ply + camera_arg(shbake::parse_camera("0,1,0,0,3,0.01,0,0,1,60")) + " --size 32x24 --quiet --screenshot " + up_shot);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const shbake::ImageRgb up = shbake::read_exr(up_shot);
+  for (size_t j = 0; j < up.rgb.size(); ++j) ASSERT_NEAR(up.rgb[j], (j % 3 == 0 ? 0.7f : j % 3 == 1 ? 0.6f : 0.5f), 1e-6) << "value " << j;
+
+  shbake::ImageRgb map;
+  map.width = 16;
+  map.height = 8;
+  map.rgb.assign(16 * 8 * 3, 0.0f);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 16; ++x) map.rgb[size_t((y * 16 + x) * 3 + (x < 8 ? 0 : 2))] = 1.0f;
+  const std::string sky = (dir / "sky.exr").string();
+  shbake::write_exr(sky, map);
+  for (const int rotate : {0, 180}) {
+    const std::string ply2 = (dir / ("m" + std::to_string(rotate) + ".ply")).string();
+    r = run_shbake(scene + " --out " + ply2 + " --paths 64 --sky " + sky + " --sky-scale 2 --sky-rotate " + std::to_string(rotate));
+    ASSERT_EQ(r.code, 0) << r.output;
+    for (const int toward : {+1, -1}) {
+      const std::string shot = (dir / ("h" + std::to_string(rotate) + "_" + std::to_string(toward) + ".exr")).string();
+      const std::string cam = "0,2,0," + std::to_string(toward * 5) + ",2.5,0,0,1,0,20";
+      r = run_shview(ply2 + camera_arg(shbake::parse_camera(cam)) + " --size 16x16 --quiet --screenshot " + shot);
+      ASSERT_EQ(r.code, 0) << r.output;
+      const shbake::ImageRgb img = shbake::read_exr(shot);
+      const size_t centre = (size_t(8) * 16 + 8) * 3;
+      const bool red = (toward > 0) == (rotate == 0);
+      EXPECT_EQ(img.rgb[centre + 0], red ? 2.0f : 0.0f) << "rotate " << rotate << ", toward " << toward << "X";
+      EXPECT_EQ(img.rgb[centre + 2], red ? 0.0f : 2.0f) << "rotate " << rotate << ", toward " << toward << "X";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace shbake

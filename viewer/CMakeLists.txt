@@ -3,7 +3,7 @@
 # shview_lib holds everything but main, so that the tests can use the image files and the GLSL generator.
 add_library(shview_lib STATIC
   gl.cpp window.cpp sh_glsl.cpp shader_library.cpp view_settings.cpp frame_view.cpp fly_camera.cpp
-  scene_mesh.cpp vertex_mode.cpp volume_mode.cpp renderer.cpp hud.cpp app.cpp dynamic_resolution.cpp)
+  scene_mesh.cpp vertex_mode.cpp volume_mode.cpp renderer.cpp hud.cpp app.cpp dynamic_resolution.cpp sky_background.cpp)
 target_include_directories(shview_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(shview_lib PRIVATE SHVIEW_SOURCE_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 target_link_libraries(shview_lib

@@ -27,6 +27,7 @@ Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, co
     extend(scene->hi);
   }
   tone_program_ = load_program(shader_dir, "fullscreen.vert", "tonemap.frag", 0);
+  if (mesh || volume) sky_ = SkyBackground::from_metadata(mesh ? mesh->metadata : volume->metadata, shader_dir, sky_warning_);
 }
 
 int Renderer::order(Mode m) const {
@@ -40,6 +41,7 @@ void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camer
   gl::clear(0, 0, 0, 1);
   FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
   view.depth_prepass = depth_prepass;
+  if (sky_ && settings.display == Display::Radiance) sky_->draw(view);
   if (settings.mode == Mode::Vertex && vertex_) vertex_->draw(view);
   if (settings.mode == Mode::Volume && volume_) volume_->draw(view);
   if (settings.probes && volume_) volume_->draw_probes(view);

@@ -1,4 +1,4 @@
-// The frame: the current mode's radiance into a linear float target, probe spheres on top, then the tone-mapping pass.
+// The frame: the bake's sky, the current mode's radiance over it into a linear float target, probe spheres on top, then the tone-mapping pass.
 #pragma once
 
 #include <array>
@@ -7,6 +7,7 @@
 
 #include "camera.h"
 #include "gl.h"
+#include "sky_background.h"
 #include "volume_mode.h"
 #include "vertex_mode.h"
 
@@ -18,6 +19,8 @@ class Renderer {
   Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene);
   bool has(Mode m) const { return m == Mode::Vertex ? bool(vertex_) : bool(volume_); }
   int order(Mode m) const;
+  /// Why the bake's sky is not drawn behind the scene ("" when it is, or when the bake had none).
+  const std::string& sky_warning() const { return sky_warning_; }
   const std::array<float, 3>& bounds_lo() const { return lo_; }
   const std::array<float, 3>& bounds_hi() const { return hi_; }
   /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target.
@@ -31,6 +34,8 @@ class Renderer {
  private:
   std::unique_ptr<VertexMode> vertex_;
   std::unique_ptr<VolumeMode> volume_;
+  std::unique_ptr<SkyBackground> sky_;
+  std::string sky_warning_;
   gl::Program tone_program_;
   std::array<float, 3> lo_{}, hi_{};
 };
