@@ -183,6 +183,71 @@ TEST(Lights, ConstantSkyOverAPlaneGivesRhoL) {
   fs::remove_all(dir);
 }
 
+// A probe above a ground of albedo rho under a uniform sky L: the ground's upper side sees only sky
+// (radiance rho L exactly, the plane cannot see itself), so the probe's incident field is L above
+// the horizon and below it rho L where a direction meets the 10 x 10 square and L where it passes
+// beside it. Its coefficients are C_k = L (2 sqrt(pi) delta_k0 - (1 - rho) integral over the
+// square's solid angle of Y_k), the integral by a 600 x 600 midpoint rule over the square (dOmega =
+// h dA / r^3; error below 1e-5 of C_0). A black 1 cm triangle at height 3 in a far corner makes the
+// bounds tall enough for probes (it hides under 1e-5 sr of sky: below 1e-6 of C_0). Both
+// estimators, probes at least 2 from the square's edges, bands 0-2, each within the family's z of
+// its standard error (1e-5 of C_0 for the quadrature).
+TEST(Lights, ProbeOverAGroundUnderASkyMatchesItsClosedForm) {
+  const fs::path dir = work_dir("ground");
+  std::ofstream(dir / "ground.mtl") << "newmtl grey\nKd 0.5 0.5 0.5\nnewmtl black\nKd 0 0 0\n";
+  std::ofstream(dir / "ground.obj") << "mtllib ground.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\nv 4.98 3 4.98\nv 4.99 3 4.98\nv 4.98 3 4.99\n"
+                                       "usemtl grey\nf 1 3 2\nf 1 4 3\nusemtl black\nf 5 6 7\n";
+  constexpr double kSky = 0.8;
+  LightSpecs lights;
+  lights.sky = SkyLight{Vec3(kSky), "", 0.0, 1.0};
+  for (const EstimatorKind kind : {EstimatorKind::Local, EstimatorKind::Forward}) {
+    BakeJob job;
+    job.scene = (dir / "ground.obj").string();
+    job.vertices = false;
+    job.probes = true;
+    job.probe.voxel = 1.0;
+    job.lights = lights;
+    job.params = params(kind == EstimatorKind::Local ? 4000 : 1024, kind);
+    const test::BakedScene b = run_bake(job);
+    const SamplePoints& pts = *b.points;
+    std::vector<uint32_t> use;
+    for (uint32_t i = pts.surface_count; i < pts.size(); ++i)
+      if (std::abs(pts.sample_position[i].x) <= 3 && std::abs(pts.sample_position[i].z) <= 3 && pts.sample_position[i].y > 0.5 &&
+          pts.sample_position[i].y < 2.5)
+        use.push_back(i);
+    ASSERT_GE(use.size(), 20u);
+    const double dof = double(b.result.stats.batches - 1);
+    const double z = test::student_bound(test::sidak_z(kFamilyAlpha, use.size() * 9), dof);
+    double worst = 0;
+    for (const uint32_t i : use) {
+      const Vec3 p = pts.sample_position[i];
+      std::vector<double> exact(9, 0.0), y(9);
+      constexpr int kSteps = 600;
+      const double da = (10.0 / kSteps) * (10.0 / kSteps);
+      for (int a = 0; a < kSteps; ++a)
+        for (int c = 0; c < kSteps; ++c) {
+          const Vec3 q(-5 + 10.0 * (a + 0.5) / kSteps, 0.0, -5 + 10.0 * (c + 0.5) / kSteps);
+          const Vec3 d = q - p;
+          const double r = glm::length(d);
+          sh_eval(2, d.x / r, d.y / r, d.z / r, y);
+          const double domega = p.y * da / (r * r * r);
+          for (int k = 0; k < 9; ++k) exact[size_t(k)] -= (1.0 - kAlbedo) * kSky * y[size_t(k)] * domega;
+        }
+      exact[0] += kSky * kTwoSqrtPi;
+      for (int k = 0; k < 9; ++k) {
+        const size_t j = pts.slot(i, 0, k, 1);
+        const double d = b.result.mean[j] - exact[size_t(k)], se = b.result.std_error[j];
+        worst = std::max(worst, std::abs(d) / std::max(se, 1e-300));
+        EXPECT_LE(std::abs(d), z * se + 1e-5 * exact[0])
+            << "probe at (" << p.x << ", " << p.y << ", " << p.z << ") coefficient " << k << ": got " << b.result.mean[j] << ", exact "
+            << exact[size_t(k)] << ", standard error " << se;
+      }
+    }
+    std::printf("  %s: %zu probes, worst |z| %.2f (bound %.2f)\n", kind == EstimatorKind::Local ? "local" : "forward", use.size(), worst, z);
+  }
+  fs::remove_all(dir);
+}
+
 /// A 16 x 8 sky map: a dim gradient with a bright patch (radiance 40) near the zenith and another
 /// below the horizon.
 ImageRgb test_map() {
@@ -282,18 +347,80 @@ TEST(Lights, SkyMapOverAPlaneMatchesQuadrature) {
   fs::remove_all(dir);
 }
 
+// A sky map black but for one bright texel is a small light in that texel's direction: over the
+// plane its irradiance is exactly L (2 pi / W) (sin^2 theta_1 - sin^2 theta_0) / 2 on the upper side
+// and 0 below (both estimators, within the family's z), and it matches a small emitting square
+// 1000 away in the texel's central direction, of the texel's radiance and solid angle: the mean
+// over the plane's 4 corners within 1.5%. (By quadrature of the square, each corner sees 0.979 to
+// 1.005 of the texel's irradiance, the square's solid angle being 0.6% below the texel's and the
+// corners' parallax moving their distances and angles; the mean of the four, 0.992.)
+TEST(Lights, OneBrightTexelIsASmallLightInItsDirection) {
+  const fs::path dir = work_dir("texel");
+  const std::string obj = write_plane(dir);
+  constexpr int kW = 32, kH = 16, kX = 5, kY = 3;
+  constexpr double kL = 50.0;
+  ImageRgb map;
+  map.width = kW;
+  map.height = kH;
+  map.rgb.assign(size_t(kW * kH * 3), 0.0f);
+  for (int c = 0; c < 3; ++c) map.rgb[size_t((kY * kW + kX) * 3 + c)] = float(kL);
+  write_exr((dir / "texel.exr").string(), map);
+  const double t0 = kPi * kY / kH, t1 = kPi * (kY + 1) / kH;
+  const double e_exact = kL * (2 * kPi / kW) * (std::sin(t1) * std::sin(t1) - std::sin(t0) * std::sin(t0)) / 2;
+  LightSpecs lights;
+  lights.sky = SkyLight{Vec3(0.0), (dir / "texel.exr").string(), 0.0, 1.0};
+  for (const EstimatorKind kind : {EstimatorKind::Local, EstimatorKind::Forward}) {
+    const test::BakedScene b = bake_plane(obj, lights, kind == EstimatorKind::Local ? 2000 : 256, kind);
+    check_vertices(b, [&](const Vec3&, const Vec3& n) { return n.y > 0 ? c0_of_irradiance(e_exact) : 0.0; }, 1e-5);
+  }
+  // The texel's centre direction (environment_map.h: u = (x + 1/2) / W, theta at the band's middle
+  // in cos) and its solid angle; a square of that solid angle at distance 1000 facing the plane.
+  const double cos_mid = 0.5 * (std::cos(t0) + std::cos(t1)), sin_mid = std::sqrt(1 - cos_mid * cos_mid);
+  const double phi = 2 * kPi * (kX + 0.5) / kW;
+  const Vec3 w(sin_mid * std::sin(phi), cos_mid, -sin_mid * std::cos(phi));
+  const double omega = 2 * kPi / kW * (std::cos(t0) - std::cos(t1));
+  const double dist = 1000, side = dist * std::sqrt(omega);
+  const Frame f(-w);  // the square faces the plane
+  const Vec3 c = dist * w, a = 0.5 * side * f.t, bb = 0.5 * side * f.b;
+  const Vec3 q[4] = {c - a - bb, c + a - bb, c + a + bb, c - a + bb};
+  std::ofstream(dir / "lamp.mtl") << "newmtl grey\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe " << kL << " " << kL << " " << kL << "\n";
+  {
+    std::ofstream o(dir / "lamp.obj");
+    o.precision(17);
+    o << "mtllib lamp.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\n";
+    for (const Vec3& v : q) o << "v " << v.x << " " << v.y << " " << v.z << "\n";
+    // Wound so that its normal is -w (toward the plane): (q1 - q0) x (q2 - q0) = side^2 (t x b) = side^2 n.
+    o << "usemtl grey\nf 1 3 2\nf 1 4 3\nusemtl lamp\nf 5 6 7\nf 5 7 8\n";
+  }
+  BakeJob job;
+  job.scene = (dir / "lamp.obj").string();
+  job.params = params(4096, EstimatorKind::Forward);
+  const test::BakedScene lamp = run_bake(job);
+  const test::BakedScene texel = bake_plane(obj, lights, 4096, EstimatorKind::Forward, 0.0);
+  // The plane's own 4 vertices in both bakes (no --max-edge), upper side: their mean.
+  double sum_lamp = 0, sum_texel = 0;
+  for (uint32_t i = 0; i < 4; ++i) {
+    sum_lamp += lamp.result.mean[lamp.points->slot(i, 0, 0, 1)];
+    sum_texel += texel.result.mean[texel.points->slot(i, 0, 0, 1)];
+  }
+  std::printf("  one bright texel against a square of its solid angle: the corners' mean differs by %.2f%%\n", 100 * (sum_lamp / sum_texel - 1));
+  EXPECT_NEAR(sum_lamp / sum_texel, 1.0, 0.015);
+  fs::remove_all(dir);
+}
+
 // A closed room (floor, a glossy back wall, a red left wall) with a square skylight in its
-// ceiling, lit through it by a sun and a sky and inside by a spot: most of the room sees the sun
+// ceiling, lit through it by a sun and a sky map and inside by a spot, a point lamp and an emitting
+// square under the ceiling (every light type at once): most of the room sees the sun
 // only after a bounce off the sunlit floor, so the light paths that start off the scene on the
 // sun's and the sky's disks carry much of every point's light in the local estimate, while
 // forward path tracing finds it from every point. The two must agree coefficient by coefficient
 // (bands 0-2, green; vertices and probes) within the family's z of their combined standard errors.
-// (A flux 30% too high on the disks' paths fails it; in an open corner, where the interreflection
-// is small, it did not.)
+// (A flux 30% too high on the disks' paths fails it, worst |z| 5.73 against the bound 5.53; in an
+// open corner, where the interreflection is small, it did not.)
 TEST(Lights, LocalAgreesWithForwardInARoomUnderSunSkyAndSpot) {
   const fs::path dir = work_dir("room");
   std::ofstream(dir / "room.mtl") << "newmtl white\nKd 0.7 0.7 0.7\nnewmtl back\nKd 0.4 0.4 0.4\nKs 0.3 0.3 0.3\nNs 10\n"
-                                     "newmtl red\nKd 0.7 0.1 0.1\n";
+                                     "newmtl red\nKd 0.7 0.1 0.1\nnewmtl panel\nKd 0 0 0\nKe 2 2 2\n";
   std::ofstream(dir / "room.obj") << "mtllib room.mtl\n"
                                      "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nv 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\n"
                                      "v 0.35 1 0.35\nv 0.65 1 0.35\nv 0.65 1 0.65\nv 0.35 1 0.65\nv 0 1 0.35\nv 1 1 0.35\nv 1 1 0.65\nv 0 1 0.65\n"
@@ -301,10 +428,14 @@ TEST(Lights, LocalAgreesWithForwardInARoomUnderSunSkyAndSpot) {
                                      // the ceiling around the skylight (x, z in 0.35-0.65)
                                      "f 5 6 14\nf 5 14 13\nf 16 15 7\nf 16 7 8\nf 13 9 12\nf 13 12 16\nf 10 14 15\nf 10 15 11\n"
                                      "usemtl back\nf 1 2 6\nf 1 6 5\n"
-                                     "usemtl red\nf 1 5 8\nf 1 8 4\n";
+                                     "usemtl red\nf 1 5 8\nf 1 8 4\n"
+                                     // a 0.1 x 0.1 panel 1 cm under the ceiling, facing down
+                                     "v 0.1 0.99 0.8\nv 0.2 0.99 0.8\nv 0.2 0.99 0.9\nv 0.1 0.99 0.9\nusemtl panel\nf 17 18 19\nf 17 19 20\n";
   LightSpecs lights;
   lights.suns.push_back({glm::normalize(Vec3(0.25, 1.0, 0.15)), Vec3(3.0), 0.53});
-  lights.sky = SkyLight{Vec3(0.2, 0.3, 0.5), "", 0.0, 1.0};
+  write_exr((dir / "sky.exr").string(), test_map());
+  lights.sky = SkyLight{Vec3(0.0), (dir / "sky.exr").string(), 40.0, 0.05};
+  lights.points.push_back({Vec3(0.25, 0.5, 0.75), Vec3(0.01)});
   SpotLight spot;
   spot.position = Vec3(0.8, 0.8, 0.8);
   spot.axis = glm::normalize(Vec3(-1.0, -0.6, -1.0));
@@ -354,8 +485,9 @@ TEST(Lights, LocalAgreesWithForwardInARoomUnderSunSkyAndSpot) {
   for (const Item& it : items) {
     const double se = std::hypot(local.result.std_error[it.j], fwd.result.std_error[it.j]);
     const double d = local.result.mean[it.j] - fwd.result.mean[it.j];
-    worst = std::max(worst, std::abs(d) / se);
-    EXPECT_LT(std::abs(d), z * se) << (pts.is_probe(it.i) ? "probe " : "vertex ") << it.i << " at (" << pts.position[it.i].x << ", " << pts.position[it.i].y << ", "
+    if (se > 0) worst = std::max(worst, std::abs(d) / se);
+    // (an emitter's vertices hold their exact Ke and nothing else: both sides equal, se 0)
+    EXPECT_LE(std::abs(d), z * se) << (pts.is_probe(it.i) ? "probe " : "vertex ") << it.i << " at (" << pts.position[it.i].x << ", " << pts.position[it.i].y << ", "
                                    << pts.position[it.i].z << "): local " << local.result.mean[it.j] << ", forward " << fwd.result.mean[it.j];
   }
   std::printf("  %zu coefficients compared, worst |z| %.2f (bound %.2f)\n", items.size(), worst, z);
