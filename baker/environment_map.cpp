@@ -14,6 +14,7 @@
 #include <numbers>
 
 #include "error.h"
+#include "sky_frame.h"
 
 namespace shbake {
 
@@ -27,11 +28,10 @@ EnvironmentMap::EnvironmentMap(const std::string& path, const Vec3& up, double r
 EnvironmentMap::EnvironmentMap(ImageRgb image, const Vec3& up, double rotate_deg, double scale, const std::string& name)
     : image_(std::move(image)), rotate_(rotate_deg * kPi / 180.0), scale_(scale) {
   if (!(glm::length(up) > 0) || !std::isfinite(glm::length(up))) throw InputError(name, "the sky's up axis must be a nonzero vector");
-  up_ = glm::normalize(up);
-  Vec3 ref(0.0, 0.0, -1.0);
-  if (std::abs(up_.z) > 0.9) ref = Vec3(0.0, 1.0, 0.0);
-  forward_ = glm::normalize(ref - glm::dot(ref, up_) * up_);
-  right_ = glm::cross(forward_, up_);
+  const SkyFrame f = sky_frame(up);
+  up_ = f.up;
+  right_ = f.right;
+  forward_ = f.forward;
   build(name);
 }
 

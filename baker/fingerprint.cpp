@@ -61,33 +61,9 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
     s.value(m.ns);
     s.value(m.mirror);
   }
-  // The lights are part of the scene: all of them as LightSet describes them (a glTF file's too),
-  // and the command line's exactly.
+  // The lights are part of the scene: all of them, a glTF file's too, as LightSet describes
+  // them (every number in format_double's exact round-trip form).
   s.bytes(lights.data(), lights.size());
-  const LightSpecs& l = job.lights;
-  for (const PointLight& x : l.points) {
-    s.value(x.position);
-    s.value(x.intensity);
-  }
-  for (const SpotLight& x : l.spots) {
-    s.value(x.position);
-    s.value(x.axis);
-    s.value(x.intensity);
-    s.value(x.inner_deg);
-    s.value(x.outer_deg);
-  }
-  for (const SunLight& x : l.suns) {
-    s.value(x.direction);
-    s.value(x.irradiance);
-    s.value(x.angle_deg);
-  }
-  if (l.sky) {
-    s.value(l.sky->radiance);
-    s.bytes(l.sky->map_path.data(), l.sky->map_path.size());
-    s.value(l.sky->rotate_deg);
-    s.value(l.sky->scale);
-    s.value(l.up);
-  }
   f.scene_hash = s.hex();
   FnvHash q;
   q.value(points.order);

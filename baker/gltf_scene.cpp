@@ -32,6 +32,13 @@ using Mat4 = glm::dmat4;
 /// missing or undecodable image is not an error.
 bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; }
 
+/// The file name's extension in lower case (".glb" for "S.GLB").
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
 Mat4 node_matrix(const std::string& path, const tinygltf::Node& node, size_t index) {
   if (node.matrix.size() == 16) return glm::make_mat4(node.matrix.data());
   if (!node.matrix.empty()) throw InputError(path, "node " + std::to_string(index) + ": a matrix needs 16 numbers");
@@ -185,7 +192,7 @@ SceneFile load_gltf_scene(const std::string& path) {
   loader.SetImageLoader(skip_image, nullptr);
   tinygltf::Model model;
   std::string err, warn;
-  const bool binary = path.ends_with(".glb");
+  const bool binary = lower_extension(path) == ".glb";
   const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
   auto one_line = [](std::string s) {
     std::replace(s.begin(), s.end(), '\n', ' ');
@@ -201,7 +208,7 @@ SceneFile load_gltf_scene(const std::string& path) {
     if (ext != "KHR_lights_punctual" && ext != "KHR_materials_emissive_strength")
       throw InputError(path, "the file requires the extension " + ext + ", which shbake does not support");
   for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(map_material(path, model.materials[i], i, scene.warnings));
-  int default_material = -1;
+  int default_index = -1;
 
   // The scene's root nodes: the default scene's, or every node that is nobody's child.
   std::vector<int> roots;
@@ -255,22 +262,17 @@ SceneFile load_gltf_scene(const std::string& path) {
         int mat = p.material;
         if (mat >= int(scene.materials.size())) throw InputError(path, what + ": material " + std::to_string(mat) + " does not exist");
         if (mat < 0) {
-          if (default_material < 0) {
-            Material d;
-            d.name = "(default)";
-            d.kd = Vec3(0.5);
-            default_material = int(scene.materials.size());
-            scene.materials.push_back(d);
+          if (default_index < 0) {
+            default_index = int(scene.materials.size());
+            scene.materials.push_back(default_material());
             scene.warnings.push_back("primitives without a material get the default: diffuse, Kd = 0.5");
           }
-          mat = default_material;
+          mat = default_index;
         }
         for (auto tri : primitive_triangles(path, model, p, nv, what)) {
           if (flips) std::swap(tri[1], tri[2]);
           for (uint32_t& v : tri) v += first;
-          const Vec3 a = scene.positions[tri[0]], b = scene.positions[tri[1]], c = scene.positions[tri[2]];
-          const double scale = std::max({glm::length(b - a), glm::length(c - a), glm::length(c - b)});
-          if (!(glm::length(glm::cross(b - a, c - a)) > 1e-12 * scale * scale)) {
+          if (is_degenerate_triangle(scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]])) {
             ++degenerate;
             continue;
           }
@@ -318,10 +320,13 @@ SceneFile load_gltf_scene(const std::string& path) {
   return out;
 }
 
+bool is_gltf_path(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  return ext == ".gltf" || ext == ".glb";
+}
+
 SceneFile load_scene_file(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".gltf" || ext == ".glb") return load_gltf_scene(path);
+  if (is_gltf_path(path)) return load_gltf_scene(path);
   return SceneFile{load_obj_scene(path), {}};  // .obj, and (as always) any other name
 }
 

@@ -25,7 +25,10 @@ struct SceneFile {
 /// factor and a warning. Throws InputError naming the file for anything malformed.
 SceneFile load_gltf_scene(const std::string& path);
 
-/// glTF for the extensions .gltf and .glb (any case), otherwise OBJ (with its MTL).
+/// Whether `path` names a glTF file: the extension .gltf or .glb, in any case.
+bool is_gltf_path(const std::string& path);
+
+/// glTF where is_gltf_path, otherwise OBJ (with its MTL).
 SceneFile load_scene_file(const std::string& path);
 
 }  // namespace shbake

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 
 #include "error.h"
 #include "number_format.h"
@@ -38,9 +39,10 @@ bool finite_non_negative(const Vec3& v) {
   return true;
 }
 
-Vec3 unit_direction(const Vec3& d, const std::string& what) {
+/// d made unit, or an empty optional when it is zero or not finite.
+std::optional<Vec3> unit_direction(const Vec3& d) {
   const double len = glm::length(d);
-  if (!(len > 0) || !std::isfinite(len)) throw InputError(what, "the direction must be a finite nonzero vector");
+  if (!(len > 0) || !std::isfinite(len)) return std::nullopt;
   return d / len;
 }
 
@@ -62,7 +64,12 @@ Vec3 sample_cone(const Vec3& axis, double omc, double u1, double u2) {
 
 }  // namespace
 
-LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : scene_(scene), area_(scene) {
+LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : area_(scene) {
+  // The lights come from the scene file (glTF) or the command line, whose own parser refuses bad
+  // values first with the option's name (light_options.cpp); what reaches here names the light.
+  auto bad = [&](const char* kind, size_t i, const std::string& what) {
+    return InputError(scene.path, std::string(kind) + " " + std::to_string(i + 1) + ": " + what);
+  };
   centre_ = 0.5 * (scene.bounds.lo + scene.bounds.hi);
   // A little beyond the bounding sphere, so that no path starts on the scene's outermost surface.
   radius_ = 0.5 * scene.bounds.diagonal() * 1.01 + 1e-9;
@@ -79,34 +86,41 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : scene_(scene),
     if (area_.size() > 0 && mean(p) > 0) candidates.push_back({Kind::Area, 0, mean(p)});
     total_power_ += p;
   }
-  for (const PointLight& l : specs.points) {
-    if (!finite_non_negative(l.intensity)) throw InputError("--point-light", "the intensity must be finite and non-negative");
-    if (!std::isfinite(glm::length(l.position))) throw InputError("--point-light", "the position must be finite");
+  for (size_t i = 0; i < specs.points.size(); ++i) {
+    const PointLight& l = specs.points[i];
+    if (!finite_non_negative(l.intensity)) throw bad("point light", i, "the intensity must be finite and non-negative");
+    if (!std::isfinite(glm::length(l.position))) throw bad("point light", i, "the position must be finite");
     if (!(mean(l.intensity) > 0)) continue;
     lamps_.push_back({l.position, Vec3(0.0), l.intensity, -1.0, -1.0, false});
     candidates.push_back({Kind::Lamp, int(lamps_.size()) - 1, 4.0 * kPi * mean(l.intensity)});
     total_power_ += 4.0 * kPi * l.intensity;
   }
-  for (const SpotLight& l : specs.spots) {
-    if (!finite_non_negative(l.intensity)) throw InputError("--spot-light", "the intensity must be finite and non-negative");
-    if (!std::isfinite(glm::length(l.position))) throw InputError("--spot-light", "the position must be finite");
+  for (size_t i = 0; i < specs.spots.size(); ++i) {
+    const SpotLight& l = specs.spots[i];
+    if (!finite_non_negative(l.intensity)) throw bad("spot light", i, "the intensity must be finite and non-negative");
+    if (!std::isfinite(glm::length(l.position))) throw bad("spot light", i, "the position must be finite");
     if (!(l.outer_deg > 0 && l.outer_deg <= 180 && l.inner_deg >= 0 && l.inner_deg <= l.outer_deg))
-      throw InputError("--spot-light", "the cone angles must satisfy 0 <= inner <= outer <= 180 degrees, outer > 0 (got inner " +
-                                           format_double(l.inner_deg) + ", outer " + format_double(l.outer_deg) + ")");
+      throw bad("spot light", i,
+                "the cone angles must satisfy 0 <= inner <= outer <= 180 degrees, outer > 0 (got inner " + format_double(l.inner_deg) +
+                    ", outer " + format_double(l.outer_deg) + ")");
+    const std::optional<Vec3> axis = unit_direction(l.axis);
+    if (!axis) throw bad("spot light", i, "the direction must be a finite nonzero vector");
     if (!(mean(l.intensity) > 0)) continue;
-    Lamp lamp{l.position, unit_direction(l.axis, "--spot-light"), l.intensity, std::cos(l.inner_deg * kPi / 180.0),
-              std::cos(l.outer_deg * kPi / 180.0), true};
+    Lamp lamp{l.position, *axis, l.intensity, std::cos(l.inner_deg * kPi / 180.0), std::cos(l.outer_deg * kPi / 180.0), true};
     lamps_.push_back(lamp);
     const double cone = 2.0 * kPi * one_minus_cos(l.outer_deg * kPi / 180.0);
     candidates.push_back({Kind::Lamp, int(lamps_.size()) - 1, cone * mean(l.intensity)});
     total_power_ += cone * l.intensity;
   }
-  for (const SunLight& l : specs.suns) {
-    if (!finite_non_negative(l.irradiance)) throw InputError("--sun", "the irradiance must be finite and non-negative");
-    if (!(l.angle_deg >= 0 && l.angle_deg < 180)) throw InputError("--sun", "the angular diameter must be in [0, 180) degrees");
+  for (size_t i = 0; i < specs.suns.size(); ++i) {
+    const SunLight& l = specs.suns[i];
+    if (!finite_non_negative(l.irradiance)) throw bad("sun", i, "the irradiance must be finite and non-negative");
+    if (!(l.angle_deg >= 0 && l.angle_deg < 180)) throw bad("sun", i, "the angular diameter must be in [0, 180) degrees");
+    const std::optional<Vec3> toward = unit_direction(l.direction);
+    if (!toward) throw bad("sun", i, "the direction must be a finite nonzero vector");
     if (!(mean(l.irradiance) > 0)) continue;
     Sun s;
-    s.direction = unit_direction(l.direction, "--sun");
+    s.direction = *toward;
     const double half = 0.5 * l.angle_deg * kPi / 180.0;
     s.delta = !(half > 0);
     s.cos_half = std::cos(half);
@@ -125,7 +139,7 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : scene_(scene),
       integral = sky_map_->integral();
     } else {
       if (!finite_non_negative(sky.radiance) || !(sky.scale >= 0) || !std::isfinite(sky.scale))
-        throw InputError("--sky", "the sky's radiance and scale must be finite and non-negative");
+        throw InputError(scene.path, "the sky's radiance and scale must be finite and non-negative");
       sky_constant_ = sky.radiance * sky.scale;
       integral = 4.0 * kPi * sky_constant_;
     }
@@ -149,7 +163,6 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : scene_(scene),
     if (c.kind == Kind::Area) area_p_ = p;
     if (c.kind == Kind::Sun) suns_[size_t(c.index)].p = p;
     if (c.kind == Kind::Sky) sky_p_ = p;
-    if (c.kind == Kind::Lamp) lamps_[size_t(c.index)].p = p;
   }
   has_infinite_ = has_sky_ || !suns_.empty();
 

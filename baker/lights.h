@@ -95,8 +95,9 @@ struct EmittedRay {
 
 class LightSet {
  public:
-  /// Throws InputError(scene.path, ...) when the scene and specs hold no light at all, or a sky
-  /// map cannot be read.
+  /// Throws InputError(scene.path, ...) when the scene and specs hold no light at all or a light
+  /// is malformed (naming it, e.g. "spot light 2"), and InputError(map, ...) when a sky map cannot
+  /// be read.
   LightSet(const Scene& scene, const LightSpecs& specs);
 
   /// Next-event sample toward x: a light by power (u_pick; the area emitters as one light, within
@@ -125,7 +126,6 @@ class LightSet {
   /// outer) I; sun E pi R^2 and sky pi R^2 times its radiance integrated over the sphere (R the
   /// bounding sphere's radius: the flux through the disk their paths start on).
   Vec3 total_power() const { return total_power_; }
-  const EmitterSet& area() const { return area_; }
   /// What the scene is lit by, in words and numbers, for the files' metadata, the report and the
   /// log: e.g. "12 emitter triangles; sun toward (0.33, 0.9, 0.24), E (6, 5.6, 5), 0.53 degrees;
   /// sky (0.25, 0.35, 0.55)".
@@ -141,8 +141,7 @@ class LightSet {
   struct Lamp {
     Vec3 position, axis, intensity;
     double cos_inner = -1, cos_outer = -1;
-    bool spot = false;                      // false: a point lamp, the same in every direction
-    double p = 0;                           // pick probability
+    bool spot = false;  // false: a point lamp, the same in every direction
   };
   struct Sun {
     Vec3 direction{0.0}, radiance{0.0};  // radiance: L of the disk, or E for a delta sun
@@ -162,7 +161,6 @@ class LightSet {
   Vec3 sample_sky(double u1, double u2, double& pdf) const;
   Vec3 sample_sun(const Sun& s, double u1, double u2) const;
 
-  const Scene& scene_;
   EmitterSet area_;
   std::vector<Lamp> lamps_;
   std::vector<Sun> suns_;

@@ -201,7 +201,7 @@ Material make_material(const std::string& path, const tinyobj::material_t& m) {
 /// and counted in a warning.
 void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Scene& scene) {
   const size_t nverts = scene.positions.size();
-  int default_material = -1;
+  int default_index = -1;
   size_t degenerate = 0;
   for (const auto& shape : reader.GetShapes()) {
     const auto& mesh = shape.mesh;
@@ -216,20 +216,14 @@ void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Sc
       }
       int mat = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];
       if (mat < 0) {
-        if (default_material < 0) {
-          Material d;
-          d.name = "(default)";
-          d.kd = Vec3(0.5);
-          default_material = static_cast<int>(scene.materials.size());
-          scene.materials.push_back(d);
+        if (default_index < 0) {
+          default_index = static_cast<int>(scene.materials.size());
+          scene.materials.push_back(default_material());
           scene.warnings.push_back("faces without a material get the default: diffuse, Kd = 0.5");
         }
-        mat = default_material;
+        mat = default_index;
       }
-      const Vec3 a = scene.positions[tri[0]], b = scene.positions[tri[1]], c = scene.positions[tri[2]];
-      const double area2 = glm::length(glm::cross(b - a, c - a));
-      const double scale = std::max({glm::length(b - a), glm::length(c - a), glm::length(c - b)});
-      if (!(area2 > 1e-12 * scale * scale)) {
+      if (is_degenerate_triangle(scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]])) {
         ++degenerate;
         continue;
       }

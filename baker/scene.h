@@ -1,6 +1,7 @@
 // The scene the baker works on: triangles, their materials and emitters, loaded from OBJ + MTL.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -49,6 +50,21 @@ struct Scene {
   }
   const Material& material_of(size_t t) const { return materials[triangle_material[t]]; }
 };
+
+/// Whether a triangle has no area to speak of: |(b - a) x (c - a)| at most 1e-12 of its longest
+/// edge squared. Every loader skips such triangles (with a warning).
+inline bool is_degenerate_triangle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double scale = std::max({glm::length(b - a), glm::length(c - a), glm::length(c - b)});
+  return !(glm::length(glm::cross(b - a, c - a)) > 1e-12 * scale * scale);
+}
+
+/// The material of faces that name none, the same for every loader: diffuse, Kd = 0.5.
+inline Material default_material() {
+  Material d;
+  d.name = "(default)";
+  d.kd = Vec3(0.5);
+  return d;
+}
 
 /// Loads an OBJ (and the MTL files it names) with tinyobjloader and checks it: every coordinate
 /// finite, the MTL present, Kd + Ks <= 1 per channel. Throws InputError with the file and, where

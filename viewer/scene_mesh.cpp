@@ -43,9 +43,7 @@ SceneMesh from_baker_scene(const shbake::Scene& s) {
 }  // namespace
 
 SceneMesh load_scene_mesh(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".gltf" || ext == ".glb") return from_baker_scene(shbake::load_gltf_scene(path).scene);
+  if (shbake::is_gltf_path(path)) return from_baker_scene(shbake::load_gltf_scene(path).scene);
   if (!std::filesystem::is_regular_file(path)) throw shbake::InputError(path, "cannot open the scene (expected an OBJ or glTF file)");
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;

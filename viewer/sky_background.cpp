@@ -11,6 +11,7 @@
 #include "error.h"
 #include "image_file.h"
 #include "shader_library.h"
+#include "sky_frame.h"
 
 namespace shview {
 
@@ -46,14 +47,11 @@ std::unique_ptr<SkyBackground> SkyBackground::from_metadata(const Metadata& meta
     sky->rotate_ = float(std::stod(find(meta, "sky_map_rotate").empty() ? "0" : find(meta, "sky_map_rotate")) * std::numbers::pi / 180.0);
     float up[3] = {0, 1, 0};
     parse3(find(meta, "sky_up"), up);
-    // The baker's frame (environment_map.h): forward is -Z made perpendicular to up (+Y when up is along Z).
-    const glm::vec3 u = glm::normalize(glm::vec3(up[0], up[1], up[2]));
-    const glm::vec3 ref = std::abs(u.z) > 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, -1);
-    const glm::vec3 f = glm::normalize(ref - glm::dot(ref, u) * u), r = glm::cross(f, u);
+    const shbake::SkyFrame f = shbake::sky_frame(shbake::Vec3(up[0], up[1], up[2]));  // the baker's own axes
     for (int i = 0; i < 3; ++i) {
-      sky->up_[i] = u[i];
-      sky->forward_[i] = f[i];
-      sky->right_[i] = r[i];
+      sky->up_[i] = float(f.up[i]);
+      sky->forward_[i] = float(f.forward[i]);
+      sky->right_[i] = float(f.right[i]);
     }
     sky->size_[0] = image.width;
     sky->size_[1] = image.height;

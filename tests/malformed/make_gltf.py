@@ -56,6 +56,7 @@ def main():
     write("gltf-node-cycle.gltf", variant(lambda d: d.update(nodes=[{"mesh": 0, "children": [1]}, {"children": [0]}])))
     write("gltf-transform-overflow.gltf", variant(lambda d: d["nodes"][0].update(scale=[1e308, 1e308, 1e308]) or d["nodes"].append({"mesh": 0, "scale": [1e308, 1, 1]}) or d["nodes"][0].update(children=[1])))
     write("gltf-unknown-light-type.gltf", variant(lambda d: d.update(extensionsUsed=["KHR_lights_punctual"], extensions={"KHR_lights_punctual": {"lights": [{"type": "area", "color": [1, 1, 1], "intensity": 1}]}}) or d["nodes"][0].update(extensions={"KHR_lights_punctual": {"light": 0}})))
+    write("gltf-spot-cones-inverted.gltf", variant(lambda d: d.update(extensionsUsed=["KHR_lights_punctual"], extensions={"KHR_lights_punctual": {"lights": [{"type": "spot", "intensity": 1, "spot": {"innerConeAngle": 1.0, "outerConeAngle": 0.5}}]}}) or d["nodes"][0].update(extensions={"KHR_lights_punctual": {"light": 0}})))
     write("gltf-required-extension.gltf", variant(lambda d: d.update(extensionsUsed=["EXT_unknown_thing"], extensionsRequired=["EXT_unknown_thing"])))
     write("gltf-points-only.gltf", variant(lambda d: d["meshes"][0]["primitives"][0].update(mode=0)))
     write("gltf-indices-wrong-type.gltf", variant(lambda d: d["accessors"][1].update(type="VEC3", count=1)))
