@@ -19,6 +19,9 @@ find_package(TBB REQUIRED)
 find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(TinyGLTF REQUIRED)  # glTF 2.0 scenes (Debian ships it as a shared library)
+# Albedo textures (baker/texture.h): Debian's libstb, stb_image compiled into libstb.so.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Debian ships FindOpenVDB.cmake in OpenVDB's own cmake folder; it needs Boost iostreams, and it

@@ -1,8 +1,8 @@
 # shbake_scene: scene files (OBJ + MTL with tinyobjloader, glTF 2.0 with tinygltf) into the Scene
 # the baker works on; shview's volume mode reads its scenes through it too.
-add_library(shbake_scene STATIC scene.cpp gltf_scene.cpp)
+add_library(shbake_scene STATIC scene.cpp gltf_scene.cpp texture.cpp)
 target_include_directories(shbake_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(shbake_scene PUBLIC shbake_common PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF shbake_warnings)
+target_link_libraries(shbake_scene PUBLIC shbake_common PRIVATE tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF PkgConfig::stb shbake_warnings)
 
 # shbake_lib: ray tracing (Embree, private), lights, light paths and estimators.
 add_library(shbake_lib STATIC

@@ -15,6 +15,7 @@
 #include "collective.h"
 #include "exact_statistics.h"
 #include "forward_estimator.h"
+#include "lobe_projector.h"
 #include "rng.h"
 #include "sh.h"
 
@@ -600,8 +601,28 @@ BakeResult summarise_state(const TraceContext& ctx, const SamplePoints& points, 
   return arena.execute([&] { return BakeRun(ctx, points, params, none, no_state, threads).summarise_only(std::move(state)); });
 }
 
-ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {
+ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result, const Scene* scene) {
   ShMesh mesh;
+  const bool textured = scene && scene->has_textures();
+  // The texture-free diffuse radiance of a textured point's side. Its SH hold the outgoing
+  // radiance with the texture white: the diffuse part deposits Kd (2 / sqrt(pi)) S on C_0 and the
+  // Phong lobe Ks a_0 Y_00 S (lobe_projector.cpp), S the side's received flux per channel, and
+  // nothing else reaches C_0 but the point's own Ke. So S = (C_0 - Ke part) / band0_weight, and the
+  // diffuse radiance Kd S / pi; the file holds it as D.
+  std::unique_ptr<LobeProjector> lobes;
+  if (textured) lobes = std::make_unique<LobeProjector>(*scene, points);
+  auto diffuse_of = [&](size_t i, int side) {
+    Vec3 d(0.0);
+    if (points.kind[i] != SampleKind::Outgoing || !scene->materials[points.material[i]].textured()) return d;
+    const Material& m = scene->materials[points.material[i]];
+    const Vec3 w = lobes->band0_weight(uint32_t(i));
+    for (int c = 0; c < 3; ++c) {
+      const size_t j = points.slot(i, side, 0, c);
+      const double received = result.mean[j] - (result.emission.empty() ? 0.0 : result.emission[j]);
+      if (w[c] > 0) d[c] = m.kd[c] * (received / w[c]) / std::numbers::pi;
+    }
+    return d;
+  };
   mesh.order = points.order;
   const int nk = sh_count(points.order);
   const size_t n = points.surface_count;
@@ -633,11 +654,32 @@ ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {
         const size_t j = points.slot(i, side, k, c);
         mesh.coeffs[base + 3 * k + c] = static_cast<float>(result.mean[j] - (drop_emission ? result.emission[j] : 0.0));
       }
+    if (textured) {
+      const Vec3 d = diffuse_of(i, side);
+      for (int c = 0; c < 3; ++c) mesh.diffuse.push_back(static_cast<float>(d[c]));
+    }
+  };
+  // A face's texture coordinates (corners in the order given) and its texture.
+  auto add_face_texture = [&](size_t t, std::array<int, 3> order) {
+    if (!textured) return;
+    std::array<float, 6> uv{};
+    for (int j = 0; j < 3; ++j) {
+      const Vec2 c = scene->triangle_uv[t][size_t(order[size_t(j)])];
+      uv[size_t(2 * j)] = float(c.x);
+      uv[size_t(2 * j + 1)] = float(c.y);
+    }
+    mesh.face_uv.push_back(uv);
+    mesh.face_texture.push_back(scene->material_of(t).kd_texture);
   };
   for (size_t i = 0; i < n; ++i) add_vertex(i, false);
-  for (const auto& f : points.faces) mesh.faces.push_back({int32_t(f[0]), int32_t(f[1]), int32_t(f[2])});
+  for (size_t t = 0; t < points.faces.size(); ++t) {
+    const auto& f = points.faces[t];
+    mesh.faces.push_back({int32_t(f[0]), int32_t(f[1]), int32_t(f[2])});
+    add_face_texture(t, {0, 1, 2});
+  }
   std::vector<int32_t> back_index(n, -1);
-  for (const auto& f : points.faces) {
+  for (size_t t = 0; t < points.faces.size(); ++t) {
+    const auto& f = points.faces[t];
     if (!(back_lit[f[0]] || back_lit[f[1]] || back_lit[f[2]])) continue;
     std::array<int32_t, 3> g{};
     for (int j = 0; j < 3; ++j) {
@@ -649,6 +691,7 @@ ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result) {
       g[j] = back_index[i];
     }
     mesh.faces.push_back({g[0], g[2], g[1]});  // reversed winding: the back copy faces the other way
+    add_face_texture(t, {0, 2, 1});
   }
   return mesh;
 }

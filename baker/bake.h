@@ -155,8 +155,10 @@ int statistics_scale_exponent(const TraceContext& ctx);
 
 /// Fills the file contract: vertices (with a flipped copy of every face whose back received
 /// light, and of every lit mirror face: bake.cpp), coefficients up to the order with zeros past
-/// what each material shows, and metadata.
-ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result);
+/// what each material shows, and metadata. With a scene that has albedo textures, also the
+/// texture layer of sh_ply.h: per vertex the texture-free diffuse radiance D, per face its corners'
+/// texture coordinates and texture index (the scene's; the caller fills texture_files).
+ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result, const Scene* scene = nullptr);
 
 /// The probe part of a bake as a volume: one active voxel per valid probe, moved ones flagged.
 ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, const BakeResult& result);

@@ -10,7 +10,7 @@ constexpr double kInvPi = 1.0 / std::numbers::pi;
 double mean(const Vec3& v) { return (v.x + v.y + v.z) / 3.0; }
 }  // namespace
 
-Vec3 bsdf_eval(const Material& m, const Vec3& n, const Vec3& wi, const Vec3& wo) {
+Vec3 bsdf_eval(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo) {
   if (m.mirror || glm::dot(n, wo) <= 0.0) return Vec3(0.0);
   Vec3 f = m.kd * kInvPi;
   if (m.has_phong()) {
@@ -20,7 +20,7 @@ Vec3 bsdf_eval(const Material& m, const Vec3& n, const Vec3& wi, const Vec3& wo)
   return f;
 }
 
-double bsdf_pdf(const Material& m, const Vec3& n, const Vec3& wi, const Vec3& wo) {
+double bsdf_pdf(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo) {
   if (m.mirror) return 0.0;
   const double pd = mean(m.kd), ps = m.has_phong() ? mean(m.ks) : 0.0;
   if (pd + ps <= 0.0) return 0.0;
@@ -30,7 +30,7 @@ double bsdf_pdf(const Material& m, const Vec3& n, const Vec3& wi, const Vec3& wo
   return pdf;
 }
 
-BsdfSample bsdf_sample(const Material& m, const Vec3& n, const Vec3& wi, double u_lobe, double u1, double u2) {
+BsdfSample bsdf_sample(const Reflectance& m, const Vec3& n, const Vec3& wi, double u_lobe, double u1, double u2) {
   BsdfSample s;
   if (m.mirror) {
     s.wo = reflect_about(wi, n);

@@ -8,7 +8,7 @@ namespace shbake {
 /// Directions point away from the surface; n is the shading normal turned to the side of wi.
 /// f(wi, wo) = Kd / pi + Ks (Ns + 2) / (2 pi) max(0, wo . reflect(wi, n))^Ns for wo on n's side,
 /// 0 below it. A mirror's f is a delta and evaluates to 0 here.
-Vec3 bsdf_eval(const Material& m, const Vec3& n, const Vec3& wi, const Vec3& wo);
+Vec3 bsdf_eval(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo);
 
 struct BsdfSample {
   Vec3 wo{0.0};
@@ -19,9 +19,9 @@ struct BsdfSample {
 
 /// Samples wo from the mixture (p_d cosine lobe + p_s Phong lobe about the mirror direction),
 /// p_d : p_s = mean(Kd) : mean(Ks), and returns its weight f cos / pdf with the mixture pdf.
-BsdfSample bsdf_sample(const Material& m, const Vec3& n, const Vec3& wi, double u_lobe, double u1, double u2);
+BsdfSample bsdf_sample(const Reflectance& m, const Vec3& n, const Vec3& wi, double u_lobe, double u1, double u2);
 
 /// The mixture pdf of bsdf_sample (solid angle measure); 0 for a mirror.
-double bsdf_pdf(const Material& m, const Vec3& n, const Vec3& wi, const Vec3& wo);
+double bsdf_pdf(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo);
 
 }  // namespace shbake

@@ -63,7 +63,7 @@ void DoubleLocalEstimator::connect(const PathNode& node, const std::vector<Visua
     double cos_x;
     Vec3 fx;
     if (!node_toward(ctx_, node, -w, cos_x, fx)) continue;
-    const Vec3 fp = bsdf_eval(ctx_.scene.material_of(v.triangle), v.normal, w, v.wo);
+    const Vec3 fp = bsdf_eval(ctx_.scene.material_of(v.triangle).with_kd(v.kd), v.normal, w, v.wo);
     if (!nonzero(fp)) continue;
     const double g = std::min(cos_x * cos_p / d2, clamp_b_);
     rays.push_back(shadow_ray_between(ctx_, v.position + v.normal * eps, node_org));
@@ -88,7 +88,7 @@ void DoubleLocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pendi
 void DoubleLocalEstimator::gather(uint32_t pixel, const VisualizationPoint& v, Pcg32& rng, double scale, std::vector<double>& accum,
                                   BatchCounts& counts) const {
   const double eps = ctx_.tracer.epsilon();
-  const Material& m = ctx_.scene.material_of(v.triangle);
+  const Reflectance m = ctx_.scene.material_of(v.triangle).with_kd(v.kd);
   const double b = clamp_b_;
   const Vec3 org = v.position + v.normal * eps;
   const int base = 1 + v.mirrors;  // the reflection at p and the chain's

@@ -60,7 +60,17 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
     s.value(m.ke);
     s.value(m.ns);
     s.value(m.mirror);
+    if (m.textured()) s.value(m.kd_texture);  // (untextured scenes hash as they always did)
   }
+  // Albedo textures: their texels, wrap modes and every corner's coordinates.
+  for (const Texture& t : scene.textures) {
+    s.value(t.width());
+    s.value(t.height());
+    s.vector(t.srgb8());
+    s.value(t.wrap_u);
+    s.value(t.wrap_v);
+  }
+  if (scene.has_textures()) s.vector(scene.triangle_uv);
   // The lights are part of the scene: all of them, a glTF file's too, as LightSet describes
   // them (every number in format_double's exact round-trip form).
   s.bytes(lights.data(), lights.size());

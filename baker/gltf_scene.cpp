@@ -13,6 +13,8 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <limits>
+#include <map>
 #include <numbers>
 
 #include <glm/gtc/quaternion.hpp>
@@ -28,9 +30,63 @@ namespace {
 
 using Mat4 = glm::dmat4;
 
-/// Images are not used yet (textures are a later step): accept any and decode none, so that a
-/// missing or undecodable image is not an error.
-bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; }
+/// The images tinygltf found, decoded by us (texture.h) as it reads them: an external file, a
+/// data: URI or a buffer view. An image whose external file is missing never reaches the callback
+/// (tinygltf only warns), so it is absent here, and the materials that use it keep their factors.
+struct DecodedImages {
+  std::map<int, Texture> images;
+};
+
+bool decode_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes, int size,
+                  void* user) {
+  auto* d = static_cast<DecodedImages*>(user);
+  const std::string name = "image " + std::to_string(index) + (image->uri.empty() || image->uri.rfind("data:", 0) == 0 ? "" : " ('" + image->uri + "')");
+  try {
+    d->images.emplace(index, Texture::decode(name, bytes, size_t(std::max(size, 0))));
+  } catch (const InputError& e) {
+    if (err) *err += e.what();
+    return false;
+  }
+  return true;
+}
+
+/// glTF's sampler wrap mode (a GL enum) as ours.
+TextureWrap wrap_mode(int gl) {
+  return gl == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? TextureWrap::Clamp : gl == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? TextureWrap::Mirror : TextureWrap::Repeat;
+}
+
+/// The scene texture of glTF texture `index` (its image with its sampler's wrap modes), added on
+/// first use; -1 when its image could not be read (the warning says which).
+int scene_texture(const std::string& path, const tinygltf::Model& model, int index, DecodedImages& decoded, std::map<std::array<int, 3>, int>& made,
+                  Scene& scene, const std::string& what) {
+  if (index < 0 || size_t(index) >= model.textures.size()) throw InputError(path, what + ": texture " + std::to_string(index) + " does not exist");
+  const tinygltf::Texture& t = model.textures[size_t(index)];
+  if (t.source < 0 || size_t(t.source) >= model.images.size())
+    throw InputError(path, what + ": texture " + std::to_string(index) + " has no image (source " + std::to_string(t.source) + ")");
+  int ws = TINYGLTF_TEXTURE_WRAP_REPEAT, wt = TINYGLTF_TEXTURE_WRAP_REPEAT;
+  if (t.sampler >= 0) {
+    if (size_t(t.sampler) >= model.samplers.size()) throw InputError(path, what + ": sampler " + std::to_string(t.sampler) + " does not exist");
+    ws = model.samplers[size_t(t.sampler)].wrapS;
+    wt = model.samplers[size_t(t.sampler)].wrapT;
+  }
+  const std::array<int, 3> key{t.source, ws, wt};
+  if (auto it = made.find(key); it != made.end()) return it->second;
+  auto img = decoded.images.find(t.source);
+  if (img == decoded.images.end()) {
+    const std::string& uri = model.images[size_t(t.source)].uri;
+    scene.warnings.push_back(what + ": image " + std::to_string(t.source) + (uri.empty() ? "" : " ('" + uri + "')") +
+                             " could not be read; the material's base colour factor is used");
+    made[key] = -1;
+    return -1;
+  }
+  Texture tex = img->second;
+  const std::string& uri = model.images[size_t(t.source)].uri;
+  if (!uri.empty() && uri.rfind("data:", 0) != 0) tex.file = (std::filesystem::path(path).parent_path() / uri).string();
+  tex.wrap_u = wrap_mode(ws);
+  tex.wrap_v = wrap_mode(wt);
+  scene.textures.push_back(std::move(tex));
+  return made[key] = int(scene.textures.size()) - 1;
+}
 
 /// The file name's extension in lower case (".glb" for "S.GLB").
 std::string lower_extension(const std::string& path) {
@@ -124,8 +180,8 @@ Material map_material(const std::string& path, const tinygltf::Material& g, size
   const double metallic = std::clamp(pbr.metallicFactor, 0.0, 1.0), roughness = std::clamp(pbr.roughnessFactor, 0.0, 1.0);
   if (!std::isfinite(pbr.metallicFactor) || !std::isfinite(pbr.roughnessFactor))
     throw InputError(path, "material '" + m.name + "': metallicFactor and roughnessFactor must be finite");
-  if (pbr.baseColorTexture.index >= 0 || pbr.metallicRoughnessTexture.index >= 0 || g.emissiveTexture.index >= 0)
-    warnings.push_back("material '" + m.name + "': textures are not used yet; its factors are");
+  if (pbr.metallicRoughnessTexture.index >= 0 || g.emissiveTexture.index >= 0)
+    warnings.push_back("material '" + m.name + "': metallicRoughnessTexture and emissiveTexture are not used; their factors are");
   if (metallic >= 0.5 && roughness <= 0.05) {
     m.mirror = true;
     m.ks = base;
@@ -189,7 +245,8 @@ std::vector<std::array<uint32_t, 3>> primitive_triangles(const std::string& path
 SceneFile load_gltf_scene(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "cannot open the scene file");
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(skip_image, nullptr);
+  DecodedImages decoded;
+  loader.SetImageLoader(decode_image, &decoded);
   tinygltf::Model model;
   std::string err, warn;
   const bool binary = lower_extension(path) == ".glb";
@@ -208,6 +265,21 @@ SceneFile load_gltf_scene(const std::string& path) {
     if (ext != "KHR_lights_punctual" && ext != "KHR_materials_emissive_strength")
       throw InputError(path, "the file requires the extension " + ext + ", which shbake does not support");
   for (size_t i = 0; i < model.materials.size(); ++i) scene.materials.push_back(map_material(path, model.materials[i], i, scene.warnings));
+  // baseColorTexture multiplies the diffuse albedo Kd (docs/GLTF.md); texCoord[i] is the
+  // TEXCOORD_n set it reads.
+  std::vector<int> texcoord_set(model.materials.size(), 0);
+  std::map<std::array<int, 3>, int> made;
+  for (size_t i = 0; i < model.materials.size(); ++i) {
+    const auto& info = model.materials[i].pbrMetallicRoughness.baseColorTexture;
+    if (info.index < 0) continue;
+    Material& m = scene.materials[i];
+    if (m.mirror) {
+      scene.warnings.push_back("material '" + m.name + "': a mirror's baseColorTexture is not used; its base colour factor is");
+      continue;
+    }
+    m.kd_texture = scene_texture(path, model, info.index, decoded, made, scene, "material '" + m.name + "'");
+    texcoord_set[i] = std::max(info.texCoord, 0);
+  }
   int default_index = -1;
 
   // The scene's root nodes: the default scene's, or every node that is nobody's child.
@@ -269,8 +341,27 @@ SceneFile load_gltf_scene(const std::string& path) {
           }
           mat = default_index;
         }
+        // Texture coordinates (v flipped: glTF's points down, texture.h's up), NaN where none.
+        std::vector<Vec2> uv(nv, Vec2(std::numeric_limits<double>::quiet_NaN()));
+        if (scene.materials[size_t(mat)].textured()) {
+          const std::string set = "TEXCOORD_" + std::to_string(texcoord_set[size_t(mat)]);
+          const auto uv_it = p.attributes.find(set);
+          if (uv_it == p.attributes.end()) {
+            scene.warnings.push_back(what + ": no " + set + " for its material's texture; it takes the texture's mean");
+          } else {
+            const std::vector<double> t = read_accessor(path, model, uv_it->second, TINYGLTF_TYPE_VEC2, what + " " + set);
+            if (t.size() / 2 != nv) throw InputError(path, what + ": " + set + " has " + std::to_string(t.size() / 2) + " entries for " + std::to_string(nv) + " vertices");
+            const int type = model.accessors[size_t(uv_it->second)].componentType;
+            const double scale = type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ? 1.0 / 255 : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 1.0 / 65535 : 1.0;
+            for (size_t v = 0; v < nv; ++v) {
+              uv[v] = Vec2(t[2 * v] * scale, 1.0 - t[2 * v + 1] * scale);
+              if (!std::isfinite(uv[v].x) || !std::isfinite(uv[v].y)) throw InputError(path, what + ": " + set + " of vertex " + std::to_string(v) + " is not finite");
+            }
+          }
+        }
         for (auto tri : primitive_triangles(path, model, p, nv, what)) {
           if (flips) std::swap(tri[1], tri[2]);
+          const std::array<Vec2, 3> tri_uv{uv[tri[0]], uv[tri[1]], uv[tri[2]]};
           for (uint32_t& v : tri) v += first;
           if (is_degenerate_triangle(scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]])) {
             ++degenerate;
@@ -278,6 +369,7 @@ SceneFile load_gltf_scene(const std::string& path) {
           }
           scene.triangles.push_back(tri);
           scene.triangle_material.push_back(uint32_t(mat));
+          scene.triangle_uv.push_back(tri_uv);
           for (uint32_t v : tri) scene.bounds.extend(scene.positions[v]);
         }
       }
@@ -317,6 +409,7 @@ SceneFile load_gltf_scene(const std::string& path) {
   if (skipped_primitives > 0) scene.warnings.push_back("skipped " + std::to_string(skipped_primitives) + " primitives of points or lines");
   if (degenerate > 0) scene.warnings.push_back("skipped " + std::to_string(degenerate) + " degenerate (zero-area) triangles");
   if (scene.triangles.empty()) throw InputError(path, "the scene has no (non-degenerate) triangles");
+  if (scene.textures.empty()) scene.triangle_uv.clear();  // no texture: no coordinates to keep
   return out;
 }
 

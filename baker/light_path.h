@@ -15,6 +15,7 @@ namespace shbake {
 struct PathNode {
   Vec3 position, normal, wi;
   Vec3 beta;  // flux carried (RGB), already divided by every sampling pdf
+  Vec3 kd{0.0};  // the diffuse albedo at a surface hit (its material's Kd times its texture)
   uint32_t triangle = 0;
   int depth = 0;
   int lamp = -1;
@@ -35,7 +36,7 @@ inline bool node_toward(const TraceContext& ctx, const PathNode& node, const Vec
     f = Vec3(1.0 / std::numbers::pi);
     return true;
   }
-  f = bsdf_eval(ctx.scene.material_of(node.triangle), node.normal, node.wi, w_out);
+  f = bsdf_eval(ctx.scene.material_of(node.triangle).with_kd(node.kd), node.normal, node.wi, w_out);
   return f.x > 0 || f.y > 0 || f.z > 0;
 }
 
@@ -84,7 +85,8 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const L
     ++rays;
     if (!ctx.tracer.intersect(origin, dir, 0.0, 1e300, hit)) break;
     const SurfaceHit s = make_surface_hit(ctx.scene, hit, dir);
-    const Material& m = ctx.scene.material_of(s.triangle);
+    const Reflectance m = s.reflectance(ctx.scene);
+    node.kd = s.kd;
     node.position = s.position;
     node.normal = s.facing_normal;
     node.wi = -dir;

@@ -39,7 +39,7 @@ int trace_reflected_radiance(const TraceContext& ctx, const SurfaceHit& start, c
   Vec3 wo = wo_start;
   Vec3 throughput(1.0);
   for (int depth = 0; depth < ctx.max_depth; ++depth) {
-    const Material& m = ctx.scene.material_of(s.triangle);
+    const Reflectance m = s.reflectance(ctx.scene);
     if (!m.reflects()) break;
     const Vec3 n = s.facing_normal;  // faces wo
     if (!m.mirror) {

@@ -10,6 +10,7 @@
 #include "error.h"
 #include "fingerprint.h"
 #include "gltf_scene.h"
+#include "image_file.h"
 #include "number_format.h"
 #include "partial_file.h"
 
@@ -63,6 +64,29 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   out.setup.load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// The PLY's TextureFile names of the scene's textures: an image file as a path relative to the
+/// PLY's folder; an image held inside a glTF file as a PNG to be written beside the PLY
+/// (<stem>.texture<N>.png, its decoded sRGB bytes unchanged), listed in `embedded`.
+std::vector<std::string> texture_file_names(const Scene& scene, const std::string& ply_path,
+                                            std::vector<std::pair<std::string, const Texture*>>& embedded) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  const fs::path folder = fs::absolute(fs::path(ply_path)).parent_path();
+  for (size_t i = 0; i < scene.textures.size(); ++i) {
+    const Texture& t = scene.textures[i];
+    if (!t.file.empty()) {
+      std::error_code ec;
+      const fs::path rel = fs::relative(fs::absolute(t.file), folder, ec);
+      names.push_back(ec || rel.empty() ? fs::absolute(t.file).string() : rel.generic_string());
+    } else {
+      const std::string name = fs::path(ply_path).stem().string() + ".texture" + std::to_string(i) + ".png";
+      names.push_back(name);
+      embedded.emplace_back((folder / name).string(), &t);
+    }
+  }
+  return names;
+}
+
 /// The files' contents from the bake, with their metadata, deringed if the job asks.
 void build_outputs(const BakeJob& job, BakeOutcome& out) {
   const BakeStats& st = out.result.stats;
@@ -80,9 +104,14 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
   };
   if (job.vertices) {
     ShMesh& mesh = out.mesh;
-    mesh = make_sh_mesh(*out.points, out.result);
+    mesh = make_sh_mesh(*out.points, out.result, out.scene.get());
     mesh.metadata = common_meta;
-    mesh.metadata.insert(mesh.metadata.begin() + 1, {"sh_function", "outgoing radiance"});
+    mesh.metadata.insert(mesh.metadata.begin() + 1, {"sh_function", mesh.textured() ? kShFunctionTextured : "outgoing radiance"});
+    if (mesh.textured()) {
+      mesh.metadata.push_back({"albedo_textures", "the SH hold the radiance with every albedo texture white; add (T(uv) - 1) * diffuse_rgb, T the face's "
+                                                  "TextureFile at the point in linear RGB (README, 'What the PLY holds')"});
+      mesh.texture_files = texture_file_names(*out.scene, job.ply_path, out.embedded_textures);
+    }
     mesh.metadata.push_back({"estimated_relative_error", format_double(st.vertex_error)});
     mesh.metadata.push_back({"max_edge", format_double(job.max_edge)});
     if (job.dering) dering_output(mesh.order, mesh.coeffs, mesh.vertex_count(), mesh.metadata);
@@ -131,6 +160,11 @@ PartialFile make_partial(const BakeJob& job, const BakeFingerprint& f, const cha
 /// Builds the outputs' contents and writes them (atomically).
 void write_outputs(const BakeJob& job, BakeOutcome& out) {
   build_outputs(job, out);
+  for (const auto& [file, texture] : out.embedded_textures) {
+    std::vector<uint8_t> rgba;
+    for (size_t p = 0; p < texture->srgb8().size(); p += 3) rgba.insert(rgba.end(), {texture->srgb8()[p], texture->srgb8()[p + 1], texture->srgb8()[p + 2], 255});
+    write_png(file, texture->width(), texture->height(), rgba);
+  }
   if (!job.ply_path.empty()) write_sh_ply(job.ply_path, out.mesh);
   if (!job.vdb_path.empty()) out.vdb_write = write_sh_vdb(job.vdb_path, out.volume, job.compress_vdb);
 }

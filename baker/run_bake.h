@@ -98,6 +98,8 @@ struct BakeOutcome {
   ShMesh mesh;
   ShVolume volume;
   std::vector<DeringStats> dering;  // per output, .ply first
+  /// Textures held inside a glTF file, written as PNG beside the PLY (its TextureFile names).
+  std::vector<std::pair<std::string, const Texture*>> embedded_textures;
   VdbWriteStats vdb_write;
   bool interrupted() const { return result.stats.interrupted; }
 };

@@ -1,9 +1,12 @@
 // OBJ/MTL loading (through tinyobjloader), validation and subdivision of the scene. See scene.h.
 #include "scene.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <unordered_map>
@@ -196,13 +199,71 @@ Material make_material(const std::string& path, const tinyobj::material_t& m) {
   return mat;
 }
 
+/// The file an MTL's map statement names, resolved against the MTL's folder: as written (with
+/// Windows backslashes read as slashes), else the same name in another letter case (files exported
+/// on Windows often differ in case from their map lines). Empty when there is no such file.
+std::string find_texture_file(const std::string& folder, std::string name) {
+  std::replace(name.begin(), name.end(), '\\', '/');
+  const std::filesystem::path p = std::filesystem::path(folder) / name;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(p, ec)) return p.string();
+  auto lower = [](std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+  };
+  const std::string want = lower(p.filename().string());
+  for (std::filesystem::directory_iterator it(p.parent_path().empty() ? "." : p.parent_path(), ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file(ec) && lower(it->path().filename().string()) == want) return it->path().string();
+  return {};
+}
+
+/// Decodes every material's map_Kd into scene.textures (one texture per file, shared) and points
+/// the material at it. A file that does not exist is a warning (the material keeps its Kd factor,
+/// as for Sponza in ../shared, which comes without its images); one that exists but does not
+/// decode is an error naming the material's MTL line.
+void load_diffuse_textures(const std::string& path, const tinyobj::ObjReader& reader, Scene& scene) {
+  std::map<std::string, int> loaded;
+  std::vector<std::string> missing;
+  const auto& mats = reader.GetMaterials();
+  for (size_t i = 0; i < mats.size(); ++i) {
+    const std::string& name = mats[i].diffuse_texname;
+    if (name.empty() || scene.materials[i].mirror) continue;
+    const std::string file = find_texture_file(directory_of(path), name);
+    if (file.empty()) {
+      missing.push_back(name);
+      continue;
+    }
+    const bool clamp = mats[i].diffuse_texopt.clamp;  // map_Kd -clamp on: no repeat
+    auto it = loaded.find(file + (clamp ? "\n-clamp" : ""));
+    if (it == loaded.end()) {
+      try {
+        scene.textures.push_back(Texture::load(file));
+      } catch (const InputError& e) {
+        throw InputError(material_location(path, mats[i].name), "material '" + mats[i].name + "': map_Kd: " + e.what());
+      }
+      if (clamp) scene.textures.back().wrap_u = scene.textures.back().wrap_v = TextureWrap::Clamp;
+      it = loaded.emplace(file + (clamp ? "\n-clamp" : ""), int(scene.textures.size()) - 1).first;
+    }
+    scene.materials[i].kd_texture = it->second;
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (size_t i = 0; i < missing.size() && i < 4; ++i) list += (i ? ", " : "") + missing[i];
+    if (missing.size() > 4) list += ", ...";
+    scene.warnings.push_back(std::to_string(missing.size()) + " map_Kd image" + (missing.size() == 1 ? "" : "s") + " not found beside the MTL (" +
+                             list + "): those materials use their Kd alone");
+  }
+}
+
 /// Adds the triangles of every shape to the scene with their materials (faces without one get a
 /// default material, added once) and the bounds; degenerate (zero-area) triangles are skipped
 /// and counted in a warning.
 void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Scene& scene) {
   const size_t nverts = scene.positions.size();
+  const auto& attrib = reader.GetAttrib();
+  const size_t nuv = attrib.texcoords.size() / 2;
   int default_index = -1;
-  size_t degenerate = 0;
+  size_t degenerate = 0, missing_uv = 0;
   for (const auto& shape : reader.GetShapes()) {
     const auto& mesh = shape.mesh;
     for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
@@ -215,6 +276,25 @@ void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Sc
         tri[j] = static_cast<uint32_t>(idx);
       }
       int mat = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];
+      // Texture coordinates, where the material has a texture; a corner without them is NaN (the
+      // texture's mean). MTL's -o and -s options shift and scale them.
+      std::array<Vec2, 3> uv;
+      uv.fill(Vec2(std::numeric_limits<double>::quiet_NaN()));
+      if (mat >= 0 && scene.materials[size_t(mat)].textured()) {
+        const auto& opt = reader.GetMaterials()[size_t(mat)].diffuse_texopt;
+        for (int j = 0; j < 3; ++j) {
+          const int ti = mesh.indices[3 * f + j].texcoord_index;
+          if (ti < 0) {
+            ++missing_uv;
+            continue;
+          }
+          if (size_t(ti) >= nuv)
+            throw InputError(path, "face in '" + shape.name + "' refers to texture coordinate " + std::to_string(ti + 1) + ", but the file has " +
+                                       std::to_string(nuv));
+          const Vec2 t(attrib.texcoords[2 * size_t(ti)], attrib.texcoords[2 * size_t(ti) + 1]);
+          uv[size_t(j)] = t * Vec2(opt.scale[0], opt.scale[1]) + Vec2(opt.origin_offset[0], opt.origin_offset[1]);
+        }
+      }
       if (mat < 0) {
         if (default_index < 0) {
           default_index = static_cast<int>(scene.materials.size());
@@ -229,9 +309,12 @@ void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Sc
       }
       scene.triangles.push_back(tri);
       scene.triangle_material.push_back(static_cast<uint32_t>(mat));
+      if (!scene.textures.empty()) scene.triangle_uv.push_back(uv);
       for (uint32_t v : tri) scene.bounds.extend(scene.positions[v]);
     }
   }
+  if (missing_uv > 0)
+    scene.warnings.push_back(std::to_string(missing_uv) + " face corners of textured materials have no texture coordinates: they take the texture's mean");
   if (degenerate > 0) scene.warnings.push_back("skipped " + std::to_string(degenerate) + " degenerate (zero-area) triangles");
 }
 
@@ -253,6 +336,7 @@ Scene load_obj_scene(const std::string& path) {
   else
     for (size_t i = 0; i < nverts; ++i) scene.positions.push_back(to_vec(&attrib.vertices[3 * i]));
   for (const auto& m : reader.GetMaterials()) scene.materials.push_back(make_material(path, m));
+  load_diffuse_textures(path, reader, scene);
 
   add_triangles(path, reader, scene);
   if (scene.triangles.empty()) throw InputError(path, "the scene has no (non-degenerate) triangles");
@@ -286,6 +370,8 @@ void subdivide_scene(Scene& scene, double max_edge) {
     if (!any) return;
     std::vector<std::array<uint32_t, 3>> tris;
     std::vector<uint32_t> mats;
+    std::vector<std::array<Vec2, 3>> uvs;  // the children's corners, interpolated like positions
+    const bool textured = scene.has_textures();
     tris.reserve(scene.triangles.size() * 3);
     for (size_t t = 0; t < scene.triangles.size(); ++t) {
       const auto tri = scene.triangles[t];
@@ -297,9 +383,20 @@ void subdivide_scene(Scene& scene, double max_edge) {
         mid[j] = it == midpoint.end() ? -1 : static_cast<int>(it->second);
         n_split += mid[j] >= 0;
       }
+      // The texture coordinate of a child's corner: a parent corner's, or the mean of the two
+      // corners of the edge it halves (within this triangle, so seams stay seams).
+      auto uv_of = [&](uint32_t v) {
+        const auto& puv = scene.triangle_uv[t];
+        for (int j = 0; j < 3; ++j) {
+          if (v == tri[j]) return puv[j];
+          if (mid[j] >= 0 && v == uint32_t(mid[j])) return 0.5 * (puv[j] + puv[(j + 1) % 3]);
+        }
+        return Vec2(std::numeric_limits<double>::quiet_NaN());
+      };
       auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
         tris.push_back({a, b, c});
         mats.push_back(mat);
+        if (textured) uvs.push_back({uv_of(a), uv_of(b), uv_of(c)});
       };
       if (n_split == 0) {
         emit(tri[0], tri[1], tri[2]);
@@ -335,6 +432,7 @@ void subdivide_scene(Scene& scene, double max_edge) {
     }
     scene.triangles = std::move(tris);
     scene.triangle_material = std::move(mats);
+    if (textured) scene.triangle_uv = std::move(uvs);
   }
 }
 

@@ -1,4 +1,4 @@
-// The scene the baker works on: triangles, their materials and emitters, loaded from OBJ + MTL.
+// The scene the baker works on: triangles, their materials, textures and emitters, loaded from OBJ + MTL.
 #pragma once
 
 #include <algorithm>
@@ -8,20 +8,39 @@
 #include <vector>
 
 #include "sampling.h"
+#include "texture.h"
 
 namespace shbake {
 
-/// Material semantics of DESIGN.md: Kd diffuse, Ks/Ns normalised modified Phong, illum 3/5 a
-/// perfect mirror of reflectance Ks, Ke a one-sided Lambertian emitter on the normal's side.
-struct Material {
-  std::string name;
-  Vec3 kd{0.0}, ks{0.0}, ke{0.0};
+/// The reflection model at one surface point (DESIGN.md): Kd diffuse, Ks/Ns normalised modified
+/// Phong, or a perfect mirror of reflectance Ks. bsdf.h evaluates and samples it.
+struct Reflectance {
+  Vec3 kd{0.0}, ks{0.0};
   double ns = 0.0;  // Phong exponent
   bool mirror = false;
 
-  bool is_emitter() const { return ke.x > 0 || ke.y > 0 || ke.z > 0; }
   bool has_phong() const { return !mirror && (ks.x > 0 || ks.y > 0 || ks.z > 0); }
   bool reflects() const { return mirror ? (ks.x > 0 || ks.y > 0 || ks.z > 0) : (kd.x > 0 || kd.y > 0 || kd.z > 0 || has_phong()); }
+};
+
+/// Material semantics of DESIGN.md: Kd diffuse, Ks/Ns normalised modified Phong, illum 3/5 a
+/// perfect mirror of reflectance Ks, Ke a one-sided Lambertian emitter on the normal's side.
+/// With a diffuse texture (kd_texture >= 0, an index into Scene::textures) the diffuse albedo at a
+/// point is Kd times the texture there (the MTL rule for map_Kd; glTF's baseColorFactor times
+/// baseColorTexture); Kd alone is the texture-free factor.
+struct Material : Reflectance {
+  std::string name;
+  Vec3 ke{0.0};
+  int kd_texture = -1;
+
+  bool is_emitter() const { return ke.x > 0 || ke.y > 0 || ke.z > 0; }
+  bool textured() const { return kd_texture >= 0; }
+  /// The reflectance with diffuse albedo kd (a textured point's).
+  Reflectance with_kd(const Vec3& kd_at) const {
+    Reflectance r = *this;
+    r.kd = kd_at;
+    return r;
+  }
 };
 
 struct Bounds {
@@ -39,6 +58,10 @@ struct Scene {
   std::vector<std::array<uint32_t, 3>> triangles;
   std::vector<uint32_t> triangle_material;
   std::vector<Material> materials;
+  std::vector<Texture> textures;
+  /// Texture coordinates of each triangle's corners (texture.h's convention); empty when no
+  /// material has a texture. A corner without coordinates holds NaN (it reads the texture's mean).
+  std::vector<std::array<Vec2, 3>> triangle_uv;
   Bounds bounds;
   /// Things the loader noticed but could go on with (skipped degenerate faces, default materials).
   std::vector<std::string> warnings;
@@ -49,6 +72,16 @@ struct Scene {
     return glm::cross(positions[tri[1]] - positions[tri[0]], positions[tri[2]] - positions[tri[0]]);
   }
   const Material& material_of(size_t t) const { return materials[triangle_material[t]]; }
+
+  /// The diffuse albedo at barycentrics (u, v) (of corners 1 and 2) of triangle t: Kd, times the
+  /// material's texture at the interpolated texture coordinate.
+  Vec3 albedo_at(size_t t, double u, double v) const {
+    const Material& m = material_of(t);
+    if (!m.textured() || triangle_uv.empty()) return m.kd;
+    const auto& uv = triangle_uv[t];
+    return m.kd * textures[size_t(m.kd_texture)].bilinear((1.0 - u - v) * uv[0] + u * uv[1] + v * uv[2]);
+  }
+  bool has_textures() const { return !triangle_uv.empty(); }
 };
 
 /// Whether a triangle has no area to speak of: |(b - a) x (c - a)| at most 1e-12 of its longest

@@ -25,10 +25,15 @@ struct TraceContext {
 };
 
 /// A point where a ray met a surface: position, unit geometric normal of the face (front side),
-/// and the normal turned toward the side the ray came from.
+/// the normal turned toward the side the ray came from, and the diffuse albedo there (the
+/// material's Kd times its texture at the hit).
 struct SurfaceHit {
   Vec3 position, face_normal, facing_normal;
+  Vec3 kd{0.0};
   uint32_t triangle = 0;
+
+  /// The reflection model at the hit: its material with the albedo of the hit.
+  Reflectance reflectance(const Scene& scene) const { return scene.material_of(triangle).with_kd(kd); }
 };
 
 inline SurfaceHit make_surface_hit(const Scene& scene, const Hit& hit, const Vec3& ray_dir) {
@@ -38,6 +43,7 @@ inline SurfaceHit make_surface_hit(const Scene& scene, const Hit& hit, const Vec
   s.face_normal = glm::normalize(scene.triangle_cross(hit.triangle));
   s.facing_normal = glm::dot(s.face_normal, ray_dir) < 0 ? s.face_normal : -s.face_normal;
   s.triangle = hit.triangle;
+  s.kd = scene.albedo_at(hit.triangle, hit.u, hit.v);
   return s;
 }
 

@@ -19,6 +19,7 @@ struct VisualizationPoint {
   Vec3 normal{0.0};      // unit geometric normal turned toward the viewer
   Vec3 wo{0.0};          // unit, toward the viewer: the previous point of the chain, or the eye
   Vec3 throughput{0.0};  // the product of the mirrors' Ks along the chain (1 without mirrors)
+  Vec3 kd{0.0};          // the diffuse albedo there (Kd times the texture)
   uint32_t triangle = 0;
   int mirrors = 0;       // mirror reflections between it and the eye
   bool valid = false;    // false: the chain left the scene, ended on a surface that does not reflect, or met the cap
@@ -41,7 +42,7 @@ VisualizationPoint trace_visualization_chain(const TraceContext& ctx, Vec3 origi
       return v;
     }
     const SurfaceHit s = make_surface_hit(ctx.scene, hit, dir);
-    const Material& m = ctx.scene.material_of(s.triangle);
+    const Material& m = ctx.scene.material_of(s.triangle);  // a mirror's Ks is never textured
     const Vec3 le = emitted_radiance(ctx.scene, s, -dir);
     if (le.x > 0 || le.y > 0 || le.z > 0) emitted(mirrors, throughput * le);
     if (!m.reflects()) return v;
@@ -51,6 +52,7 @@ VisualizationPoint trace_visualization_chain(const TraceContext& ctx, Vec3 origi
       v.wo = -dir;
       v.throughput = throughput;
       v.triangle = s.triangle;
+      v.kd = s.kd;
       v.mirrors = mirrors;
       v.valid = true;
       return v;

@@ -50,6 +50,15 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
   for (const auto& f : mesh.faces)
     for (int32_t i : f)
       if (i < 0 || static_cast<size_t>(i) >= nv) throw std::logic_error("write_sh_ply: face index out of range");
+  const bool textured = mesh.textured();
+  if (textured) {
+    if (mesh.diffuse.size() != 3 * nv || mesh.face_uv.size() != mesh.faces.size() || mesh.face_texture.size() != mesh.faces.size())
+      throw std::logic_error("write_sh_ply: inconsistent texture array sizes");
+    for (size_t v = 0; v < nv; ++v)
+      for (int c = 0; c < 3; ++c) check_finite(path, "diffuse radiance", v, mesh.diffuse[3 * v + size_t(c)]);
+    for (int32_t t : mesh.face_texture)
+      if (t < -1 || t >= int32_t(mesh.texture_files.size())) throw std::logic_error("write_sh_ply: texnumber out of range");
+  }
 
   AtomicFile file(path);
   std::ostream& out = file.stream();
@@ -62,23 +71,35 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
       if (ch == '\n' || ch == '\r') ch = ' ';
     out << "comment " << k << " " << value << "\n";
   }
+  if (textured)
+    for (const std::string& t : mesh.texture_files) out << "comment TextureFile " << t << "\n";
   out << "element vertex " << nv << "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) out << "property float " << p << "\n";
   for (size_t k = 0; k < nk; ++k)
     for (const char* c : {"r", "g", "b"}) out << "property float sh_" << c << "_" << k << "\n";
   out << "property uchar sample_kind\nproperty float rel_error\n";
+  if (textured) out << "property float diffuse_r\nproperty float diffuse_g\nproperty float diffuse_b\n";
   out << "element face " << mesh.faces.size() << "\n";
-  out << "property list uchar int vertex_indices\nend_header\n";
+  out << "property list uchar int vertex_indices\n";
+  if (textured) out << "property list uchar float texcoord\nproperty int texnumber\n";
+  out << "end_header\n";
   for (size_t v = 0; v < nv; ++v) {
     for (int i = 0; i < 3; ++i) put(out, mesh.positions[v][i]);
     for (int i = 0; i < 3; ++i) put(out, mesh.normals[v][i]);
     out.write(reinterpret_cast<const char*>(&mesh.coeffs[v * nk * 3]), static_cast<std::streamsize>(nk * 3 * sizeof(float)));
     put(out, static_cast<uint8_t>(mesh.kinds[v]));
     put(out, mesh.rel_errors[v]);
+    if (textured)
+      for (int c = 0; c < 3; ++c) put(out, mesh.diffuse[3 * v + size_t(c)]);
   }
-  for (const auto& f : mesh.faces) {
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
     put(out, uint8_t(3));
-    for (int32_t i : f) put(out, i);
+    for (int32_t i : mesh.faces[f]) put(out, i);
+    if (textured) {
+      put(out, uint8_t(6));
+      for (float x : mesh.face_uv[f]) put(out, std::isfinite(x) ? x : 0.0f);  // NaN corners (no coordinates) read texel (0, 0)
+      put(out, mesh.face_texture[f]);
+    }
   }
   file.commit();
 }
@@ -164,7 +185,7 @@ class PlyReader {
   // Destination of each vertex property: 0..5 position and normal, 6 + 3k + c the SH, and two
   // negative markers that no SH slot can reach (the highest order, kMaxShOrder, has 12,681 SH
   // slots); kUnusedSlot for a property we do not keep.
-  static constexpr int kUnusedSlot = -1, kKindSlot = -2, kRelErrorSlot = -3;
+  static constexpr int kUnusedSlot = -1, kKindSlot = -2, kRelErrorSlot = -3, kDiffuseSlot = -4;  // -4, -5, -6: diffuse_r, _g, _b
 
   /// The next header line, without a trailing CR; false at the end of the file.
   bool next_line() {
@@ -214,6 +235,8 @@ class PlyReader {
       }
       if (mesh_.order < 0 || mesh_.order > kMaxShOrder)
         throw InputError(path_, line_no_, "sh_order out of range 0.." + std::to_string(kMaxShOrder));
+    } else if (key == "TextureFile") {
+      mesh_.texture_files.push_back(value);
     } else if (key != "shbake_format") {
       mesh_.metadata.emplace_back(key, value);
     }
@@ -279,6 +302,9 @@ class PlyReader {
         if (p.name == base[j]) slot[i] = j;
       if (p.name == "sample_kind") slot[i] = kKindSlot;
       if (p.name == "rel_error") slot[i] = kRelErrorSlot;
+      if (p.name == "diffuse_r") slot[i] = kDiffuseSlot;
+      if (p.name == "diffuse_g") slot[i] = kDiffuseSlot - 1;
+      if (p.name == "diffuse_b") slot[i] = kDiffuseSlot - 2;
       for (int c = 0; c < 3; ++c) {
         const std::string prefix = std::string("sh_") + "rgb"[c] + "_";
         if (p.name.rfind(prefix, 0) == 0) {
@@ -334,6 +360,7 @@ class PlyReader {
     mesh_.coeffs.assign(e.count * nk * 3, 0.0f);
     mesh_.kinds.assign(e.count, 0);
     mesh_.rel_errors.assign(e.count, 0.0f);
+    if (std::find(slot.begin(), slot.end(), kDiffuseSlot) != slot.end()) mesh_.diffuse.assign(3 * e.count, 0.0f);
     std::vector<char> buf(row);
     for (size_t v = 0; v < e.count; ++v) {
       if (!in_.read(buf.data(), static_cast<std::streamsize>(row)))
@@ -361,6 +388,8 @@ class PlyReader {
       mesh_.kinds[v] = static_cast<uint8_t>(val);
     } else if (s == kRelErrorSlot) {
       mesh_.rel_errors[v] = static_cast<float>(val);
+    } else if (s <= kDiffuseSlot) {
+      if (!mesh_.diffuse.empty()) mesh_.diffuse[3 * v + size_t(kDiffuseSlot - s)] = static_cast<float>(val);
     } else if (s < 3) {
       mesh_.positions[v][s] = static_cast<float>(val);
     } else if (s < 6) {
@@ -371,42 +400,68 @@ class PlyReader {
   }
 
   /// Reads the face element: polygons of vertex_indices (or vertex_index) become a fan of
-  /// triangles; other properties are read past.
+  /// triangles, with their texcoord and texnumber where the file has them (MeshLab's names);
+  /// other properties are read past.
   void read_faces(const Element& e) {
+    const bool has_uv = std::any_of(e.props.begin(), e.props.end(), [](const Property& p) { return p.is_list && p.name == "texcoord"; });
     for (size_t f = 0; f < e.count; ++f) {
+      std::vector<double> idx, uv;
+      double texnumber = -1;
       for (const Property& p : e.props) {
         if (!p.is_list) {
           char tmp[8];
           if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path_, "file truncated in faces");
+          if (p.name == "texnumber") texnumber = decode(p.type, tmp);
           continue;
         }
-        const std::vector<int32_t> idx = read_face_list(f, p);
-        if (p.name != "vertex_indices" && p.name != "vertex_index") continue;
-        const long n = static_cast<long>(idx.size());
-        for (long j = 0; j < n; ++j)
-          if (idx[j] < 0 || static_cast<size_t>(idx[j]) >= mesh_.positions.size())
-            throw InputError(path_, "face " + std::to_string(f) + " has a vertex index out of range");
-        for (long j = 1; j + 1 < n; ++j) mesh_.faces.push_back({idx[0], idx[j], idx[j + 1]});
+        std::vector<double> values = read_face_list(f, p);
+        if (p.name == "vertex_indices" || p.name == "vertex_index") idx = std::move(values);
+        if (p.name == "texcoord") uv = std::move(values);
+      }
+      const long n = static_cast<long>(idx.size());
+      for (long j = 0; j < n; ++j)
+        if (!(idx[j] >= 0) || idx[j] >= double(mesh_.positions.size()))
+          throw InputError(path_, "face " + std::to_string(f) + " has a vertex index out of range");
+      if (has_uv && uv.size() != 2 * idx.size())
+        throw InputError(path_, "face " + std::to_string(f) + ": texcoord holds " + std::to_string(uv.size()) + " numbers for " +
+                                    std::to_string(n) + " corners (expected two per corner)");
+      if (has_uv && !(texnumber >= -1 && texnumber < double(mesh_.texture_files.size())))
+        throw InputError(path_, "face " + std::to_string(f) + ": texnumber " + std::to_string(static_cast<long long>(texnumber)) + " names no TextureFile (" +
+                                    std::to_string(mesh_.texture_files.size()) + " in the header)");
+      for (long j = 1; j + 1 < n; ++j) {
+        mesh_.faces.push_back({int32_t(idx[0]), int32_t(idx[j]), int32_t(idx[j + 1])});
+        if (!has_uv) continue;
+        std::array<float, 6> t{};
+        const long corner[3] = {0, j, j + 1};
+        for (int c = 0; c < 3; ++c) {
+          t[size_t(2 * c)] = float(uv[size_t(2 * corner[c])]);
+          t[size_t(2 * c + 1)] = float(uv[size_t(2 * corner[c] + 1)]);
+          if (!std::isfinite(t[size_t(2 * c)]) || !std::isfinite(t[size_t(2 * c + 1)])) throw InputError(path_, "face " + std::to_string(f) + ": texcoord is not finite");
+        }
+        mesh_.face_uv.push_back(t);
+        mesh_.face_texture.push_back(int32_t(texnumber));
       }
     }
+    if (!mesh_.face_uv.empty() && mesh_.diffuse.empty()) mesh_.diffuse.assign(3 * mesh_.positions.size(), 0.0f);
   }
 
   /// One list property of face f: its count, then that many values.
-  std::vector<int32_t> read_face_list(size_t f, const Property& p) {
+  std::vector<double> read_face_list(size_t f, const Property& p) {
     char tmp[8];
     if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.count_type)))) throw InputError(path_, "file truncated in faces");
     const double count = decode(p.count_type, tmp);
-    // A face of more than 1000 corners is not a mesh we wrote; a negative count is corrupt.
-    if (!(count >= 0 && count <= 1000))
+    // A face of more than 1000 corners (2000 texture coordinates) is not a mesh we wrote; a negative count is corrupt.
+    const bool corners = p.name == "vertex_indices" || p.name == "vertex_index";
+    if (!(count >= 0 && count <= (corners ? 1000 : 2000)))
       throw InputError(path_, "face " + std::to_string(f) + " has " + std::to_string(static_cast<long long>(count)) +
-                                  " corners (expected 0 to 1000)");
+                                  (corners ? " corners (expected 0 to 1000)" : " entries in its list '" + p.name + "' (expected 0 to 2000)"));
     const long n = static_cast<long>(count);
-    std::vector<int32_t> idx(n);
+    std::vector<double> values(static_cast<size_t>(n), 0.0);
     for (long j = 0; j < n; ++j) {
       if (!in_.read(tmp, static_cast<std::streamsize>(type_size(p.type)))) throw InputError(path_, "file truncated in faces");
-      idx[j] = static_cast<int32_t>(decode(p.type, tmp));
+      values[size_t(j)] = decode(p.type, tmp);
     }
-    return idx;
+    return values;
   }
 
   /// Skips an element we do not use.

@@ -6,8 +6,15 @@
 //   comment <key> <value> ...              (units, scene, paths, estimated_relative_error, ...)
 //   element vertex N: float x y z nx ny nz, then float sh_r_k sh_g_k sh_b_k for k < (L+1)^2,
 //                     then uchar sample_kind (0: outgoing radiance, 1: mirror, stores incident)
-//                     and float rel_error (the vertex's estimated relative standard error)
-//   element face F:   list uchar int vertex_indices
+//                     and float rel_error (the vertex's estimated relative standard error);
+//                     with albedo textures also float diffuse_r diffuse_g diffuse_b (below)
+//   element face F:   list uchar int vertex_indices; with albedo textures also
+//                     list uchar float texcoord (u0 v0 u1 v1 u2 v2) and int texnumber (MeshLab's
+//                     names: the index of the face's `comment TextureFile <file>`, -1 for none)
+// Albedo textures: the SH of such a file hold the outgoing radiance with every albedo texture taken
+// as white (the material's Kd factor alone); `diffuse` is the texture-free diffuse part D of it,
+// Kd E / pi. The radiance at a surface point is sum_k C_k Y_k(w) + (T(uv) - 1) D, with T the
+// linear value of the face's texture at the point and D, C_k interpolated from the corners.
 // Readers must not depend on the comment order; unknown comments are kept as metadata.
 #pragma once
 
@@ -25,6 +32,10 @@ inline constexpr const char* kShBasisSentence =
     "real orthonormal SH, k=l(l+1)+m, no Condon-Shortley phase, theta from +z, phi from +x to +y, "
     "Y_1-1=c*y Y_10=c*z Y_11=c*x";
 
+/// The sh_function of a vertex file with albedo textures (the layout above says what it means);
+/// without textures it is "outgoing radiance".
+inline constexpr const char* kShFunctionTextured = "outgoing radiance, albedo textures as white";
+
 /// What a sample point stores: outgoing radiance (surface vertex), incident radiance at a mirror
 /// vertex (looked up in the reflected direction), or incident radiance at a probe in free space.
 enum class SampleKind : uint8_t { Outgoing = 0, Mirror = 1, Probe = 2 };
@@ -38,6 +49,15 @@ struct ShMesh {
   /// Estimated relative standard error per vertex (docs/ERROR.md); optional when reading.
   std::vector<float> rel_errors;
   std::vector<std::array<int32_t, 3>> faces;
+  /// Albedo textures (all empty in a file without): per vertex the texture-free diffuse radiance D
+  /// (RGB, 3 floats per vertex); per face its corners' texture coordinates and its texture's index
+  /// in texture_files (-1: untextured); the texture files, as written (relative to the PLY's folder
+  /// unless absolute).
+  std::vector<float> diffuse;
+  std::vector<std::array<float, 6>> face_uv;
+  std::vector<int32_t> face_texture;
+  std::vector<std::string> texture_files;
+  bool textured() const { return !face_uv.empty(); }
   /// Comment metadata other than shbake_format and sh_order, in file order.
   std::vector<std::pair<std::string, std::string>> metadata;
 

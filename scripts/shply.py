@@ -1,7 +1,11 @@
 """Reads shbake's per-vertex SH PLY files with the standard library only (numpy optional elsewhere).
 
 Usage as a module: mesh = read_sh_ply(path) -> dict with 'order', 'meta', 'vertices' (list of dicts
-with x y z nx ny nz, 'sh' = list of (r, g, b) per coefficient, 'kind'), 'faces'.
+with x y z nx ny nz, 'sh' = list of (r, g, b) per coefficient, 'kind', and in a file baked with
+albedo textures 'diffuse_r' 'diffuse_g' 'diffuse_b'), 'faces' (vertex index triples), and for such
+a file 'face_uv' (u0 v0 u1 v1 u2 v2 per face), 'face_texture' (index into 'texture_files', -1 none)
+and 'texture_files'. The textured radiance at a point is the SH sum plus (T(uv) - 1) * diffuse
+(README, "What the PLY holds").
 Usage as a script: python3 scripts/shply.py FILE.ply  prints a summary of band 0 radiance.
 """
 import math
@@ -18,12 +22,14 @@ def read_sh_ply(path):
         data = f.read()
     end = data.index(b"end_header\n") + len(b"end_header\n")
     header = data[:end].decode("ascii").splitlines()
-    meta, elements = {}, []
+    meta, elements, texture_files = {}, [], []
     for line in header:
         w = line.split()
         if not w:
             continue
-        if w[0] == "comment" and len(w) >= 2:
+        if w[0] == "comment" and len(w) >= 3 and w[1] == "TextureFile":
+            texture_files.append(line.split(None, 2)[2])
+        elif w[0] == "comment" and len(w) >= 2:
             meta[w[1]] = line.split(None, 2)[2] if len(w) > 2 else ""
         elif w[0] == "element":
             elements.append((w[1], int(w[2]), []))
@@ -32,7 +38,7 @@ def read_sh_ply(path):
     order = int(meta["sh_order"])
     nk = (order + 1) ** 2
     off = end
-    verts, faces = [], []
+    verts, faces, face_uv, face_texture = [], [], [], []
     for name, count, props in elements:
         if name == "vertex":
             fmt = "<" + "".join(_TYPES[p[0]] for p in props)
@@ -45,11 +51,23 @@ def read_sh_ply(path):
                 verts.append(vals)
         elif name == "face":
             for i in range(count):
-                n = data[off]
-                off += 1
-                faces.append(struct.unpack_from("<%di" % n, data, off))
-                off += 4 * n
-    return {"order": order, "meta": meta, "vertices": verts, "faces": faces}
+                face = {}
+                for p in props:
+                    if p[0] == "list":
+                        n = struct.unpack_from("<" + _TYPES[p[1]], data, off)[0]
+                        off += struct.calcsize(_TYPES[p[1]])
+                        fmt = "<%d%s" % (n, _TYPES[p[2]])
+                        face[p[3]] = struct.unpack_from(fmt, data, off)
+                    else:
+                        fmt = "<" + _TYPES[p[0]]
+                        face[p[1]] = struct.unpack_from(fmt, data, off)[0]
+                    off += struct.calcsize(fmt)
+                faces.append(face.get("vertex_indices", face.get("vertex_index", ())))
+                if "texcoord" in face:
+                    face_uv.append(face["texcoord"])
+                    face_texture.append(face.get("texnumber", -1))
+    return {"order": order, "meta": meta, "vertices": verts, "faces": faces, "face_uv": face_uv,
+            "face_texture": face_texture, "texture_files": texture_files}
 
 
 def band0_radiance(v):
@@ -66,3 +84,6 @@ if __name__ == "__main__":
           f"median {lum[len(lum)//2]:.4g} max {lum[-1]:.4g}")
     for k, v in m["meta"].items():
         print(f"  {k}: {v}")
+    if m["texture_files"]:
+        textured = sum(1 for t in m["face_texture"] if t >= 0)
+        print(f"  {len(m['texture_files'])} albedo textures ({', '.join(m['texture_files'])}), {textured} textured faces")

@@ -7,6 +7,12 @@ layout(std430, binding = 4) readonly buffer Errors { float rel_errors[]; };
 // Per vertex, the highest band holding a non-zero coefficient (a Lambertian vertex: 0). Bands above
 // it are exactly zero at all three corners, so skipping them changes nothing but the time.
 layout(std430, binding = 5) readonly buffer Bands { int top_band[]; };
+// Albedo textures (sh_ply.h): per face its corners' (u, v) and its texture index (int bits; -1
+// none), per vertex the texture-free diffuse radiance D; the radiance is the stored SH plus
+// (T(uv) - 1) D, T the texture's linear value at the fragment (albedo.glsl).
+layout(std430, binding = 8) readonly buffer FaceTextures { float face_textures[]; };
+layout(std430, binding = 9) readonly buffer Diffuse { float diffuse[]; };
+uniform int textured;
 
 uniform vec3 eye;
 uniform int display;
@@ -52,6 +58,18 @@ void main() {
       band_sum += c * Y[k];
     }
     L += band[l] * band_sum;
+  }
+  if (textured != 0 && display == DISPLAY_RADIANCE) {
+    int tex = floatBitsToInt(face_textures[7 * face_id + 6]);
+    if (tex >= 0) {
+      int b = 7 * face_id;
+      vec2 uv = bary.x * vec2(face_textures[b], face_textures[b + 1]) + bary.y * vec2(face_textures[b + 2], face_textures[b + 3]) +
+                bary.z * vec2(face_textures[b + 4], face_textures[b + 5]);
+      vec3 d = bary.x * vec3(diffuse[3 * corners.x], diffuse[3 * corners.x + 1], diffuse[3 * corners.x + 2]) +
+               bary.y * vec3(diffuse[3 * corners.y], diffuse[3 * corners.y + 1], diffuse[3 * corners.y + 2]) +
+               bary.z * vec3(diffuse[3 * corners.z], diffuse[3 * corners.z + 1], diffuse[3 * corners.z + 2]);
+      L += (albedo_lookup(tex, uv) - 1.0) * d;
+    }
   }
   color = vec4(L, 1.0);
 }

@@ -5,7 +5,7 @@
 // and shaded in SH by the material: the cosine lobe for diffuse, the Phong lobe about the
 // reflected direction, the reflected direction itself for mirrors; emission on the front side.
 struct Material {
-  vec4 kd;      // rgb, unused
+  vec4 kd;      // rgb, w: its albedo texture (albedo.glsl), -1 for none
   vec4 ks;      // rgb, unused
   vec4 ke;      // rgb, unused
   vec4 params;  // x: Phong exponent, y: 1 for a perfect mirror
@@ -14,6 +14,8 @@ layout(std430, binding = 2) readonly buffer Materials { Material materials[]; };
 layout(std430, binding = 3) readonly buffer FaceMaterial { int face_material[]; };
 // Per material, the zonal factors of its Phong lobe (common/sh cosine_power_lobe_factors times (n+2)/(n+1)).
 layout(std430, binding = 4) readonly buffer PhongFactors { float phong_factors[]; };
+// Per face, its corners' texture coordinates (u0 v0 u1 v1 u2 v2), where the scene has textures.
+layout(std430, binding = 8) readonly buffer FaceUv { float face_uv[]; };
 
 layout(binding = 0) uniform sampler3D probe_coeffs;  // tiled: coefficient k in tile (k % tiles.x, k / tiles.x)
 layout(binding = 1) uniform sampler3D probe_info;    // xyz: offset of a moved probe, w: rel_error, -1 if invalid
@@ -154,7 +156,13 @@ void main() {
       for (int k = l * l; k < (l + 1) * (l + 1); ++k) Li += sh_window[l] * C[k] * Y[k];
     L += mat.ks.rgb * Li;
   } else {
-    L += mat.kd.rgb / PI * irradiance;
+    vec3 kd = mat.kd.rgb;
+    if (mat.kd.w >= 0.0) {  // Kd times its texture at the fragment
+      int b = 6 * face_id;
+      vec2 uv = bary.x * vec2(face_uv[b], face_uv[b + 1]) + bary.y * vec2(face_uv[b + 2], face_uv[b + 3]) + bary.z * vec2(face_uv[b + 4], face_uv[b + 5]);
+      kd *= albedo_lookup(int(mat.kd.w), uv);
+    }
+    L += kd / PI * irradiance;
     if (any(greaterThan(mat.ks.rgb, vec3(0.0)))) {
       // Outgoing = Ks (n+2)/(2 pi) integral of L_i cos^n(angle to r) cos(theta_i); cos(theta_i) is
       // taken at the lobe's axis (a zonal lobe then convolves in closed form).

@@ -880,3 +880,88 @@ TEST(Viewer, SkyIsDrawnBehindTheScene) {
 
 }  // namespace
 }  // namespace shbake
+
+// Albedo textures at pixel scale in both modes (issue 12). A 10 x 10 ground, four vertices, with a
+// 16 x 16 checker texture (blocks of 8 x 8 texels) under a delta sun straight down, E = 2: its
+// exact radiance is rho(u, v) E / pi, rho the texture's bilinear value (baker/texture.h). Vertex
+// mode adds (T(uv) - 1) D to the stored, texture-free radiance per pixel: with D exact (the
+// forward estimator's sun sample at a vertex is exact given its shadow ray) every pixel is the
+// exact value within 1e-4 relative (float), though the texture varies 37-fold between vertices
+// 10 m apart. Volume mode multiplies Kd by the texture per pixel; the probes' irradiance varies
+// slowly (and band-limited at order 2), so radiance / rho stays within 3% of its mean over the
+// middle of the ground, while rho itself varies 37-fold there.
+TEST(Viewer, AlbedoTexturesShowAtPixelScaleInBothModes) {
+  const fs::path dir = work_dir() / "textured";
+  fs::create_directories(dir);
+  constexpr int kTexels = 16, kBright = 230, kDark = 40;
+  std::vector<uint8_t> rgba;
+  for (int j = 0; j < kTexels; ++j)
+    for (int i = 0; i < kTexels; ++i) {
+      const uint8_t c = (i < kTexels / 2) == (j < kTexels / 2) ? kBright : kDark;
+      rgba.insert(rgba.end(), {c, c, c, 255});
+    }
+  shbake::write_png((dir / "checker.png").string(), kTexels, kTexels, rgba);
+  std::ofstream(dir / "ground.mtl") << "newmtl ground\nKd 1 1 1\nmap_Kd checker.png\nnewmtl black\nKd 0 0 0\n";
+  std::ofstream(dir / "ground.obj") << "mtllib ground.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                                       "usemtl ground\nf 1/1 3/3 2/2\nf 1/1 4/4 3/3\nv 4.98 3 4.98\nv 4.99 3 4.98\nv 4.98 3 4.99\nusemtl black\nf 5 6 7\n";
+  const std::string scene = (dir / "ground.obj").string(), ply = (dir / "g.ply").string(), vdb = (dir / "g.vdb").string();
+  CliRun r = run_shbake(scene + " --out " + ply + " --paths 16 --estimator forward --sun 0,1,0,2,2,2,0");
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run_shbake(scene + " --out " + vdb + " --voxel 1 --paths 2000 --sun 0,1,0,2,2,2,0");
+  ASSERT_EQ(r.code, 0) << r.output;
+  auto srgb = [](int code) {
+    const double c = code / 255.0;
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+  };
+  auto rho = [&](double u, double v) {  // the checker's bilinear value (test_textures.cpp derives it)
+    const double m = 0.5 * (srgb(kBright) + srgb(kDark)), h = 0.5 * (srgb(kBright) - srgb(kDark));
+    auto s = [](double x) {
+      const double f = std::floor(x - 0.5), w = x - 0.5 - f;
+      auto sign = [](long i) { return ((i % kTexels) + kTexels) % kTexels < kTexels / 2 ? 1.0 : -1.0; };
+      return (1 - w) * sign(long(f)) + w * sign(long(f) + 1);
+    };
+    return m + h * s(u * kTexels) * s((1.0 - v) * kTexels);
+  };
+  const Camera cam = shbake::parse_camera("0,12,0,0,0,0,0,0,1,45");
+  constexpr int kSize = 96;
+  for (const bool volume : {false, true}) {
+    const std::string shot = (dir / (volume ? "volume.exr" : "vertex.exr")).string();
+    r = run_shview((volume ? vdb + " --scene " + scene : ply) + camera_arg(cam) + " --size 96x96 --quiet --screenshot " + shot);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const shbake::ImageRgb img = shbake::read_exr(shot);
+    double worst = 0, sum_ratio = 0, max_ratio = 0, min_ratio = 1e300, rho_lo = 1e300, rho_hi = 0;
+    size_t n = 0;
+    for (int y = 0; y < kSize; ++y)
+      for (int x = 0; x < kSize; ++x) {
+        const auto d = shbake::camera_ray(cam, kSize, kSize, x + 0.5, y + 0.5);
+        const double t = -cam.eye[1] / d[1];
+        const double px = cam.eye[0] + t * d[0], pz = cam.eye[2] + t * d[2];
+        if (std::abs(px) > 3 || std::abs(pz) > 3) continue;
+        const double want = rho((px + 5) / 10, (pz + 5) / 10);
+        const double got = img.rgb[(size_t(y) * kSize + size_t(x)) * 3 + 1];
+        rho_lo = std::min(rho_lo, want);
+        rho_hi = std::max(rho_hi, want);
+        if (!volume) {
+          worst = std::max(worst, std::abs(got - want * 2.0 / std::numbers::pi) / (want * 2.0 / std::numbers::pi));
+        } else {
+          const double ratio = got / want;
+          sum_ratio += ratio;
+          max_ratio = std::max(max_ratio, ratio);
+          min_ratio = std::min(min_ratio, ratio);
+        }
+        ++n;
+      }
+    ASSERT_GT(n, 2000u);
+    EXPECT_GT(rho_hi / rho_lo, 30.0);
+    if (!volume) {
+      EXPECT_LT(worst, 1e-4) << "vertex mode: worst relative difference from rho E / pi";
+      std::printf("  vertex mode: %zu pixels, worst relative difference %.2g\n", n, worst);
+    } else {
+      const double mean = sum_ratio / double(n);
+      EXPECT_LT(max_ratio / mean - 1, 0.03);
+      EXPECT_LT(1 - min_ratio / mean, 0.03);
+      std::printf("  volume mode: %zu pixels, radiance / rho from %.4f to %.4f (mean %.4f; E / pi = %.4f)\n", n, min_ratio, max_ratio, mean,
+                  2.0 / std::numbers::pi);
+    }
+  }
+}

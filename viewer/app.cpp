@@ -128,6 +128,7 @@ struct Files {
   std::unique_ptr<shbake::ShMesh> mesh;
   std::unique_ptr<shbake::ShVolume> volume;
   std::unique_ptr<SceneMesh> scene;
+  std::vector<shbake::Texture> mesh_textures;  // the PLY's TextureFiles
 };
 
 /// Reads the PLY: it must have faces, hold outgoing radiance and have an order shview renders.
@@ -136,8 +137,8 @@ std::unique_ptr<shbake::ShMesh> load_mesh(const std::string& path, void (*say)(c
   auto mesh = std::make_unique<shbake::ShMesh>(shbake::read_sh_ply(path));
   if (mesh->faces.empty()) throw shbake::InputError(path, "the PLY has no faces to draw");
   for (const auto& [k, v] : mesh->metadata)
-    if (k == "sh_function" && v != "outgoing radiance")
-      throw shbake::InputError(path, "sh_function is '" + v + "', expected 'outgoing radiance'");
+    if (k == "sh_function" && v != "outgoing radiance" && v != shbake::kShFunctionTextured)
+      throw shbake::InputError(path, "sh_function is '" + v + "', expected 'outgoing radiance' (or '" + shbake::kShFunctionTextured + "')");
   check_order(path, mesh->order);
   say(path + ": " + std::to_string(mesh->vertex_count()) + " vertices, " + std::to_string(mesh->faces.size()) + " faces, order " +
           std::to_string(mesh->order),
@@ -434,7 +435,12 @@ class Interactive {
 void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
   // Files first: a bad file must fail before any window opens.
   Files files;
-  if (!o.ply_path.empty()) files.mesh = load_mesh(o.ply_path, say);
+  if (!o.ply_path.empty()) {
+    files.mesh = load_mesh(o.ply_path, say);
+    std::vector<std::string> warnings;
+    files.mesh_textures = load_mesh_textures(files.mesh->texture_files, o.ply_path, warnings);
+    for (const auto& w : warnings) say(o.ply_path + ": warning: " + w, true);
+  }
   if (!o.vdb_path.empty()) load_volume_and_scene(o, say, files);
 
   const bool headless = !o.screenshot.empty() || o.benchmark_frames > 0;
@@ -442,7 +448,7 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
   const gl::ContextInfo info = gl::context_info();
   say("OpenGL " + info.version + " on " + info.renderer, true);
   const std::string shader_dir = find_shader_dir(o.argv0);
-  Renderer renderer(shader_dir, files.mesh.get(), files.volume.get(), files.scene.get());
+  Renderer renderer(shader_dir, files.mesh.get(), files.volume.get(), files.scene.get(), files.mesh_textures);
   if (!renderer.sky_warning().empty()) say("warning: " + renderer.sky_warning(), true);
   ViewSettings settings = o.settings;
   if (!renderer.has(settings.mode)) settings.mode = renderer.has(Mode::Vertex) ? Mode::Vertex : Mode::Volume;

@@ -8,7 +8,8 @@
 
 namespace shview {
 
-Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene) {
+Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene,
+                   const std::vector<shbake::Texture>& mesh_textures) {
   bool first = true;
   auto extend = [&](const std::array<float, 3>& p) {
     for (int i = 0; i < 3; ++i) {
@@ -18,7 +19,9 @@ Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, co
     first = false;
   };
   if (mesh) {
-    vertex_ = std::make_unique<VertexMode>(*mesh, shader_dir);
+    std::vector<const shbake::Texture*> textures;
+    for (const auto& t : mesh_textures) textures.push_back(&t);
+    vertex_ = std::make_unique<VertexMode>(*mesh, shader_dir, textures);
     for (const auto& p : mesh->positions) extend(p);
   }
   if (volume && scene) {

@@ -15,8 +15,10 @@ namespace shview {
 
 class Renderer {
  public:
-  /// Either file may be absent (nullptr); a volume needs its scene. Throws gl::GlError.
-  Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene);
+  /// Either file may be absent (nullptr); a volume needs its scene. `mesh_textures` are the
+  /// mesh's TextureFiles (load_mesh_textures). Throws gl::GlError.
+  Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene,
+           const std::vector<shbake::Texture>& mesh_textures = {});
   bool has(Mode m) const { return m == Mode::Vertex ? bool(vertex_) : bool(volume_); }
   int order(Mode m) const;
   /// Why the bake's sky is not drawn behind the scene ("" when it is, or when the bake had none).

@@ -72,19 +72,20 @@ std::string constants_glsl(const std::vector<GlslDefine>& program_defines) {
 }  // namespace
 
 gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order,
-                         const std::vector<GlslDefine>& defines) {
+                         const std::vector<GlslDefine>& defines, const std::vector<std::string>& fragment_includes) {
   const std::vector<gl::ShaderPiece> prelude = {
       {"(prelude)", "#version 450 core\n"},
       {"generated: sh_glsl.cpp, order " + std::to_string(order), generate_sh_glsl(order)},
       {"generated: shader_library.cpp, constants", constants_glsl(defines)},
       {dir + "/common.glsl", read_text(dir + "/common.glsl")},
   };
-  auto stage = [&](const std::string& file) {
+  auto stage = [&](const std::string& file, const std::vector<std::string>& includes) {
     std::vector<gl::ShaderPiece> pieces = prelude;
+    for (const std::string& inc : includes) pieces.push_back({dir + "/" + inc, read_text(dir + "/" + inc)});
     pieces.push_back({dir + "/" + file, read_text(dir + "/" + file)});
     return pieces;
   };
-  return gl::Program(vertex_file + " + " + fragment_file, stage(vertex_file), stage(fragment_file));
+  return gl::Program(vertex_file + " + " + fragment_file, stage(vertex_file, {}), stage(fragment_file, fragment_includes));
 }
 
 }  // namespace shview

@@ -24,7 +24,8 @@ struct GlslDefine {
 /// code generated for `order` (sh_glsl.h), the values of view_settings.h's Display and ToneMap
 /// (DISPLAY_RADIANCE ..., TONE_CLAMP ...), the program's own `defines` and common.glsl. Throws
 /// gl::GlError (log naming the file) or shbake::InputError (a file that cannot be read).
+/// `fragment_includes` are files of the folder put before the fragment shader's own (albedo.glsl).
 gl::Program load_program(const std::string& dir, const std::string& vertex_file, const std::string& fragment_file, int order,
-                         const std::vector<GlslDefine>& defines = {});
+                         const std::vector<GlslDefine>& defines = {}, const std::vector<std::string>& fragment_includes = {});
 
 }  // namespace shview

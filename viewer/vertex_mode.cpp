@@ -2,6 +2,7 @@
 #include "vertex_mode.h"
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "sh.h"
@@ -10,9 +11,9 @@
 
 namespace shview {
 
-VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir)
-    : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())) {
-  program_ = load_program(shader_dir, "surface.vert", "vertex_mode.frag", mesh.order);
+VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<const shbake::Texture*>& textures)
+    : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())), textured_(mesh.textured() && !textures.empty()) {
+  program_ = load_program(shader_dir, "surface.vert", "vertex_mode.frag", mesh.order, {}, {"albedo.glsl"});
   depth_program_ = load_program(shader_dir, "surface.vert", "depth_only.frag", mesh.order);
   positions_ = gl::StorageBuffer(mesh.positions.data(), mesh.positions.size() * sizeof(mesh.positions[0]));
   faces_ = gl::StorageBuffer(mesh.faces.data(), mesh.faces.size() * sizeof(mesh.faces[0]));
@@ -29,6 +30,18 @@ VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir
       for (int c = 0; c < 3; ++c)
         if (mesh.coeff(v, k, c) != 0.0f) top[v] = std::max(top[v], shbake::sh_band(k));
   top_band_ = gl::StorageBuffer(top.data(), top.size() * sizeof(int32_t));
+  // Per face: its corners' (u, v) and its texture (as the float's bits), 7 words; per vertex D.
+  std::vector<float> face_tex(textured_ ? 7 * mesh.faces.size() : 7, 0.0f);
+  std::vector<float> diffuse(textured_ ? mesh.diffuse : std::vector<float>(3, 0.0f));
+  if (textured_)
+    for (size_t f = 0; f < mesh.faces.size(); ++f) {
+      for (int j = 0; j < 6; ++j) face_tex[7 * f + size_t(j)] = mesh.face_uv[f][size_t(j)];
+      const int32_t t = mesh.face_texture[f];
+      std::memcpy(&face_tex[7 * f + 6], &t, sizeof t);
+    }
+  face_textures_ = gl::StorageBuffer(face_tex.data(), face_tex.size() * sizeof(float));
+  diffuse_ = gl::StorageBuffer(diffuse.data(), diffuse.size() * sizeof(float));
+  albedo_ = AlbedoTextures(textured_ ? textures : std::vector<const shbake::Texture*>{});
 }
 
 void VertexMode::draw(const FrameView& view) const {
@@ -55,6 +68,10 @@ void VertexMode::draw(const FrameView& view) const {
   kinds_.bind(3);
   errors_.bind(4);
   top_band_.bind(5);
+  albedo_.bind();
+  face_textures_.bind(8);
+  diffuse_.bind(9);
+  program_.set("textured", textured_ ? 1 : 0);
   gl::draw_triangles(3 * face_count_);
 }
 

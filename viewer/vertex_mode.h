@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "albedo_textures.h"
 #include "frame_view.h"
 #include "gl.h"
 #include "sh_ply.h"
@@ -11,8 +12,10 @@ namespace shview {
 
 class VertexMode {
  public:
-  /// Uploads the mesh and compiles the shaders for its order. Throws gl::GlError.
-  VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir);
+  /// Uploads the mesh and compiles the shaders for its order. `textures` are the mesh's
+  /// TextureFiles, in order, when it has albedo textures (sh_ply.h): the fragment then adds
+  /// (T(uv) - 1) D to the stored radiance. Throws gl::GlError.
+  VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<const shbake::Texture*>& textures = {});
   /// Draws into the bound target (depth tested, back faces culled: a vertex's stored radiance
   /// leaves its front side; two-sided walls were written twice by the baker).
   void draw(const FrameView& view) const;
@@ -20,8 +23,10 @@ class VertexMode {
 
  private:
   int order_ = 0, face_count_ = 0;
+  bool textured_ = false;
   gl::Program program_, depth_program_;
-  gl::StorageBuffer positions_, faces_, coeffs_, kinds_, errors_, top_band_;
+  gl::StorageBuffer positions_, faces_, coeffs_, kinds_, errors_, top_band_, face_textures_, diffuse_;
+  AlbedoTextures albedo_;
 };
 
 }  // namespace shview

@@ -18,7 +18,7 @@ constexpr int kSphereRings = 8, kSphereSegments = 16;
 
 VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const std::string& shader_dir)
     : order_(v.order), face_count_(static_cast<int>(scene.faces.size())), voxel_(static_cast<float>(v.voxel)) {
-  surface_program_ = load_program(shader_dir, "surface.vert", "volume_mode.frag", v.order);
+  surface_program_ = load_program(shader_dir, "surface.vert", "volume_mode.frag", v.order, {}, {"albedo.glsl"});
   depth_program_ = load_program(shader_dir, "surface.vert", "depth_only.frag", v.order);
   sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order,
                                  {{"PROBE_SPHERE_RINGS", kSphereRings}, {"PROBE_SPHERE_SEGMENTS", kSphereSegments}});
@@ -73,7 +73,9 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
   face_material_ = gl::StorageBuffer(scene.face_material.data(), scene.face_material.size() * sizeof(int32_t));
   std::vector<float> mats, phong;
   for (const SceneMaterial& m : scene.materials) {
-    for (const auto* c : {&m.kd, &m.ks, &m.ke}) mats.insert(mats.end(), {(*c)[0], (*c)[1], (*c)[2], 0.0f});
+    // kd's fourth float: the material's texture index (-1 none), as the shader's Material reads it.
+    mats.insert(mats.end(), {m.kd[0], m.kd[1], m.kd[2], float(scene.face_uv.empty() ? -1 : m.texture)});
+    for (const auto* c : {&m.ks, &m.ke}) mats.insert(mats.end(), {(*c)[0], (*c)[1], (*c)[2], 0.0f});
     mats.insert(mats.end(), {m.ns, m.mirror ? 1.0f : 0.0f, 0.0f, 0.0f});
     // The normalised lobe (n+1)/(2 pi) cos^n has zonal factors a_l; the modified Phong lobe
     // (n+2)/(2 pi) cos^n is (n+2)/(n+1) times it.
@@ -81,6 +83,12 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
     for (double f : a) phong.push_back(static_cast<float>(f * (m.ns + 2.0) / (m.ns + 1.0)));
   }
   materials_ = gl::StorageBuffer(mats.data(), mats.size() * sizeof(float));
+  const std::vector<std::array<float, 6>> no_uv(1);
+  const auto& uv = scene.face_uv.empty() ? no_uv : scene.face_uv;
+  face_uv_ = gl::StorageBuffer(uv.data(), uv.size() * sizeof(uv[0]));
+  std::vector<const shbake::Texture*> textures;
+  for (const auto& t : scene.textures) textures.push_back(&t);
+  albedo_ = AlbedoTextures(textures);
   phong_factors_ = gl::StorageBuffer(phong.data(), phong.size() * sizeof(float));
 }
 
@@ -112,6 +120,8 @@ void VolumeMode::draw(const FrameView& view) const {
   materials_.bind(2);
   face_material_.bind(3);
   phong_factors_.bind(4);
+  albedo_.bind();
+  face_uv_.bind(8);
   p.set("vis_res", vis_res_);
   coeffs_.bind(0);
   info_.bind(1);

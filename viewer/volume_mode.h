@@ -4,6 +4,7 @@
 #include <array>
 #include <string>
 
+#include "albedo_textures.h"
 #include "frame_view.h"
 #include "gl.h"
 #include "scene_mesh.h"
@@ -28,7 +29,8 @@ class VolumeMode {
   std::array<int, 3> grid_min_{}, grid_size_{};
   std::array<int, 2> tiles_{};
   gl::Program surface_program_, depth_program_, sphere_program_;
-  gl::StorageBuffer positions_, faces_, materials_, face_material_, phong_factors_;
+  gl::StorageBuffer positions_, faces_, materials_, face_material_, phong_factors_, face_uv_;
+  AlbedoTextures albedo_;
   gl::Texture3D coeffs_, info_, depth_;  // depth_: the probes' depth moments (an empty texture without them)
   int vis_res_ = 0;
 };

@@ -6,6 +6,7 @@ import copy
 import json
 import os
 import struct
+import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -57,6 +58,18 @@ def main():
     write("gltf-transform-overflow.gltf", variant(lambda d: d["nodes"][0].update(scale=[1e308, 1e308, 1e308]) or d["nodes"].append({"mesh": 0, "scale": [1e308, 1, 1]}) or d["nodes"][0].update(children=[1])))
     write("gltf-unknown-light-type.gltf", variant(lambda d: d.update(extensionsUsed=["KHR_lights_punctual"], extensions={"KHR_lights_punctual": {"lights": [{"type": "area", "color": [1, 1, 1], "intensity": 1}]}}) or d["nodes"][0].update(extensions={"KHR_lights_punctual": {"light": 0}})))
     write("gltf-spot-cones-inverted.gltf", variant(lambda d: d.update(extensionsUsed=["KHR_lights_punctual"], extensions={"KHR_lights_punctual": {"lights": [{"type": "spot", "intensity": 1, "spot": {"innerConeAngle": 1.0, "outerConeAngle": 0.5}}]}}) or d["nodes"][0].update(extensions={"KHR_lights_punctual": {"light": 0}})))
+    # Albedo textures: a texture that does not exist (its image is a valid 1 x 1 PNG), and an image
+    # that is not an image.
+    def png_1x1():
+        def chunk(kind, body):
+            return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+        return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 1, 1, 8, 2, 0, 0, 0)) + chunk(b"IDAT", zlib.compress(b"\x00\x80\x80\x80")) + chunk(b"IEND", b"")
+    def textured(d, texture_index, image_uri):
+        d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {"index": texture_index}
+        d["textures"] = [{"source": 0}]
+        d["images"] = [{"uri": image_uri}]
+    write("gltf-texture-missing.gltf", variant(lambda d: textured(d, 3, "data:image/png;base64," + base64.b64encode(png_1x1()).decode())))
+    write("gltf-image-undecodable.gltf", variant(lambda d: textured(d, 0, "data:image/png;base64," + base64.b64encode(b"not an image at all").decode())))
     write("gltf-required-extension.gltf", variant(lambda d: d.update(extensionsUsed=["EXT_unknown_thing"], extensionsRequired=["EXT_unknown_thing"])))
     write("gltf-points-only.gltf", variant(lambda d: d["meshes"][0]["primitives"][0].update(mode=0)))
     write("gltf-indices-wrong-type.gltf", variant(lambda d: d["accessors"][1].update(type="VEC3", count=1)))
