@@ -25,12 +25,7 @@ constexpr double kPi = std::numbers::pi;
 /// False-alarm rate of each test's family of comparisons (Sidak-corrected over the family).
 constexpr double kFamilyAlpha = 1e-3;
 
-fs::path work_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("shbake-lights-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path work_dir(const std::string& name) { return test::fresh_dir("lights", name); }
 
 /// A 10 x 10 Lambertian plane at y = 0 (Kd 0.5), no emitter; reflectors are two-sided.
 constexpr double kAlbedo = 0.5;

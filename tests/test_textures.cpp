@@ -26,12 +26,7 @@ constexpr double kPi = std::numbers::pi;
 /// False-alarm rate of each Monte Carlo test's family of comparisons (Sidak-corrected).
 constexpr double kFamilyAlpha = 1e-3;
 
-fs::path work_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("shbake-textures-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path work_dir(const std::string& name) { return test::fresh_dir("textures", name); }
 
 /// IEC 61966-2-1's decoding, written out here independently of texture.cpp's table.
 double srgb_decode(int code) {

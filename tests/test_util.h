@@ -11,6 +11,7 @@
 #include <set>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -20,6 +21,15 @@ namespace shbake::test {
 
 /// A bake and everything it was made from (run_bake.h).
 using BakedScene = BakeOutcome;
+
+/// An empty folder of the system's temporary directory, named after the test group, the case and
+/// this process (so that parallel test processes do not meet).
+inline std::filesystem::path fresh_dir(const std::string& group, const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("shbake-" + group + "-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
 
 /// The bake parameters most tests use: order 2, a path budget, a seed and an estimator.
 inline BakeParams bake_params(uint64_t paths, EstimatorKind kind, uint64_t seed) {

@@ -15,11 +15,14 @@ find_package(glm REQUIRED)
 set(root ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 # The loader and tinyobjloader itself are compiled here, so that both are instrumented (Debian's
 # libtinyobjloader.so is not, and the fuzzer would be blind inside it).
-add_executable(fuzz_scene fuzz_scene.cpp tinyobj_implementation.cpp ${root}/baker/scene.cpp)
+add_executable(fuzz_scene fuzz_scene.cpp tinyobj_implementation.cpp ${root}/baker/scene.cpp ${root}/baker/texture.cpp)
 target_include_directories(fuzz_scene PRIVATE ${root}/common ${root}/baker)
 # Debian's tinyobjloader target defines TINYOBJLOADER_USE_DOUBLE; scene.cpp relies on it.
 target_compile_definitions(fuzz_scene PRIVATE TINYOBJLOADER_USE_DOUBLE)
 set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 target_compile_options(fuzz_scene PRIVATE ${sanitizers})
 target_link_options(fuzz_scene PRIVATE ${sanitizers})
-target_link_libraries(fuzz_scene PRIVATE glm::glm)
+# Albedo textures (a map_Kd the fuzzer names is decoded by Debian's libstb, not instrumented).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(stb REQUIRED IMPORTED_TARGET stb)
+target_link_libraries(fuzz_scene PRIVATE glm::glm PkgConfig::stb)
