@@ -87,6 +87,13 @@ def main():
         f.write(bytes([9]))
     open(os.path.join(HERE, "ply-empty.ply"), "wb").close()
     ply("ply-face-without-vertex-element.ply", vertex_element=False)
+    # The albedo-texture layer (README, "What the PLY holds"): a texcoord list of 4 numbers for 3
+    # corners, and a texnumber that names no TextureFile.
+    textured = "property list uchar int vertex_indices\nproperty list uchar float texcoord\nproperty int texnumber"
+    ply("ply-texcoord-wrong-count.ply", face_prop=textured,
+        face_data=struct.pack("<B3i", 3, 0, 1, 2) + struct.pack("<B4f", 4, 0, 0, 1, 0) + struct.pack("<i", -1))
+    ply("ply-texnumber-out-of-range.ply", face_prop=textured,
+        face_data=struct.pack("<B3i", 3, 0, 1, 2) + struct.pack("<B6f", 6, 0, 0, 1, 0, 0, 1) + struct.pack("<i", 2))
 
     # VDB
     def sh_grid(k, value=1.0, grid_type=vdb.Vec3SGrid):
