@@ -18,11 +18,6 @@ uniform vec3 eye;
 uniform int display;
 uniform float error_scale;  // rel_error shown as red at this value
 
-in vec3 world_pos;
-in vec3 bary;
-flat in ivec3 corners;
-flat in vec3 face_normal;
-flat in int face_id;
 out vec4 color;
 
 vec3 coefficient(int v, int k) {
@@ -31,6 +26,7 @@ vec3 coefficient(int v, int k) {
 }
 
 void main() {
+  find_face();
   if (display == DISPLAY_ERROR || display == DISPLAY_VALIDITY) {
     float e = dot(bary, vec3(rel_errors[corners.x], rel_errors[corners.y], rel_errors[corners.z]));
     color = vec4(heat(e / error_scale), 1.0);

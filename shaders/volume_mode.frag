@@ -29,11 +29,6 @@ uniform ivec3 grid_min;
 uniform ivec3 grid_size;
 uniform ivec2 tiles;
 
-in vec3 world_pos;
-in vec3 bary;
-flat in ivec3 corners;
-flat in vec3 face_normal;
-flat in int face_id;
 out vec4 color;
 
 vec3 probe_coefficient(ivec3 idx, int k) {
@@ -84,6 +79,7 @@ void add_probe(ivec3 idx, float wt, bool cosine_only) {
 }
 
 void main() {
+  find_face();
   vec3 w = normalize(eye - world_pos);
   bool front = dot(face_normal, w) > 0.0;
   vec3 n = front ? face_normal : -face_normal;  // reflectors are two-sided

@@ -237,6 +237,14 @@ void draw_triangles(int vertex_count, int instances) {
   glDrawArraysInstanced(GL_TRIANGLES, 0, vertex_count, instances);
 }
 
+void draw_indexed_triangles(const StorageBuffer& indices, int index_count) {
+  static GLuint vao = 0;  // its own vertex array: the element buffer is vertex-array state
+  if (!vao) glCreateVertexArrays(1, &vao);
+  glVertexArrayElementBuffer(vao, indices.id());
+  glBindVertexArray(vao);
+  glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, nullptr);
+}
+
 void finish() { glFinish(); }
 
 }  // namespace shview::gl

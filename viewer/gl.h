@@ -2,7 +2,8 @@
 //
 // Everything the renderers need from OpenGL goes through this header, so that the GL loader
 // (libepoxy) and its enormous namespace stay inside gl.cpp. Geometry is fetched in the vertex
-// shaders from storage buffers (vertex pulling), so there are no vertex formats to describe.
+// shaders from storage buffers (vertex pulling; indexed draws take the faces' buffer as their element
+// array), so there are no vertex formats to describe.
 // Objects are move-only; they must be destroyed while the context that made them is current.
 #pragma once
 
@@ -94,6 +95,7 @@ class StorageBuffer {
   StorageBuffer() = default;
   StorageBuffer(const void* data, size_t bytes);
   void bind(int binding) const;
+  uint32_t id() const { return buffer_.id(); }
 
  private:
   Handle buffer_;
@@ -148,6 +150,9 @@ enum class Depth { Off, Test, DepthOnly, Equal };
 void set_state(Depth depth, Cull cull, bool blend = false);
 /// glDrawArraysInstanced(GL_TRIANGLES, 0, vertex_count, instances) with an empty vertex array.
 void draw_triangles(int vertex_count, int instances = 1);
+/// glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT) with `indices` (a buffer of
+/// non-negative int32 triples, such as the faces' storage buffer) as the element array.
+void draw_indexed_triangles(const StorageBuffer& indices, int index_count);
 /// Waits until the GPU (or llvmpipe) has finished every command: for timing.
 void finish();
 

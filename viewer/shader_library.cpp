@@ -27,10 +27,10 @@ std::string find_shader_dir(const std::string& argv0) {
   candidates.emplace_back(SHVIEW_SOURCE_SHADER_DIR);
   std::string tried;
   for (const auto& c : candidates) {
-    if (fs::is_regular_file(c / "surface.vert")) return c.lexically_normal().string();
+    if (fs::is_regular_file(c / "mesh.vert")) return c.lexically_normal().string();
     tried += "\n  " + c.lexically_normal().string();
   }
-  throw std::runtime_error("cannot find the shaders (surface.vert); looked in:" + tried + "\n(set SHVIEW_SHADER_DIR)");
+  throw std::runtime_error("cannot find the shaders (mesh.vert); looked in:" + tried + "\n(set SHVIEW_SHADER_DIR)");
 }
 
 namespace {

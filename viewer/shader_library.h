@@ -10,7 +10,7 @@ namespace shview {
 
 /// The shader folder: $SHVIEW_SHADER_DIR if set, else <program dir>/../share/shbake/shaders (the
 /// install), else the source tree's shaders/ (a build tree). Throws std::runtime_error naming the
-/// places it looked when none holds surface.vert.
+/// places it looked when none holds mesh.vert.
 std::string find_shader_dir(const std::string& argv0);
 
 /// A constant that C++ and GLSL both use, defined once on the C++ side and handed to the shaders

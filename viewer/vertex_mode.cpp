@@ -13,8 +13,8 @@ namespace shview {
 
 VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<const shbake::Texture*>& textures)
     : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())), textured_(mesh.textured() && !textures.empty()) {
-  program_ = load_program(shader_dir, "surface.vert", "vertex_mode.frag", mesh.order, {}, {"albedo.glsl"});
-  depth_program_ = load_program(shader_dir, "surface.vert", "depth_only.frag", mesh.order);
+  program_ = load_program(shader_dir, "mesh.vert", "vertex_mode.frag", mesh.order, {}, {"mesh_face.glsl", "albedo.glsl"});
+  depth_program_ = load_program(shader_dir, "mesh.vert", "depth_only.frag", mesh.order);
   positions_ = gl::StorageBuffer(mesh.positions.data(), mesh.positions.size() * sizeof(mesh.positions[0]));
   faces_ = gl::StorageBuffer(mesh.faces.data(), mesh.faces.size() * sizeof(mesh.faces[0]));
   coeffs_ = gl::StorageBuffer(mesh.coeffs.data(), mesh.coeffs.size() * sizeof(float));
@@ -52,7 +52,7 @@ void VertexMode::draw(const FrameView& view) const {
     gl::set_state(gl::Depth::DepthOnly, gl::Cull::Back);
     depth_program_.use();
     depth_program_.set_mat4("view_proj", view.view_proj.data());
-    gl::draw_triangles(3 * face_count_);
+    gl::draw_indexed_triangles(faces_, 3 * face_count_);
   }
   gl::set_state(view.depth_prepass ? gl::Depth::Equal : gl::Depth::Test, gl::Cull::Back);
   program_.use();
@@ -72,7 +72,7 @@ void VertexMode::draw(const FrameView& view) const {
   face_textures_.bind(8);
   diffuse_.bind(9);
   program_.set("textured", textured_ ? 1 : 0);
-  gl::draw_triangles(3 * face_count_);
+  gl::draw_indexed_triangles(faces_, 3 * face_count_);
 }
 
 }  // namespace shview

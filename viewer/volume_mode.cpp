@@ -18,8 +18,8 @@ constexpr int kSphereRings = 8, kSphereSegments = 16;
 
 VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const std::string& shader_dir)
     : order_(v.order), face_count_(static_cast<int>(scene.faces.size())), voxel_(static_cast<float>(v.voxel)) {
-  surface_program_ = load_program(shader_dir, "surface.vert", "volume_mode.frag", v.order, {}, {"albedo.glsl"});
-  depth_program_ = load_program(shader_dir, "surface.vert", "depth_only.frag", v.order);
+  surface_program_ = load_program(shader_dir, "mesh.vert", "volume_mode.frag", v.order, {}, {"mesh_face.glsl", "albedo.glsl"});
+  depth_program_ = load_program(shader_dir, "mesh.vert", "depth_only.frag", v.order);
   sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order,
                                  {{"PROBE_SPHERE_RINGS", kSphereRings}, {"PROBE_SPHERE_SEGMENTS", kSphereSegments}});
 
@@ -101,7 +101,7 @@ void VolumeMode::draw(const FrameView& view) const {
     gl::set_state(gl::Depth::DepthOnly, gl::Cull::None);
     depth_program_.use();
     depth_program_.set_mat4("view_proj", view.view_proj.data());
-    gl::draw_triangles(3 * face_count_);
+    gl::draw_indexed_triangles(faces_, 3 * face_count_);
   }
   gl::set_state(view.depth_prepass ? gl::Depth::Equal : gl::Depth::Test, gl::Cull::None);
   const gl::Program& p = surface_program_;
@@ -126,7 +126,7 @@ void VolumeMode::draw(const FrameView& view) const {
   coeffs_.bind(0);
   info_.bind(1);
   depth_.bind(2);
-  gl::draw_triangles(3 * face_count_);
+  gl::draw_indexed_triangles(faces_, 3 * face_count_);
 }
 
 void VolumeMode::draw_probes(const FrameView& view) const {
