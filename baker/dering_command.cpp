@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 
 #include <CLI/CLI.hpp>
 
@@ -48,6 +49,16 @@ DeringStats dering_and_write(const DeringCommandOptions& o, bool ply) {
   if (ply) {
     ShMesh mesh = read_sh_ply(o.in_path);
     const DeringStats stats = dering_file(o.in_path, mesh, mesh.vertex_count(), o.params);
+    // TextureFile names are relative to the file's folder: the same images from OUT's.
+    namespace fs = std::filesystem;
+    const fs::path in_dir = fs::absolute(o.in_path).parent_path(), out_dir = fs::absolute(o.out_path).parent_path();
+    if (in_dir != out_dir)
+      for (std::string& t : mesh.texture_files)
+        if (!fs::path(t).is_absolute()) {
+          std::error_code ec;
+          const fs::path rel = fs::relative(in_dir / t, out_dir, ec);
+          t = ec || rel.empty() ? (in_dir / t).lexically_normal().string() : rel.generic_string();
+        }
     write_sh_ply(o.out_path, mesh);
     return stats;
   }

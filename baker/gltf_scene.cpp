@@ -279,6 +279,8 @@ SceneFile load_gltf_scene(const std::string& path) {
     }
     m.kd_texture = scene_texture(path, model, info.index, decoded, made, scene, "material '" + m.name + "'");
     texcoord_set[i] = std::max(info.texCoord, 0);
+    if (info.extensions.count("KHR_texture_transform"))
+      scene.warnings.push_back("material '" + m.name + "': KHR_texture_transform is not applied (its texture is read at the untransformed coordinates)");
   }
   int default_index = -1;
 
@@ -341,13 +343,15 @@ SceneFile load_gltf_scene(const std::string& path) {
           }
           mat = default_index;
         }
-        // Texture coordinates (v flipped: glTF's points down, texture.h's up), NaN where none.
-        std::vector<Vec2> uv(nv, Vec2(std::numeric_limits<double>::quiet_NaN()));
+        // Texture coordinates (v flipped: glTF's points down, texture.h's up); a primitive without
+        // them takes the untextured variant of its material.
+        std::vector<Vec2> uv(nv, Vec2(0.0));
         if (scene.materials[size_t(mat)].textured()) {
           const std::string set = "TEXCOORD_" + std::to_string(texcoord_set[size_t(mat)]);
           const auto uv_it = p.attributes.find(set);
           if (uv_it == p.attributes.end()) {
-            scene.warnings.push_back(what + ": no " + set + " for its material's texture; it takes the texture's mean");
+            scene.warnings.push_back(what + ": no " + set + " for its material's texture; it takes the texture's mean albedo");
+            mat = int(material_without_coordinates(scene, uint32_t(mat)));
           } else {
             const std::vector<double> t = read_accessor(path, model, uv_it->second, TINYGLTF_TYPE_VEC2, what + " " + set);
             if (t.size() / 2 != nv) throw InputError(path, what + ": " + set + " has " + std::to_string(t.size() / 2) + " entries for " + std::to_string(nv) + " vertices");

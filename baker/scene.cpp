@@ -276,23 +276,27 @@ void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Sc
         tri[j] = static_cast<uint32_t>(idx);
       }
       int mat = mesh.material_ids.empty() ? -1 : mesh.material_ids[f];
-      // Texture coordinates, where the material has a texture; a corner without them is NaN (the
-      // texture's mean). MTL's -o and -s options shift and scale them.
+      // Texture coordinates, where the material has a texture (MTL's -o and -s options shift and
+      // scale them); a face that lacks them takes the untextured variant of its material.
       std::array<Vec2, 3> uv;
-      uv.fill(Vec2(std::numeric_limits<double>::quiet_NaN()));
+      uv.fill(Vec2(0.0));
       if (mat >= 0 && scene.materials[size_t(mat)].textured()) {
         const auto& opt = reader.GetMaterials()[size_t(mat)].diffuse_texopt;
-        for (int j = 0; j < 3; ++j) {
+        bool complete = true;
+        for (int j = 0; j < 3; ++j) complete = complete && mesh.indices[3 * f + j].texcoord_index >= 0;
+        for (int j = 0; j < 3 && complete; ++j) {
           const int ti = mesh.indices[3 * f + j].texcoord_index;
-          if (ti < 0) {
-            ++missing_uv;
-            continue;
-          }
           if (size_t(ti) >= nuv)
             throw InputError(path, "face in '" + shape.name + "' refers to texture coordinate " + std::to_string(ti + 1) + ", but the file has " +
                                        std::to_string(nuv));
           const Vec2 t(attrib.texcoords[2 * size_t(ti)], attrib.texcoords[2 * size_t(ti) + 1]);
           uv[size_t(j)] = t * Vec2(opt.scale[0], opt.scale[1]) + Vec2(opt.origin_offset[0], opt.origin_offset[1]);
+          if (!std::isfinite(uv[size_t(j)].x) || !std::isfinite(uv[size_t(j)].y))
+            throw InputError(path, "face in '" + shape.name + "' has a texture coordinate that is not finite");
+        }
+        if (!complete) {
+          ++missing_uv;
+          mat = int(material_without_coordinates(scene, uint32_t(mat)));
         }
       }
       if (mat < 0) {
@@ -314,7 +318,7 @@ void add_triangles(const std::string& path, const tinyobj::ObjReader& reader, Sc
     }
   }
   if (missing_uv > 0)
-    scene.warnings.push_back(std::to_string(missing_uv) + " face corners of textured materials have no texture coordinates: they take the texture's mean");
+    scene.warnings.push_back(std::to_string(missing_uv) + " faces of textured materials have no texture coordinates: they take the texture's mean albedo");
   if (degenerate > 0) scene.warnings.push_back("skipped " + std::to_string(degenerate) + " degenerate (zero-area) triangles");
 }
 
@@ -341,6 +345,18 @@ Scene load_obj_scene(const std::string& path) {
   add_triangles(path, reader, scene);
   if (scene.triangles.empty()) throw InputError(path, "the scene has no (non-degenerate) triangles");
   return scene;
+}
+
+uint32_t material_without_coordinates(Scene& scene, uint32_t m) {
+  const std::string name = scene.materials[m].name + " (no texture coordinates)";
+  for (size_t i = 0; i < scene.materials.size(); ++i)
+    if (scene.materials[i].name == name) return uint32_t(i);
+  Material v = scene.materials[m];
+  v.name = name;
+  if (v.textured()) v.kd = v.kd * scene.textures[size_t(v.kd_texture)].mean();
+  v.kd_texture = -1;
+  scene.materials.push_back(v);
+  return uint32_t(scene.materials.size() - 1);
 }
 
 void subdivide_scene(Scene& scene, double max_edge) {
@@ -391,7 +407,7 @@ void subdivide_scene(Scene& scene, double max_edge) {
           if (v == tri[j]) return puv[j];
           if (mid[j] >= 0 && v == uint32_t(mid[j])) return 0.5 * (puv[j] + puv[(j + 1) % 3]);
         }
-        return Vec2(std::numeric_limits<double>::quiet_NaN());
+        return Vec2(0.0);  // (every child corner is one of the six)
       };
       auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
         tris.push_back({a, b, c});

@@ -60,7 +60,8 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Texture> textures;
   /// Texture coordinates of each triangle's corners (texture.h's convention); empty when no
-  /// material has a texture. A corner without coordinates holds NaN (it reads the texture's mean).
+  /// material has a texture. (A face of a textured material without coordinates has the material
+  /// of material_without_coordinates instead, untextured.)
   std::vector<std::array<Vec2, 3>> triangle_uv;
   Bounds bounds;
   /// Things the loader noticed but could go on with (skipped degenerate faces, default materials).
@@ -98,6 +99,12 @@ inline Material default_material() {
   d.kd = Vec3(0.5);
   return d;
 }
+
+/// The material a face of textured material m takes where it lacks texture coordinates: m with Kd
+/// times its texture's mean and no texture, named "<name> (no texture coordinates)", added to the
+/// scene on first use. Bake, files and viewer then agree on such faces without a coordinate to
+/// read the texture at.
+uint32_t material_without_coordinates(Scene& scene, uint32_t m);
 
 /// Loads an OBJ (and the MTL files it names) with tinyobjloader and checks it: every coordinate
 /// finite, the MTL present, Kd + Ks <= 1 per channel. Throws InputError with the file and, where

@@ -58,7 +58,6 @@ Texture Texture::from_srgb8(std::string name, int width, int height, int channel
   t.width_ = width;
   t.height_ = height;
   const size_t n = size_t(width) * size_t(height);
-  t.rgb_.resize(3 * n);
   t.srgb8_.resize(3 * n);
   Vec3 sum(0.0);
   for (size_t p = 0; p < n; ++p) {
@@ -66,8 +65,7 @@ Texture Texture::from_srgb8(std::string name, int width, int height, int channel
     for (int c = 0; c < 3; ++c) {
       const uint8_t code = channels >= 3 ? px[c] : px[0];  // grey images: one value for R, G and B
       t.srgb8_[3 * p + size_t(c)] = code;
-      t.rgb_[3 * p + size_t(c)] = srgb8_to_linear(code);
-      sum[c] += t.rgb_[3 * p + size_t(c)];
+      sum[c] += srgb8_to_linear(code);
     }
   }
   t.mean_ = sum / double(n);
@@ -77,6 +75,10 @@ Texture Texture::from_srgb8(std::string name, int width, int height, int channel
 Texture Texture::decode(const std::string& name, const unsigned char* bytes, size_t size) {
   if (size == 0 || size > size_t(INT32_MAX)) throw InputError(name, "cannot decode the image (empty or too large)");
   int w = 0, h = 0, channels = 0;
+  // The size first: a small file can declare a huge image, which would be allocated whole.
+  if (stbi_info_from_memory(bytes, int(size), &w, &h, &channels) && uint64_t(w) * uint64_t(h) > kMaxTexels)
+    throw InputError(name, "the image is " + std::to_string(w) + " x " + std::to_string(h) + " texels, more than the " + std::to_string(kMaxTexels) +
+                               " shbake reads");
   unsigned char* pixels = stbi_load_from_memory(bytes, int(size), &w, &h, &channels, 0);
   if (!pixels) {
     const char* why = stbi_failure_reason();

@@ -28,8 +28,10 @@ float srgb8_to_linear(uint8_t code);
 
 class Texture {
  public:
-  /// Decodes an image file (PNG, JPEG, TGA, BMP; anything stb_image reads) to linear RGB. Throws
-  /// InputError naming the file when it cannot be read or decoded.
+  /// The largest image read: 2^28 texels (16384 x 16384), 768 MB as kept (3 bytes a texel).
+  static constexpr uint64_t kMaxTexels = uint64_t(1) << 28;
+  /// Decodes an image file (PNG, JPEG, TGA, BMP; anything stb_image reads). Throws InputError
+  /// naming the file when it cannot be read or decoded, or holds more than kMaxTexels texels.
   static Texture load(const std::string& path);
   /// Decodes an image held in memory (a glTF buffer view or data: URI); `name` is for messages.
   static Texture decode(const std::string& name, const unsigned char* bytes, size_t size);
@@ -41,8 +43,8 @@ class Texture {
   Vec3 bilinear(const Vec2& uv) const;
   /// The linear value of texel (i, j), j from the top row.
   Vec3 texel(int i, int j) const {
-    const float* p = &rgb_[3 * (size_t(j) * size_t(width_) + size_t(i))];
-    return Vec3(p[0], p[1], p[2]);
+    const uint8_t* p = &srgb8_[3 * (size_t(j) * size_t(width_) + size_t(i))];
+    return Vec3(srgb8_to_linear(p[0]), srgb8_to_linear(p[1]), srgb8_to_linear(p[2]));
   }
   /// The mean over every texel (what a face without texture coordinates gets).
   Vec3 mean() const { return mean_; }
@@ -59,7 +61,6 @@ class Texture {
  private:
   std::string name_;
   int width_ = 0, height_ = 0;
-  std::vector<float> rgb_;
   std::vector<uint8_t> srgb8_;
   Vec3 mean_{0.0};
 };

@@ -72,7 +72,11 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
     out << "comment " << k << " " << value << "\n";
   }
   if (textured)
-    for (const std::string& t : mesh.texture_files) out << "comment TextureFile " << t << "\n";
+    for (std::string t : mesh.texture_files) {
+      for (char& ch : t)
+        if (ch == '\n' || ch == '\r') ch = ' ';
+      out << "comment TextureFile " << t << "\n";
+    }
   out << "element vertex " << nv << "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) out << "property float " << p << "\n";
   for (size_t k = 0; k < nk; ++k)

@@ -10,14 +10,18 @@ layout(std430, binding = 7) readonly buffer AlbedoTable { ivec4 albedo_table[]; 
 float srgb_decode(float c) { return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4); }
 
 // Texel index of integer coordinate x (held in a float) for n texels under a wrap mode.
+// The final clamp only guards the float round-off of far coordinates (|x| beyond 2^24), where
+// x - n floor(x / n) can come out as n or below 0; the baker's double arithmetic is exact there.
 int albedo_wrap(float x, int n, int mode) {
   float fn = float(n);
-  if (mode == 1) return int(clamp(x, 0.0, fn - 1.0));
+  float m = x;
   if (mode == 2) {
-    float m = x - 2.0 * fn * floor(x / (2.0 * fn));
-    return int(m < fn ? m : 2.0 * fn - 1.0 - m);
+    m = x - 2.0 * fn * floor(x / (2.0 * fn));
+    m = m < fn ? m : 2.0 * fn - 1.0 - m;
+  } else if (mode == 0) {
+    m = x - fn * floor(x / fn);
   }
-  return int(x - fn * floor(x / fn));
+  return clamp(int(m), 0, n - 1);
 }
 
 vec3 albedo_texel(ivec4 t, int i, int j) {

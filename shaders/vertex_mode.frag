@@ -7,8 +7,8 @@ layout(std430, binding = 4) readonly buffer Errors { float rel_errors[]; };
 // Per vertex, the highest band holding a non-zero coefficient (a Lambertian vertex: 0). Bands above
 // it are exactly zero at all three corners, so skipping them changes nothing but the time.
 layout(std430, binding = 5) readonly buffer Bands { int top_band[]; };
-// Albedo textures (sh_ply.h): per face its corners' (u, v) and its texture index (int bits; -1
-// none), per vertex the texture-free diffuse radiance D; the radiance is the stored SH plus
+// Albedo textures (sh_ply.h): per face its corners' (u, v) and its texture index (a float holding
+// a small integer exactly; -1 none), per vertex the texture-free diffuse radiance D; the radiance is the stored SH plus
 // (T(uv) - 1) D, T the texture's linear value at the fragment (albedo.glsl).
 layout(std430, binding = 8) readonly buffer FaceTextures { float face_textures[]; };
 layout(std430, binding = 9) readonly buffer Diffuse { float diffuse[]; };
@@ -56,7 +56,7 @@ void main() {
     L += band[l] * band_sum;
   }
   if (textured != 0 && display == DISPLAY_RADIANCE) {
-    int tex = floatBitsToInt(face_textures[7 * face_id + 6]);
+    int tex = int(face_textures[7 * face_id + 6]);
     if (tex >= 0) {
       int b = 7 * face_id;
       vec2 uv = bary.x * vec2(face_textures[b], face_textures[b + 1]) + bary.y * vec2(face_textures[b + 2], face_textures[b + 3]) +

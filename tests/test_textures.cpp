@@ -183,6 +183,39 @@ TEST(Textures, MissingImagesWarnBrokenOnesAreErrorsAndOptionsApply) {
     // Corner 1 of triangle 0 is (5, 0, 5), u = 1: clamped, texel 3 (repeating would blend 3 and 0).
     EXPECT_NEAR(c.albedo_at(0, 1.0, 0.0).x, srgb_decode(200), 1e-6);
   }
+  {
+    // A face of a textured material without vt takes the untextured variant of its material: Kd
+    // times the texture's mean, so that the bake, the file and the viewer agree on it.
+    write_grey_png(dir / "ramp.png", 4, 1, [](int i, int) { return 50 * (i + 1); });
+    std::ofstream(dir / "novt.mtl") << "newmtl ground\nKd 0.5 0.5 0.5\nmap_Kd ramp.png\n";
+    std::ofstream(dir / "novt.obj") << "mtllib novt.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\nvt 0 0\nvt 1 0\nvt 1 1\n"
+                                       "usemtl ground\nf 1/1 3/3 2/2\nf 1 4 3\n";
+    const Scene s = load_obj_scene((dir / "novt.obj").string());
+    ASSERT_EQ(s.triangles.size(), 2u);
+    EXPECT_TRUE(s.material_of(0).textured());
+    const Material& v = s.material_of(1);
+    EXPECT_FALSE(v.textured());
+    EXPECT_EQ(v.name, "ground (no texture coordinates)");
+    const double mean = (srgb_decode(50) + srgb_decode(100) + srgb_decode(150) + srgb_decode(200)) / 4;
+    EXPECT_NEAR(s.albedo_at(1, 0.3, 0.3).y, 0.5 * mean, 1e-6);
+    bool warned = false;
+    for (const auto& w : s.warnings) warned = warned || w.find("1 faces of textured materials have no texture coordinates") != std::string::npos;
+    EXPECT_TRUE(warned);
+  }
+  {
+    // An image that declares more texels than kMaxTexels is refused before it is allocated: a PNG
+    // signature and an IHDR of 16000 x 17000, 2.7e8 texels (stb_image reads the size without the data; it refuses 2^30 bytes itself).
+    std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+    for (uint32_t d : {16000u, 17000u})
+      for (int b = 3; b >= 0; --b) png.push_back((unsigned char)(d >> (8 * b)));
+    for (unsigned char c : {8, 2, 0, 0, 0, 0, 0, 0, 0}) png.push_back(c);
+    try {
+      Texture::decode("huge.png", png.data(), png.size());
+      ADD_FAILURE() << "a 16000 x 17000 image was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("16000 x 17000 texels"), std::string::npos) << "message: " << e.what();
+    }
+  }
   fs::remove_all(dir);
 }
 
@@ -379,6 +412,11 @@ TEST(Textures, VertexFileHoldsTheTextureFreeDiffuseAndTheFacesCoordinates) {
     EXPECT_EQ(pclose(p), 0) << out;
   }
   EXPECT_NE(out.find("1 albedo textures (checker.png), " + std::to_string(m.faces.size() - 1) + " textured faces"), std::string::npos) << out;
+  // Deringing into another folder keeps the images found: their names are rebased.
+  fs::create_directories(dir / "sub");
+  const std::string deringed = (dir / "sub" / "d.ply").string();
+  ASSERT_EQ(std::system((std::string(SHBAKE_BINARY) + " dering " + job.ply_path + " " + deringed + " --quiet > /dev/null 2>&1").c_str()), 0);
+  EXPECT_EQ(read_sh_ply(deringed).texture_files, std::vector<std::string>{"../checker.png"});
   fs::remove_all(dir);
 }
 

@@ -19,7 +19,10 @@ class AlbedoTextures {
  public:
   AlbedoTextures() = default;
   /// Packs and uploads the textures (none: a one-texel placeholder, so that the bindings are valid).
-  explicit AlbedoTextures(const std::vector<const shbake::Texture*>& textures);
+  /// All texels share one storage buffer of 4 bytes a texel; where they would not fit this GL's
+  /// largest storage block, the largest textures are halved (2 x 2 texels averaged in linear
+  /// light) until they do, and `warnings` says so.
+  AlbedoTextures(const std::vector<const shbake::Texture*>& textures, std::vector<std::string>& warnings);
   void bind() const;
   bool empty() const { return count_ == 0; }
 

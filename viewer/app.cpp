@@ -450,6 +450,7 @@ void run_app(const AppOptions& o, void (*say)(const std::string&, bool)) {
   const std::string shader_dir = find_shader_dir(o.argv0);
   Renderer renderer(shader_dir, files.mesh.get(), files.volume.get(), files.scene.get(), files.mesh_textures);
   if (!renderer.sky_warning().empty()) say("warning: " + renderer.sky_warning(), true);
+  for (const std::string& w : renderer.upload_warnings()) say("warning: " + w, true);
   ViewSettings settings = o.settings;
   if (!renderer.has(settings.mode)) settings.mode = renderer.has(Mode::Vertex) ? Mode::Vertex : Mode::Volume;
   const shbake::Camera start = o.camera ? *o.camera : default_camera(renderer.bounds_lo(), renderer.bounds_hi());

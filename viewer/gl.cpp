@@ -56,6 +56,9 @@ ContextInfo context_info() {
   info.renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   info.version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &info.max_texture_3d);
+  GLint64 block = 0;
+  glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &block);
+  info.max_storage_block_bytes = block;
   if (epoxy_gl_version() < 45)
     throw GlError("OpenGL 4.5 is needed, the context is " + info.version + " (" + info.renderer + ")");
   return info;

@@ -26,6 +26,7 @@ class GlError : public std::runtime_error {
 struct ContextInfo {
   std::string vendor, renderer, version;
   int max_texture_3d = 0;
+  int64_t max_storage_block_bytes = 0;  // GL_MAX_SHADER_STORAGE_BLOCK_SIZE (at least 2^27)
 };
 /// Loads nothing (epoxy resolves lazily); returns what the current context is. Throws GlError when
 /// the context is older than 4.5.

@@ -23,6 +23,13 @@ class Renderer {
   int order(Mode m) const;
   /// Why the bake's sky is not drawn behind the scene ("" when it is, or when the bake had none).
   const std::string& sky_warning() const { return sky_warning_; }
+  /// The modes' upload warnings (textures halved to fit this GL).
+  std::vector<std::string> upload_warnings() const {
+    std::vector<std::string> w;
+    if (vertex_) w.insert(w.end(), vertex_->warnings().begin(), vertex_->warnings().end());
+    if (volume_) w.insert(w.end(), volume_->warnings().begin(), volume_->warnings().end());
+    return w;
+  }
   const std::array<float, 3>& bounds_lo() const { return lo_; }
   const std::array<float, 3>& bounds_hi() const { return hi_; }
   /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target.

@@ -2,7 +2,6 @@
 #include "vertex_mode.h"
 
 #include <algorithm>
-#include <cstring>
 #include <vector>
 
 #include "sh.h"
@@ -30,18 +29,18 @@ VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir
       for (int c = 0; c < 3; ++c)
         if (mesh.coeff(v, k, c) != 0.0f) top[v] = std::max(top[v], shbake::sh_band(k));
   top_band_ = gl::StorageBuffer(top.data(), top.size() * sizeof(int32_t));
-  // Per face: its corners' (u, v) and its texture (as the float's bits), 7 words; per vertex D.
+  // Per face: its corners' (u, v) and its texture index (as a float: exact below 2^24), 7 floats;
+  // per vertex D.
   std::vector<float> face_tex(textured_ ? 7 * mesh.faces.size() : 7, 0.0f);
   std::vector<float> diffuse(textured_ ? mesh.diffuse : std::vector<float>(3, 0.0f));
   if (textured_)
     for (size_t f = 0; f < mesh.faces.size(); ++f) {
       for (int j = 0; j < 6; ++j) face_tex[7 * f + size_t(j)] = mesh.face_uv[f][size_t(j)];
-      const int32_t t = mesh.face_texture[f];
-      std::memcpy(&face_tex[7 * f + 6], &t, sizeof t);
+      face_tex[7 * f + 6] = float(mesh.face_texture[f]);
     }
   face_textures_ = gl::StorageBuffer(face_tex.data(), face_tex.size() * sizeof(float));
   diffuse_ = gl::StorageBuffer(diffuse.data(), diffuse.size() * sizeof(float));
-  albedo_ = AlbedoTextures(textured_ ? textures : std::vector<const shbake::Texture*>{});
+  albedo_ = AlbedoTextures(textured_ ? textures : std::vector<const shbake::Texture*>{}, warnings_);
 }
 
 void VertexMode::draw(const FrameView& view) const {

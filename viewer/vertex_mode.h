@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "albedo_textures.h"
 #include "frame_view.h"
@@ -20,8 +21,11 @@ class VertexMode {
   /// leaves its front side; two-sided walls were written twice by the baker).
   void draw(const FrameView& view) const;
   int order() const { return order_; }
+  /// What the upload could not do as asked (textures halved to fit the GL's limits).
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
+  std::vector<std::string> warnings_;
   int order_ = 0, face_count_ = 0;
   bool textured_ = false;
   gl::Program program_, depth_program_;

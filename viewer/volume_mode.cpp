@@ -88,7 +88,7 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
   face_uv_ = gl::StorageBuffer(uv.data(), uv.size() * sizeof(uv[0]));
   std::vector<const shbake::Texture*> textures;
   for (const auto& t : scene.textures) textures.push_back(&t);
-  albedo_ = AlbedoTextures(textures);
+  albedo_ = AlbedoTextures(textures, warnings_);
   phong_factors_ = gl::StorageBuffer(phong.data(), phong.size() * sizeof(float));
 }
 

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "albedo_textures.h"
 #include "frame_view.h"
@@ -22,8 +23,11 @@ class VolumeMode {
   /// Draws a sphere at every probe (and at invalid grid cells in the validity display).
   void draw_probes(const FrameView& view) const;
   int order() const { return order_; }
+  /// What the upload could not do as asked (textures halved to fit the GL's limits).
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
+  std::vector<std::string> warnings_;
   int order_ = 0, face_count_ = 0;
   float voxel_ = 0;
   std::array<int, 3> grid_min_{}, grid_size_{};
