@@ -223,14 +223,16 @@ std::string find_texture_file(const std::string& folder, std::string name) {
 /// decode is an error naming the material's MTL line.
 void load_diffuse_textures(const std::string& path, const tinyobj::ObjReader& reader, Scene& scene) {
   std::map<std::string, int> loaded;
-  std::vector<std::string> missing;
+  std::vector<std::string> missing;  // each name once, in the MTL's order
+  size_t missing_materials = 0;
   const auto& mats = reader.GetMaterials();
   for (size_t i = 0; i < mats.size(); ++i) {
     const std::string& name = mats[i].diffuse_texname;
     if (name.empty() || scene.materials[i].mirror) continue;
     const std::string file = find_texture_file(directory_of(path), name);
     if (file.empty()) {
-      missing.push_back(name);
+      if (std::find(missing.begin(), missing.end(), name) == missing.end()) missing.push_back(name);
+      ++missing_materials;
       continue;
     }
     const bool clamp = mats[i].diffuse_texopt.clamp;  // map_Kd -clamp on: no repeat
@@ -251,7 +253,8 @@ void load_diffuse_textures(const std::string& path, const tinyobj::ObjReader& re
     for (size_t i = 0; i < missing.size() && i < 4; ++i) list += (i ? ", " : "") + missing[i];
     if (missing.size() > 4) list += ", ...";
     scene.warnings.push_back(std::to_string(missing.size()) + " map_Kd image" + (missing.size() == 1 ? "" : "s") + " not found beside the MTL (" +
-                             list + "): those materials use their Kd alone");
+                             list + "): " + std::to_string(missing_materials) + " material" + (missing_materials == 1 ? " uses its" : "s use their") +
+                             " Kd alone");
   }
 }
 
