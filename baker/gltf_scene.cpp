@@ -30,19 +30,18 @@ namespace {
 
 using Mat4 = glm::dmat4;
 
-/// The images tinygltf found, decoded by us (texture.h) as it reads them: an external file, a
-/// data: URI or a buffer view. An image whose external file is missing never reaches the callback
-/// (tinygltf only warns), so it is absent here, and the materials that use it keep their factors.
-struct DecodedImages {
-  std::map<int, Texture> images;
-};
+/// The images tinygltf found, by index, decoded by us (texture.h) as it reads them: an external
+/// file, a data: URI or a buffer view. An image whose external file is missing never reaches the
+/// callback (tinygltf only warns), so it is absent here, and the materials that use it keep their
+/// factors.
+using DecodedImages = std::map<int, Texture>;
 
 bool decode_image(tinygltf::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes, int size,
                   void* user) {
   auto* d = static_cast<DecodedImages*>(user);
   const std::string name = "image " + std::to_string(index) + (image->uri.empty() || image->uri.rfind("data:", 0) == 0 ? "" : " ('" + image->uri + "')");
   try {
-    d->images.emplace(index, Texture::decode(name, bytes, size_t(std::max(size, 0))));
+    d->emplace(index, Texture::decode(name, bytes, size_t(std::max(size, 0))));
   } catch (const InputError& e) {
     if (err) *err += e.what();
     return false;
@@ -71,16 +70,15 @@ int scene_texture(const std::string& path, const tinygltf::Model& model, int ind
   }
   const std::array<int, 3> key{t.source, ws, wt};
   if (auto it = made.find(key); it != made.end()) return it->second;
-  auto img = decoded.images.find(t.source);
-  if (img == decoded.images.end()) {
-    const std::string& uri = model.images[size_t(t.source)].uri;
+  const std::string& uri = model.images[size_t(t.source)].uri;
+  auto img = decoded.find(t.source);
+  if (img == decoded.end()) {
     scene.warnings.push_back(what + ": image " + std::to_string(t.source) + (uri.empty() ? "" : " ('" + uri + "')") +
                              " could not be read; the material's base colour factor is used");
     made[key] = -1;
     return -1;
   }
   Texture tex = img->second;
-  const std::string& uri = model.images[size_t(t.source)].uri;
   if (!uri.empty() && uri.rfind("data:", 0) != 0) tex.file = (std::filesystem::path(path).parent_path() / uri).string();
   tex.wrap_u = wrap_mode(ws);
   tex.wrap_v = wrap_mode(wt);

@@ -304,11 +304,7 @@ TEST(Textures, CheckerAlbedoAtTheNodesIsWhatProbesSee) {
     job.params = test::bake_params(kind == EstimatorKind::Local ? 4000 : 1024, kind, 5);
     const test::BakedScene b = run_bake(job);
     const SamplePoints& pts = *b.points;
-    std::vector<uint32_t> use;
-    for (uint32_t i = pts.surface_count; i < pts.size(); ++i)
-      if (std::abs(pts.sample_position[i].x) <= 3 && std::abs(pts.sample_position[i].z) <= 3 && pts.sample_position[i].y > 0.5 &&
-          pts.sample_position[i].y < 2.5)
-        use.push_back(i);
+    const std::vector<uint32_t> use = test::probes_over_ground_middle(pts);
     ASSERT_GE(use.size(), 20u);
     const double dof = double(b.result.stats.batches - 1);
     const double z = test::student_bound(test::sidak_z(kFamilyAlpha, use.size() * 9), dof);

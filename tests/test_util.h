@@ -1,12 +1,14 @@
 // Helpers shared by the end-to-end tests: bake a scene file in-process, locate ../shared.
 #pragma once
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <set>
 
@@ -29,6 +31,18 @@ inline std::filesystem::path fresh_dir(const std::string& group, const std::stri
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
+}
+
+/// The probes above the middle of a 10 x 10 ground at y = 0 centred on the origin (|x|, |z| <= 3,
+/// 0.5 < y < 2.5): away from its edges and from the probe grid's top and bottom, where the tests
+/// of a ground under a sky or a sun compare against quadrature.
+inline std::vector<uint32_t> probes_over_ground_middle(const SamplePoints& pts) {
+  std::vector<uint32_t> use;
+  for (uint32_t i = pts.surface_count; i < pts.size(); ++i) {
+    const Vec3& p = pts.sample_position[i];
+    if (std::abs(p.x) <= 3 && std::abs(p.z) <= 3 && p.y > 0.5 && p.y < 2.5) use.push_back(i);
+  }
+  return use;
 }
 
 /// The bake parameters most tests use: order 2, a path budget, a seed and an estimator.

@@ -66,11 +66,11 @@ Packed halve(const Packed& p) {
 
 }  // namespace
 
-AlbedoTextures::AlbedoTextures(const std::vector<const shbake::Texture*>& textures, std::vector<std::string>& warnings) : count_(textures.size()) {
+AlbedoTextures::AlbedoTextures(const std::vector<shbake::Texture>& textures, std::vector<std::string>& warnings) : count_(textures.size()) {
   std::vector<Packed> packed;
   size_t total = 0;
-  for (const shbake::Texture* t : textures) {
-    packed.push_back(pack(*t));
+  for (const shbake::Texture& t : textures) {
+    packed.push_back(pack(t));
     total += packed.back().texels.size();
   }
   // The buffer's int32 indices and this GL's block size bound the texels it can hold.
@@ -90,8 +90,8 @@ AlbedoTextures::AlbedoTextures(const std::vector<const shbake::Texture*>& textur
   std::vector<uint32_t> texels;
   std::vector<std::array<int32_t, 4>> table;
   for (size_t i = 0; i < packed.size(); ++i) {
-    const shbake::Texture* t = textures[i];
-    table.push_back({int32_t(texels.size()), packed[i].width, packed[i].height, int32_t(t->wrap_u) + 4 * int32_t(t->wrap_v)});
+    const shbake::Texture& t = textures[i];
+    table.push_back({int32_t(texels.size()), packed[i].width, packed[i].height, int32_t(t.wrap_u) + 4 * int32_t(t.wrap_v)});
     texels.insert(texels.end(), packed[i].texels.begin(), packed[i].texels.end());
   }
   if (texels.empty()) texels.push_back(0xffffffu);

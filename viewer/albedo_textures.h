@@ -22,7 +22,7 @@ class AlbedoTextures {
   /// All texels share one storage buffer of 4 bytes a texel; where they would not fit this GL's
   /// largest storage block, the largest textures are halved (2 x 2 texels averaged in linear
   /// light) until they do, and `warnings` says so.
-  AlbedoTextures(const std::vector<const shbake::Texture*>& textures, std::vector<std::string>& warnings);
+  AlbedoTextures(const std::vector<shbake::Texture>& textures, std::vector<std::string>& warnings);
   void bind() const;
   bool empty() const { return count_ == 0; }
 

@@ -19,9 +19,7 @@ Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, co
     first = false;
   };
   if (mesh) {
-    std::vector<const shbake::Texture*> textures;
-    for (const auto& t : mesh_textures) textures.push_back(&t);
-    vertex_ = std::make_unique<VertexMode>(*mesh, shader_dir, textures);
+    vertex_ = std::make_unique<VertexMode>(*mesh, shader_dir, mesh_textures);
     for (const auto& p : mesh->positions) extend(p);
   }
   if (volume && scene) {

@@ -2,13 +2,14 @@
 #include "scene_mesh.h"
 
 #include <cmath>
+#include <utility>
 
 #include "gltf_scene.h"
 
 namespace shview {
 
 SceneMesh load_scene_mesh(const std::string& path) {
-  const shbake::Scene s = shbake::load_scene_file(path).scene;
+  shbake::Scene s = shbake::load_scene_file(path).scene;
   SceneMesh mesh;
   for (const auto& p : s.positions) mesh.positions.push_back({float(p.x), float(p.y), float(p.z)});
   for (const auto& t : s.triangles) mesh.faces.push_back({int32_t(t[0]), int32_t(t[1]), int32_t(t[2])});
@@ -32,7 +33,7 @@ SceneMesh load_scene_mesh(const std::string& path) {
     mat.texture = m.kd_texture;
     mesh.materials.push_back(mat);
   }
-  mesh.textures = s.textures;
+  mesh.textures = std::move(s.textures);  // (the texels are the bulk of a textured scene)
   for (int i = 0; i < 3; ++i) {
     mesh.lo[size_t(i)] = float(s.bounds.lo[i]);
     mesh.hi[size_t(i)] = float(s.bounds.hi[i]);

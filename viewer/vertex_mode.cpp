@@ -10,7 +10,7 @@
 
 namespace shview {
 
-VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<const shbake::Texture*>& textures)
+VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<shbake::Texture>& textures)
     : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())), textured_(mesh.textured() && !textures.empty()) {
   program_ = load_program(shader_dir, "mesh.vert", "vertex_mode.frag", mesh.order, {}, {"mesh_face.glsl", "albedo.glsl"});
   depth_program_ = load_program(shader_dir, "mesh.vert", "depth_only.frag", mesh.order);
@@ -40,7 +40,8 @@ VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir
     }
   face_textures_ = gl::StorageBuffer(face_tex.data(), face_tex.size() * sizeof(float));
   diffuse_ = gl::StorageBuffer(diffuse.data(), diffuse.size() * sizeof(float));
-  albedo_ = AlbedoTextures(textured_ ? textures : std::vector<const shbake::Texture*>{}, warnings_);
+  static const std::vector<shbake::Texture> none;  // (both lvalues: the ternary copies nothing)
+  albedo_ = AlbedoTextures(textured_ ? textures : none, warnings_);
 }
 
 void VertexMode::draw(const FrameView& view) const {

@@ -16,7 +16,7 @@ class VertexMode {
   /// Uploads the mesh and compiles the shaders for its order. `textures` are the mesh's
   /// TextureFiles, in order, when it has albedo textures (sh_ply.h): the fragment then adds
   /// (T(uv) - 1) D to the stored radiance. Throws gl::GlError.
-  VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<const shbake::Texture*>& textures = {});
+  VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<shbake::Texture>& textures = {});
   /// Draws into the bound target (depth tested, back faces culled: a vertex's stored radiance
   /// leaves its front side; two-sided walls were written twice by the baker).
   void draw(const FrameView& view) const;

@@ -86,9 +86,7 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
   const std::vector<std::array<float, 6>> no_uv(1);
   const auto& uv = scene.face_uv.empty() ? no_uv : scene.face_uv;
   face_uv_ = gl::StorageBuffer(uv.data(), uv.size() * sizeof(uv[0]));
-  std::vector<const shbake::Texture*> textures;
-  for (const auto& t : scene.textures) textures.push_back(&t);
-  albedo_ = AlbedoTextures(textures, warnings_);
+  albedo_ = AlbedoTextures(scene.textures, warnings_);
   phong_factors_ = gl::StorageBuffer(phong.data(), phong.size() * sizeof(float));
 }
 
