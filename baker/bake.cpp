@@ -696,16 +696,21 @@ ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result, const 
   return mesh;
 }
 
-ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, const BakeResult& result) {
+ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, const BakeResult& result, BandRule rule) {
   ShVolume v;
   v.order = points.order;
   v.voxel = probes.voxel;
   const int nk = sh_count(points.order);
+  const bool significance = rule == BandRule::Significant && result.std_error.size() == result.mean.size();
   for (size_t p = 0; p < probes.position.size(); ++p) {
     const size_t i = points.surface_count + p;
     v.coords.push_back(probes.coord[p]);
+    const size_t first = points.slot(i, 0, 0, 0);  // a probe's slots are contiguous, k * 3 + c
+    const int kept = significance ? probe_significant_order(points.order, std::span(result.mean).subspan(first, size_t(nk) * 3),
+                                                            std::span(result.std_error).subspan(first, size_t(nk) * 3))
+                                  : points.order;
     for (int k = 0; k < nk; ++k)
-      for (int c = 0; c < 3; ++c) v.coeffs.push_back(static_cast<float>(result.mean[points.slot(i, 0, k, c)]));
+      for (int c = 0; c < 3; ++c) v.coeffs.push_back(k < sh_count(kept) ? static_cast<float>(result.mean[points.slot(i, 0, k, c)]) : 0.0f);
     v.rel_errors.push_back(static_cast<float>(std::max(0.0, result.point_side_error[2 * i])));
     const Vec3 offset = probes.position[p] - probes.voxel * Vec3(probes.coord[p][0], probes.coord[p][1], probes.coord[p][2]);
     v.offsets.push_back({float(offset.x), float(offset.y), float(offset.z)});

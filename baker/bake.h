@@ -161,6 +161,8 @@ int statistics_scale_exponent(const TraceContext& ctx);
 ShMesh make_sh_mesh(const SamplePoints& points, const BakeResult& result, const Scene* scene = nullptr);
 
 /// The probe part of a bake as a volume: one active voxel per valid probe, moved ones flagged.
-ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, const BakeResult& result);
+/// Under BandRule::Significant each probe's bands above probe_significant_order are zero.
+ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, const BakeResult& result,
+                        BandRule rule = BandRule::All);
 
 }  // namespace shbake

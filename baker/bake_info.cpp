@@ -86,6 +86,8 @@ void describe_ply(const std::string& path, BakeFileInfo& info) {
   info.mirror_vertices = size_t(std::count(mesh.kinds.begin(), mesh.kinds.end(), static_cast<uint8_t>(SampleKind::Mirror)));
   info.back_copies = count_back_copies(mesh);
   info.faces = mesh.faces.size();
+  info.points_by_max_band.assign(size_t(mesh.order) + 1, 0);
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) ++info.points_by_max_band[size_t(vertex_max_band(mesh, v))];
 }
 
 void describe_vdb(const std::string& path, BakeFileInfo& info) {
@@ -95,6 +97,8 @@ void describe_vdb(const std::string& path, BakeFileInfo& info) {
   info.probes = volume.probe_count();
   info.moved_probes = size_t(std::count(volume.moved.begin(), volume.moved.end(), uint8_t(1)));
   info.voxel_size = volume.voxel;
+  info.points_by_max_band.assign(size_t(volume.order) + 1, 0);
+  for (size_t p = 0; p < volume.probe_count(); ++p) ++info.points_by_max_band[size_t(probe_max_band(volume, p))];
 }
 
 std::string or_absent(const std::optional<std::string>& s) { return s ? *s : "(absent)"; }
@@ -150,6 +154,10 @@ std::string format_bake_info_text(const BakeFileInfo& info) {
     rows.push_back({"probes", std::to_string(info.probes) + " active voxels (" + std::to_string(info.moved_probes) + " moved off a surface)"});
     rows.push_back({"voxel size", format_double(info.voxel_size)});
   }
+  std::string bands;
+  for (size_t l = 0; l < info.points_by_max_band.size(); ++l)
+    if (info.points_by_max_band[l] > 0) bands += (bands.empty() ? "" : ", ") + std::to_string(info.points_by_max_band[l]) + " to band " + std::to_string(l);
+  if (!bands.empty()) rows.push_back({"stored bands", bands});
   if (!info.settings.empty()) rows.push_back({"settings", ""});
   for (const auto& [key, value] : info.settings) rows.push_back({"  " + key, value});
   return aligned(rows);
@@ -178,6 +186,7 @@ nlohmann::json bake_info_json(const BakeFileInfo& info) {
     j["moved_probes"] = info.moved_probes;
     j["voxel_size"] = info.voxel_size;
   }
+  j["points_by_max_band"] = info.points_by_max_band;
   nlohmann::json settings = nlohmann::json::object();
   for (const auto& [key, value] : info.settings)
     if (!settings.contains(key)) settings[key] = value;

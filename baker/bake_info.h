@@ -40,6 +40,8 @@ struct BakeFileInfo {
   /// size of the grids' transform.
   size_t probes = 0, moved_probes = 0;
   double voxel_size = 0;
+  /// Points (vertices or probes) by the highest band they store, l = 0 .. sh_order (band_rule.h).
+  std::vector<uint64_t> points_by_max_band;
 
   /// Every other metadata entry (estimator, max_edge, voxel_size, probe_clearance, sh_dering, and
   /// any the file carries), in the reader's order: a PLY's comment order, a VDB's by name (OpenVDB

@@ -3,7 +3,9 @@
 
 #include <charconv>
 #include <cmath>
+#include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -36,6 +38,23 @@ inline CLI::Validator positive() { return number(0, INFINITY, true, "a number gr
 inline CLI::Validator non_negative() { return number(0, INFINITY, false, "a number of at least 0"); }
 inline CLI::Validator between(double lo, double hi) {
   return number(lo, hi, false, "a number from " + format_double(lo) + " to " + format_double(hi));
+}
+
+/// Splits "a,b,c" into numbers; false unless every field is a finite number and the count is one of `counts`.
+inline bool parse_list(const std::string& s, std::vector<double>& out, std::initializer_list<size_t> counts) {
+  out.clear();
+  size_t start = 0;
+  while (true) {
+    const size_t comma = s.find(',', start);
+    double v = 0;
+    if (!detail::parse_number(s.substr(start, comma == std::string::npos ? std::string::npos : comma - start), v)) return false;
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  for (size_t c : counts)
+    if (out.size() == c) return true;
+  return false;
 }
 
 }  // namespace shbake::cli

@@ -17,6 +17,20 @@ std::string BakeFingerprint::digest() const {
   return h.hex();
 }
 
+namespace {
+
+/// The probe regions, every number exact ("-" for none).
+std::string region_text(const std::vector<Bounds>& regions) {
+  std::string s;
+  for (const Bounds& r : regions) {
+    s += s.empty() ? "" : " ";
+    for (int a = 0; a < 6; ++a) s += (a ? "," : "") + format_double(a < 3 ? r.lo[a] : r.hi[a - 3]);
+  }
+  return s.empty() ? "-" : s;
+}
+
+}  // namespace
+
 BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const SamplePoints& points, double voxel, const std::string& lights) {
   const BakeParams& p = job.params;
   const KernelParams& k = p.kernel;
@@ -35,6 +49,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--clearance", format_double(job.probe.clearance_fraction)},
       {"probe test rays", std::to_string(job.probe.test_rays)},
       {"probe back-face share", format_double(job.probe.back_face_share)},
+      {"--probe-region", region_text(job.probe.regions)},
       {"--clamp-radius", format_double(k.clamp_fraction)},
       {"--probe-clamp-radius", format_double(k.probe_clamp_fraction)},
       {"--gathers", format_double(k.gathers_per_path)},
@@ -48,6 +63,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--max-depth", std::to_string(p.max_depth)},
       {"--rr-threshold", format_double(p.rr_threshold)},
       {"--dering", job.dering ? "yes" : "no"},
+      {"--bands", band_rule_name(job.bands)},
       {"--dering-directions", format_double(job.dering_params.directions_per_coefficient)},
   };
   FnvHash s;

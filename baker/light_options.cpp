@@ -7,27 +7,6 @@
 
 namespace shbake {
 
-namespace {
-
-/// Splits "a,b,c" into numbers; false unless every field is a finite number and the count is one of `counts`.
-bool parse_list(const std::string& s, std::vector<double>& out, std::initializer_list<size_t> counts) {
-  out.clear();
-  size_t start = 0;
-  while (true) {
-    const size_t comma = s.find(',', start);
-    double v = 0;
-    if (!cli::detail::parse_number(s.substr(start, comma == std::string::npos ? std::string::npos : comma - start), v)) return false;
-    out.push_back(v);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  for (size_t c : counts)
-    if (out.size() == c) return true;
-  return false;
-}
-
-}  // namespace
-
 void add_light_options(CLI::App& app, LightCli& o) {
   app.add_option("--sun", o.suns,
                  "A sun: DX,DY,DZ,R,G,B[,ANGLE_DEG], the direction toward it, the RGB irradiance on a surface facing it, and its "
@@ -49,10 +28,10 @@ void add_light_options(CLI::App& app, LightCli& o) {
 
 std::string finish_light_options(const LightCli& o, LightSpecs& specs) {
   std::vector<double> v;
-  if (!parse_list(o.up, v, {3}) || !(v[0] != 0 || v[1] != 0 || v[2] != 0)) return "--up " + o.up + ": expected X,Y,Z, a nonzero vector";
+  if (!cli::parse_list(o.up, v, {3}) || !(v[0] != 0 || v[1] != 0 || v[2] != 0)) return "--up " + o.up + ": expected X,Y,Z, a nonzero vector";
   specs.up = Vec3(v[0], v[1], v[2]);
   for (const std::string& s : o.suns) {
-    if (!parse_list(s, v, {6, 7})) return "--sun " + s + ": expected DX,DY,DZ,R,G,B or DX,DY,DZ,R,G,B,ANGLE_DEG (numbers)";
+    if (!cli::parse_list(s, v, {6, 7})) return "--sun " + s + ": expected DX,DY,DZ,R,G,B or DX,DY,DZ,R,G,B,ANGLE_DEG (numbers)";
     SunLight sun;
     sun.direction = Vec3(v[0], v[1], v[2]);
     sun.irradiance = Vec3(v[3], v[4], v[5]);
@@ -63,12 +42,12 @@ std::string finish_light_options(const LightCli& o, LightSpecs& specs) {
     specs.suns.push_back(sun);
   }
   for (const std::string& s : o.points) {
-    if (!parse_list(s, v, {6})) return "--point-light " + s + ": expected X,Y,Z,R,G,B (numbers)";
+    if (!cli::parse_list(s, v, {6})) return "--point-light " + s + ": expected X,Y,Z,R,G,B (numbers)";
     if (v[3] < 0 || v[4] < 0 || v[5] < 0) return "--point-light " + s + ": the intensity must be non-negative";
     specs.points.push_back({Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])});
   }
   for (const std::string& s : o.spots) {
-    if (!parse_list(s, v, {11})) return "--spot-light " + s + ": expected X,Y,Z,DX,DY,DZ,R,G,B,INNER,OUTER (numbers; angles in degrees)";
+    if (!cli::parse_list(s, v, {11})) return "--spot-light " + s + ": expected X,Y,Z,DX,DY,DZ,R,G,B,INNER,OUTER (numbers; angles in degrees)";
     SpotLight spot;
     spot.position = Vec3(v[0], v[1], v[2]);
     spot.axis = Vec3(v[3], v[4], v[5]);
@@ -85,7 +64,7 @@ std::string finish_light_options(const LightCli& o, LightSpecs& specs) {
     SkyLight sky;
     sky.rotate_deg = o.sky_rotate;
     sky.scale = o.sky_scale;
-    if (parse_list(o.sky, v, {3})) {
+    if (cli::parse_list(o.sky, v, {3})) {
       if (v[0] < 0 || v[1] < 0 || v[2] < 0) return "--sky " + o.sky + ": the radiance must be non-negative";
       sky.radiance = Vec3(v[0], v[1], v[2]);
     } else {

@@ -36,9 +36,11 @@ double LobeProjector::deposit(uint32_t i, int side, const Vec3& value, const Vec
   if (m.has_phong()) {
     const Vec3 n = side == 0 ? pts_.normal[i] : -pts_.normal[i];
     const Vec3 r = reflect_about(w, n);
-    sh_eval(pts_.order, r.x, r.y, r.z, sh);
+    // The bands the point keeps (band_rule.h: a Phong point may stop below the bake's order).
+    const int order = sh_band(int(pts_.coeff_count[i]) - 1);
+    sh_eval(order, r.x, r.y, r.z, sh);
     const auto& factor = phong_factor_[pts_.material[i]];
-    for (int l = 0, k = 0; l <= pts_.order; ++l) {
+    for (int l = 0, k = 0; l <= order; ++l) {
       const double fl = factor[l];
       for (int mm = -l; mm <= l; ++mm, ++k) {
         const double y = fl * sh[k];

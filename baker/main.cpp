@@ -50,6 +50,8 @@ struct BakeCli {
   bool speaks = true;  // false on MPI ranks other than 0, which print nothing
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
   std::string batches;                // --batches A-B
+  std::string bands_name = "significant", ply_layout_name = "sparse";
+  std::vector<std::string> probe_regions;  // --probe-region X0,Y0,Z0,X1,Y1,Z1
   LightCli lights;
   CLI::Option* paths_opt = nullptr;
 };
@@ -72,6 +74,8 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
                  "Probes nearer a surface than this fraction of --voxel are moved off it or left out")
       ->check(cli::between(0, 0.5))
       ->capture_default_str();
+  app.add_option("--probe-region", o.probe_regions,
+                 "Place probes only inside this box, X0,Y0,Z0,X1,Y1,Z1 in scene units (repeatable: the union; default: the whole scene)");
   app.add_option("--visibility-resolution", o.job.depth.resolution,
                  "Probes: texels per side of each probe's octahedral map of depth moments, which shview uses against light "
                  "through walls (0: none)")
@@ -104,6 +108,15 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
       ->check(cli::between(1, 64))
       ->capture_default_str();
   app.add_flag("--no-compress", o.no_compress, "Write the .vdb without Blosc compression");
+  app.add_option("--bands", o.bands_name,
+                 "Bands each point keeps: all (every point at --order), material (Lambertian 0, Phong by its exponent, mirrors "
+                 "all), significant (material, and probes drop the bands within noise)")
+      ->check(CLI::IsMember({"all", "material", "significant"}))
+      ->capture_default_str();
+  app.add_option("--ply-layout", o.ply_layout_name,
+                 "sparse: each vertex up to its highest nonzero band (format 2); dense: every vertex at --order (format 1)")
+      ->check(CLI::IsMember({"sparse", "dense"}))
+      ->capture_default_str();
   app.add_flag("--quiet,-q", o.quiet, "No progress bar or summary");
 }
 
@@ -198,6 +211,16 @@ int finish_job(BakeCli& o) {
   BakeJob& job = o.job;
   job.dering_params.threads = job.params.threads;
   job.compress_vdb = !o.no_compress;
+  job.bands = parse_band_rule(o.bands_name);
+  for (const std::string& r : o.probe_regions) {
+    std::vector<double> v;
+    if (!cli::parse_list(r, v, {6}) || !(v[0] <= v[3] && v[1] <= v[4] && v[2] <= v[5])) {
+      std::fprintf(stderr, "shbake: --probe-region %s: expected X0,Y0,Z0,X1,Y1,Z1 (numbers, each low corner at most its high one)\n", r.c_str());
+      return kBadArgument;
+    }
+    job.probe.regions.push_back(Bounds{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])});
+  }
+  job.ply_layout = o.ply_layout_name == "dense" ? PlyLayout::Dense : PlyLayout::Sparse;
   if (job.dering && job.params.order > kMaxDeringOrder) {
     std::fprintf(stderr, "shbake: --dering supports orders up to %d (--order %d)\n", kMaxDeringOrder, job.params.order);
     return kBadArgument;
@@ -281,6 +304,15 @@ void print_summary(const BakeJob& job, const BakeOutcome& o) {
                  "shbake: deringing: %zu of %zu points changed, worst radiance %.4g before, %.4g after; L2 change %.3g%% "
                  "of the changed points' norm; %.1f s\n",
                  ds.points_changed, ds.points, ds.worst_before, ds.worst_after, 100 * ds.mean_relative_l2_change_changed, ds.seconds);
+  auto band_line = [](const char* what, const BandCounts& b) {
+    std::string by;
+    for (size_t l = 0; l < b.points_by_max_band.size(); ++l)
+      if (b.points_by_max_band[l] > 0) by += (by.empty() ? "" : ", ") + std::to_string(b.points_by_max_band[l]) + " to band " + std::to_string(l);
+    std::fprintf(stderr, "shbake: bands: %s store %.1f%% of the dense coefficients (%s)\n", what,
+                 b.dense_coefficients > 0 ? 100.0 * double(b.stored_coefficients) / double(b.dense_coefficients) : 100.0, by.c_str());
+  };
+  if (job.vertices) band_line("vertices", o.vertex_bands);
+  if (job.probes) band_line("probes", o.probe_bands);
   if (st.has_true_error)
     std::fprintf(stderr, "shbake: true error against %s: %.3f%% (relative MSE %.3g, reference's own %.3g)\n",
                  o.reference.description.c_str(), 100 * st.truth.relative_error, st.truth.rel_mse, st.truth.reference_rel_mse);

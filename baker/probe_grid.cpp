@@ -101,13 +101,24 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   set.clearance = params.clearance_fraction * params.voxel;
   std::array<int64_t, 3> lo{}, hi{};
   double count = 1;
+  // With regions, the candidates' index box shrinks to the scene's bounds met with the regions' hull.
+  Bounds box = scene.bounds;
+  if (!params.regions.empty()) {
+    Bounds hull{params.regions[0].lo, params.regions[0].hi};
+    for (const Bounds& r : params.regions) {
+      hull.lo = glm::min(hull.lo, r.lo);
+      hull.hi = glm::max(hull.hi, r.hi);
+    }
+    box.lo = glm::max(box.lo, hull.lo);
+    box.hi = glm::min(box.hi, hull.hi);
+  }
   for (int a = 0; a < 3; ++a) {
     // A bound that is a whole number of voxels in decimal is rarely one in binary, and the OBJ's
     // coordinates arrive as float (1e-4f / 2.5e-5 = 3.9999999): round to the nearest index when
     // within a few float roundings of it.
     constexpr double kIndexTolerance = 1e-5;
-    lo[a] = static_cast<int64_t>(std::ceil(scene.bounds.lo[a] / params.voxel - kIndexTolerance));
-    hi[a] = static_cast<int64_t>(std::floor(scene.bounds.hi[a] / params.voxel + kIndexTolerance));
+    lo[a] = static_cast<int64_t>(std::ceil(box.lo[a] / params.voxel - kIndexTolerance));
+    hi[a] = static_cast<int64_t>(std::floor(box.hi[a] / params.voxel + kIndexTolerance));
     count *= double(std::max<int64_t>(0, hi[a] - lo[a] + 1));
   }
   if (count > double(1 << 27))
@@ -116,14 +127,26 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   const std::vector<Vec3> dirs = fibonacci_directions(size_t(params.test_rays));
   const int64_t nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, nz = hi[2] - lo[2] + 1;
   const size_t total = count > 0 ? size_t(nx * ny * nz) : 0;
-  std::vector<Probe> probes(total);
-  tbb::parallel_for(size_t(0), total, [&](size_t idx) {
+  auto centre = [&](size_t idx) {
     const int64_t i = lo[0] + int64_t(idx) % nx, j = lo[1] + (int64_t(idx) / nx) % ny, k = lo[2] + int64_t(idx) / (nx * ny);
-    probes[idx] = test_probe(scene, tracer, dirs, params, set.clearance, params.voxel * Vec3(double(i), double(j), double(k)));
-  });
-  set.candidates = total;
+    return params.voxel * Vec3(double(i), double(j), double(k));
+  };
+  std::vector<size_t> candidates;  // voxel indices inside a region (all of them without regions)
   for (size_t idx = 0; idx < total; ++idx) {
-    const Probe& p = probes[idx];
+    const Vec3 c = centre(idx);
+    bool inside = params.regions.empty();
+    for (size_t r = 0; r < params.regions.size() && !inside; ++r)
+      inside = glm::all(glm::greaterThanEqual(c, params.regions[r].lo)) && glm::all(glm::lessThanEqual(c, params.regions[r].hi));
+    if (inside) candidates.push_back(idx);
+  }
+  std::vector<Probe> probes(candidates.size());
+  tbb::parallel_for(size_t(0), candidates.size(), [&](size_t n) {
+    probes[n] = test_probe(scene, tracer, dirs, params, set.clearance, centre(candidates[n]));
+  });
+  set.candidates = candidates.size();
+  for (size_t n = 0; n < candidates.size(); ++n) {
+    const size_t idx = candidates[n];
+    const Probe& p = probes[n];
     switch (p.verdict) {
       case Verdict::NoGeometry: ++set.no_geometry; continue;
       case Verdict::InsideSolid: ++set.inside_solid; continue;

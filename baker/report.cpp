@@ -83,6 +83,14 @@ void add_dering(nlohmann::json& r, const BakeOutcome& o) {
   r["dering"] = d;
 }
 
+nlohmann::json band_counts_json(const BandCounts& b) {
+  return {{"points_by_max_band", b.points_by_max_band},
+          {"stored_coefficients", b.stored_coefficients},
+          {"dense_coefficients", b.dense_coefficients},
+          {"stored_share", b.dense_coefficients > 0 ? double(b.stored_coefficients) / double(b.dense_coefficients) : 1.0},
+          {"file_bytes", b.file_bytes}};
+}
+
 }  // namespace
 
 nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
@@ -149,6 +157,15 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["point_relative_error_p95"] = st.point_error_p95;
   r["checkpoints"] = checkpoints_json(st);
   if (job.dering) add_dering(r, o);
+  {
+    nlohmann::json b = {{"rule", band_rule_name(job.bands)}, {"definition", band_rule_sentence(job.bands)}};
+    if (job.vertices) {
+      b["vertices"] = band_counts_json(o.vertex_bands);
+      b["vertices"]["ply_layout"] = job.ply_layout == PlyLayout::Sparse ? "sparse" : "dense";
+    }
+    if (job.probes) b["probes"] = band_counts_json(o.probe_bands);
+    r["bands"] = b;
+  }
   if (st.has_true_error) {
     r["reference"] = o.reference.description;
     r["reference_unmatched_probes"] = o.reference.unmatched;

@@ -13,6 +13,7 @@
 #include "image_file.h"
 #include "number_format.h"
 #include "partial_file.h"
+#include "sh.h"
 
 namespace shbake {
 
@@ -37,7 +38,7 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   out.ctx = std::make_unique<TraceContext>(TraceContext{scene, *out.tracer, *out.lights, job.params.max_depth, job.params.rr_threshold});
   out.points = std::make_unique<SamplePoints>();
   out.points->order = job.params.order;
-  if (job.vertices) *out.points = build_surface_points(scene, job.params.order);
+  if (job.vertices) *out.points = build_surface_points(scene, job.params.order, job.bands);
   ProbeParams pp = job.probe;
   // Under the sun or the sky, a probe that sees no geometry at all still sees light.
   pp.keep_open = pp.keep_open || out.lights->has_infinite();
@@ -87,6 +88,20 @@ std::vector<std::string> texture_file_names(const Scene& scene, const std::strin
   return names;
 }
 
+/// The bands the points of one output store (after deringing, which may fill bands back in).
+template <typename MaxBand>
+BandCounts count_bands(int order, size_t points, MaxBand max_band) {
+  BandCounts b;
+  b.points_by_max_band.assign(size_t(order) + 1, 0);
+  for (size_t p = 0; p < points; ++p) {
+    const int l = max_band(p);
+    ++b.points_by_max_band[size_t(l)];
+    b.stored_coefficients += uint64_t(sh_count(l));
+  }
+  b.dense_coefficients = uint64_t(points) * uint64_t(sh_count(order));
+  return b;
+}
+
 /// The files' contents from the bake, with their metadata, deringed if the job asks.
 void build_outputs(const BakeJob& job, BakeOutcome& out) {
   const BakeStats& st = out.result.stats;
@@ -96,7 +111,8 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
       {"scene", job.scene},
       {"lights", out.setup.lights},
       {"estimator", job.estimator_name},
-      {"paths", std::to_string(st.counts.paths)}};
+      {"paths", std::to_string(st.counts.paths)},
+      {"sh_bands", band_rule_sentence(job.bands)}};
   common_meta.insert(common_meta.end(), out.setup.sky.begin(), out.setup.sky.end());
   auto dering_output = [&](int order, std::vector<float>& coeffs, size_t count, std::vector<std::pair<std::string, std::string>>& meta) {
     out.dering.push_back(dering_points(order, coeffs, count, job.dering_params));
@@ -118,7 +134,7 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
   }
   if (job.probes) {
     ShVolume& volume = out.volume;
-    volume = make_sh_volume(*out.points, out.probes, out.result);
+    volume = make_sh_volume(*out.points, out.probes, out.result, job.bands);
     volume.metadata = common_meta;
     volume.metadata.insert(volume.metadata.begin() + 1, {"sh_function", "incident radiance"});
     volume.metadata.push_back({"estimated_relative_error", format_double(st.probe_error)});
@@ -133,7 +149,9 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
                                                    "square distance to the first surface, capped at " +
                                                    format_double(job.depth.max_distance_voxels) + " voxels (docs/VOLUMES.md)"});
     if (job.dering) dering_output(volume.order, volume.coeffs, volume.probe_count(), volume.metadata);
+    out.probe_bands = count_bands(volume.order, volume.probe_count(), [&](size_t p) { return probe_max_band(volume, p); });
   }
+  if (job.vertices) out.vertex_bands = count_bands(out.mesh.order, out.mesh.vertex_count(), [&](size_t v) { return vertex_max_band(out.mesh, v); });
 }
 
 /// Checks that can be made before loading anything.
@@ -165,8 +183,14 @@ void write_outputs(const BakeJob& job, BakeOutcome& out) {
     for (size_t p = 0; p < texture->srgb8().size(); p += 3) rgba.insert(rgba.end(), {texture->srgb8()[p], texture->srgb8()[p + 1], texture->srgb8()[p + 2], 255});
     write_png(file, texture->width(), texture->height(), rgba);
   }
-  if (!job.ply_path.empty()) write_sh_ply(job.ply_path, out.mesh);
-  if (!job.vdb_path.empty()) out.vdb_write = write_sh_vdb(job.vdb_path, out.volume, job.compress_vdb);
+  if (!job.ply_path.empty()) {
+    write_sh_ply(job.ply_path, out.mesh, job.ply_layout);
+    out.vertex_bands.file_bytes = std::filesystem::file_size(job.ply_path);
+  }
+  if (!job.vdb_path.empty()) {
+    out.vdb_write = write_sh_vdb(job.vdb_path, out.volume, job.compress_vdb);
+    out.probe_bands.file_bytes = out.vdb_write.bytes;
+  }
 }
 
 }  // namespace

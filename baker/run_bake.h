@@ -39,6 +39,9 @@ struct BakeJob {
   BakeParams params;
   /// References to measure the true error against (reference.h: a .ply, a .vdb, "uniform:L").
   std::vector<std::string> references;
+  /// Which bands each point keeps (band_rule.h), and how the .ply lays them out (sh_ply.h).
+  BandRule bands = BandRule::Significant;
+  PlyLayout ply_layout = PlyLayout::Sparse;
   /// Make every point's radiance non-negative before writing (sh_dering.h).
   bool dering = false;
   DeringParams dering_params;
@@ -84,6 +87,14 @@ struct BakeCallbacks {
 };
 
 /// The bake and everything it was made from, owned together (the TraceContext holds references).
+/// What the band rule left in one output (band_rule.h): points by the highest band they store, and
+/// coefficients stored (per channel) against the dense (order + 1)^2 per point.
+struct BandCounts {
+  std::vector<uint64_t> points_by_max_band;  // index l = 0..order
+  uint64_t stored_coefficients = 0, dense_coefficients = 0;
+  uint64_t file_bytes = 0;  // of the file written (0: none written)
+};
+
 struct BakeOutcome {
   std::unique_ptr<Scene> scene;
   std::unique_ptr<RayTracer> tracer;
@@ -101,6 +112,7 @@ struct BakeOutcome {
   /// Textures held inside a glTF file, written as PNG beside the PLY (its TextureFile names).
   std::vector<std::pair<std::string, const Texture*>> embedded_textures;
   VdbWriteStats vdb_write;
+  BandCounts vertex_bands, probe_bands;
   bool interrupted() const { return result.stats.interrupted; }
 };
 

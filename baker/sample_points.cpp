@@ -8,7 +8,7 @@
 
 namespace shbake {
 
-SamplePoints build_surface_points(const Scene& scene, int order) {
+SamplePoints build_surface_points(const Scene& scene, int order, BandRule rule) {
   SamplePoints pts;
   pts.order = order;
   const double cos_crease = std::cos(kCreaseAngleDegrees * std::numbers::pi / 180.0);
@@ -67,7 +67,7 @@ SamplePoints build_surface_points(const Scene& scene, int order) {
     pts.sample_position[i] = pts.position[i];
     const Material& m = scene.materials[pts.material[i]];
     pts.kind[i] = m.mirror ? SampleKind::Mirror : SampleKind::Outgoing;
-    pts.coeff_count[i] = (m.mirror || m.has_phong()) ? sh_count(order) : 1;  // Lambertian: band 0 only
+    pts.coeff_count[i] = uint32_t(sh_count(material_order(m, order, rule)));  // Lambertian: band 0 only
     pts.sides[i] = m.mirror ? 1 : 2;
     pts.offset[i] = slot;
     slot += size_t(pts.sides[i]) * pts.coeff_count[i] * 3;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "band_rule.h"
 #include "scene.h"
 #include "sh_ply.h"
 
@@ -36,7 +37,8 @@ struct SamplePoints {
 inline constexpr double kCreaseAngleDegrees = 30.0;
 inline constexpr uint32_t kNoMaterial = 0xFFFFFFFFu;
 
-SamplePoints build_surface_points(const Scene& scene, int order);
+/// Each point's coeff_count holds the bands its material keeps under `rule` (band_rule.h).
+SamplePoints build_surface_points(const Scene& scene, int order, BandRule rule = BandRule::All);
 
 /// Appends probes at the given positions: (order + 1)^2 coefficients of incident radiance, one side.
 void append_probes(SamplePoints& points, const std::vector<Vec3>& positions);

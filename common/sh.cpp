@@ -71,9 +71,25 @@ std::vector<double> clamped_cosine_factors(int order) {
   return a;
 }
 
-int phong_bands_needed(double n, int max_order) {
-  const int bands = static_cast<int>(std::ceil(3.0 * std::sqrt(std::max(n, 0.0))));
-  return std::clamp(bands, 1, max_order);
+double phong_truncation_error(double n, int order) {
+  const std::vector<double> a = cosine_power_lobe_factors(n, order);
+  const long double pi = std::numbers::pi_v<long double>;
+  long double kept = 0;
+  for (int l = 0; l <= order; ++l) {
+    const long double g = (n + 2.0L) / (n + 1.0L) * a[size_t(l)];
+    kept += g * g * (2 * l + 1) / (4 * pi);
+  }
+  const long double c = (n + 2.0L) / (2 * pi);
+  const long double exact = 2 * pi * c * c / (2 * n + 1);
+  return double(std::sqrt(std::max(0.0L, 1.0L - kept / exact)));
+}
+
+int phong_bands_needed(double n, int max_order, double tolerance) {
+  // The error falls with the order (each band adds energy), so the first order under the
+  // tolerance is the answer; the loop is at most max_order + 1 closed-form sums.
+  for (int order = 0; order < max_order; ++order)
+    if (phong_truncation_error(std::max(n, 0.0), order) <= tolerance) return order;
+  return max_order;
 }
 
 }  // namespace shbake

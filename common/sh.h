@@ -61,8 +61,16 @@ std::vector<double> cosine_power_lobe_factors(double n, int order);
 /// A_0 = pi, A_1 = 2 pi / 3, A_2 = pi / 4, A_l = 0 for odd l > 1 (Ramamoorthi and Hanrahan 2001).
 std::vector<double> clamped_cosine_factors(int order);
 
-/// Recommended SH order to represent a Phong lobe of exponent n to about 1% L2 error
-/// (DESIGN.md: about 3 sqrt(n) bands), capped at max_order.
-int phong_bands_needed(double n, int max_order);
+/// Relative L2 error ||f_L - h|| / ||h|| of the Phong lobe h(t) = (n + 2) / (2 pi) max(0, t)^n (the
+/// lobe a Phong vertex stores, lobe_projector.h) truncated to bands 0..order. By Parseval, with the
+/// lobe's zonal factors g_l = (n + 2) / (n + 1) a_l(n), the kept energy is
+/// sum_l g_l^2 (2l + 1) / (4 pi) of the exact integral of h^2, 2 pi ((n + 2) / (2 pi))^2 / (2n + 1).
+double phong_truncation_error(double n, int order);
+
+/// The lowest SH order whose truncation of a Phong lobe of exponent n has at most `tolerance`
+/// relative L2 error (phong_truncation_error), capped at max_order. For n >= 10 this is about
+/// 3 sqrt(n) at 1% (DESIGN.md); below, the kink of max(0, t)^n at the horizon needs more
+/// (n = 1: order 14 for 1%, Bands.PhongKeepsTheLowestOrderWithinOnePercentOfItsLobe).
+int phong_bands_needed(double n, int max_order, double tolerance = 0.01);
 
 }  // namespace shbake

@@ -35,7 +35,15 @@ void check_finite(const std::string& path, const char* what, size_t index, float
 
 }  // namespace
 
-void write_sh_ply(const std::string& path, const ShMesh& mesh) {
+int vertex_max_band(const ShMesh& mesh, size_t v) {
+  const int nk = mesh.coeff_count();
+  const float* c = &mesh.coeffs[v * size_t(nk) * 3];
+  for (int k = nk - 1; k > 0; --k)
+    if (c[3 * k] != 0 || c[3 * k + 1] != 0 || c[3 * k + 2] != 0) return sh_band(k);
+  return 0;
+}
+
+void write_sh_ply(const std::string& path, const ShMesh& mesh, PlyLayout layout) {
   const size_t nv = mesh.vertex_count(), nk = mesh.coeff_count();
   if (mesh.normals.size() != nv || mesh.coeffs.size() != nv * nk * 3 || mesh.kinds.size() != nv || mesh.rel_errors.size() != nv)
     throw std::logic_error("write_sh_ply: inconsistent array sizes");
@@ -60,10 +68,23 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
       if (t < -1 || t >= int32_t(mesh.texture_files.size())) throw std::logic_error("write_sh_ply: texnumber out of range");
   }
 
+  const bool sparse = layout == PlyLayout::Sparse;
+  // The sparse layout: each vertex's highest nonzero band, and the vertices of each band l >= 1.
+  std::vector<uint8_t> max_band;
+  std::vector<std::vector<uint32_t>> rows(size_t(mesh.order) + 1);
+  if (sparse) {
+    max_band.resize(nv);
+    for (size_t v = 0; v < nv; ++v) {
+      max_band[v] = static_cast<uint8_t>(vertex_max_band(mesh, v));
+      if (max_band[v] > 0) rows[max_band[v]].push_back(uint32_t(v));
+    }
+  }
+  const size_t stored_k = sparse ? 1 : nk;  // coefficients in the vertex element
+
   AtomicFile file(path);
   std::ostream& out = file.stream();
   out << "ply\nformat binary_little_endian 1.0\n";
-  out << "comment shbake_format " << kShPlyVersion << "\n";
+  out << "comment shbake_format " << (sparse ? kShPlyVersion : kShPlyDenseVersion) << "\n";
   out << "comment sh_order " << mesh.order << "\n";
   for (const auto& [k, v] : mesh.metadata) {
     std::string value = v;
@@ -79,20 +100,30 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
     }
   out << "element vertex " << nv << "\n";
   for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) out << "property float " << p << "\n";
-  for (size_t k = 0; k < nk; ++k)
-    for (const char* c : {"r", "g", "b"}) out << "property float sh_" << c << "_" << k << "\n";
+  auto sh_properties = [&](size_t from, size_t to) {
+    for (size_t k = from; k < to; ++k)
+      for (const char* c : {"r", "g", "b"}) out << "property float sh_" << c << "_" << k << "\n";
+  };
+  sh_properties(0, stored_k);
   out << "property uchar sample_kind\nproperty float rel_error\n";
+  if (sparse) out << "property uchar sh_max_band\n";
   if (textured) out << "property float diffuse_r\nproperty float diffuse_g\nproperty float diffuse_b\n";
   out << "element face " << mesh.faces.size() << "\n";
   out << "property list uchar int vertex_indices\n";
   if (textured) out << "property list uchar float texcoord\nproperty int texnumber\n";
+  for (int l = 1; l <= mesh.order && sparse; ++l) {
+    if (rows[size_t(l)].empty()) continue;
+    out << "element sh_order_" << l << " " << rows[size_t(l)].size() << "\nproperty uint vertex\n";
+    sh_properties(1, size_t(sh_count(l)));
+  }
   out << "end_header\n";
   for (size_t v = 0; v < nv; ++v) {
     for (int i = 0; i < 3; ++i) put(out, mesh.positions[v][i]);
     for (int i = 0; i < 3; ++i) put(out, mesh.normals[v][i]);
-    out.write(reinterpret_cast<const char*>(&mesh.coeffs[v * nk * 3]), static_cast<std::streamsize>(nk * 3 * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(&mesh.coeffs[v * nk * 3]), static_cast<std::streamsize>(stored_k * 3 * sizeof(float)));
     put(out, static_cast<uint8_t>(mesh.kinds[v]));
     put(out, mesh.rel_errors[v]);
+    if (sparse) put(out, max_band[v]);
     if (textured)
       for (int c = 0; c < 3; ++c) put(out, mesh.diffuse[3 * v + size_t(c)]);
   }
@@ -105,6 +136,11 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh) {
       put(out, mesh.face_texture[f]);
     }
   }
+  for (int l = 1; l <= mesh.order && sparse; ++l)
+    for (uint32_t v : rows[size_t(l)]) {
+      put(out, v);
+      out.write(reinterpret_cast<const char*>(&mesh.coeffs[(v * nk + 1) * 3]), static_cast<std::streamsize>((size_t(sh_count(l)) - 1) * 3 * sizeof(float)));
+    }
   file.commit();
 }
 
@@ -179,9 +215,12 @@ class PlyReader {
         read_vertices(e);
       else if (e.name == "face")
         read_faces(e);
+      else if (band_of_element(e) > 0)
+        read_band_rows(e, band_of_element(e));
       else
         skip_element(e);
     }
+    check_band_rows_complete();
     return std::move(mesh_);
   }
 
@@ -189,7 +228,8 @@ class PlyReader {
   // Destination of each vertex property: 0..5 position and normal, 6 + 3k + c the SH, and two
   // negative markers that no SH slot can reach (the highest order, kMaxShOrder, has 12,681 SH
   // slots); kUnusedSlot for a property we do not keep.
-  static constexpr int kUnusedSlot = -1, kKindSlot = -2, kRelErrorSlot = -3, kDiffuseSlot = -4;  // -4, -5, -6: diffuse_r, _g, _b
+  static constexpr int kUnusedSlot = -1, kKindSlot = -2, kRelErrorSlot = -3, kMaxBandSlot = -7,
+                       kDiffuseSlot = -4;  // -4, -5, -6: diffuse_r, _g, _b
 
   /// The next header line, without a trailing CR; false at the end of the file.
   bool next_line() {
@@ -288,8 +328,23 @@ class PlyReader {
         std::find_if(elements_.begin(), elements_.end(), [](const Element& e) { return e.name == "vertex"; });
     if (vertex_element == elements_.end())
       throw InputError(path_, "no 'element vertex' in the header (expected element vertex, then element face)");
-    for (auto e = elements_.begin(); e != vertex_element; ++e)
+    for (auto e = elements_.begin(); e != vertex_element; ++e) {
       if (e->name == "face") throw InputError(path_, e->line, "element face comes before element vertex (expected the vertices first)");
+      if (band_of_element(*e) > 0) throw InputError(path_, e->line, "element " + e->name + " comes before element vertex (expected the vertices first)");
+    }
+  }
+
+  /// l for an element named sh_order_<l> (the sparse layout's rows of band l), 0 for any other name.
+  /// A name sh_order_<l> with l not in 1..sh_order is an error, not an element to skip.
+  int band_of_element(const Element& e) const {
+    const std::string prefix = "sh_order_";
+    if (e.name.rfind(prefix, 0) != 0) return 0;
+    const std::string digits = e.name.substr(prefix.size());
+    const bool numeric = !digits.empty() && digits.size() <= 3 && std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+    const int l = numeric ? std::stoi(digits) : -1;
+    if (l < 1 || l > mesh_.order)
+      throw InputError(path_, e.line, "element " + e.name + ": expected sh_order_<l> with l from 1 to the file's sh_order " + std::to_string(mesh_.order));
+    return l;
   }
 
   /// Maps each vertex property to its destination slot and adds up the bytes of a vertex in `row`.
@@ -306,6 +361,7 @@ class PlyReader {
         if (p.name == base[j]) slot[i] = j;
       if (p.name == "sample_kind") slot[i] = kKindSlot;
       if (p.name == "rel_error") slot[i] = kRelErrorSlot;
+      if (p.name == "sh_max_band") slot[i] = kMaxBandSlot;
       if (p.name == "diffuse_r") slot[i] = kDiffuseSlot;
       if (p.name == "diffuse_g") slot[i] = kDiffuseSlot - 1;
       if (p.name == "diffuse_b") slot[i] = kDiffuseSlot - 2;
@@ -326,13 +382,18 @@ class PlyReader {
     return slot;
   }
 
-  /// Every position, normal and SH slot must have a property.
+  /// Every position, normal and SH slot must have a property; in the sparse layout (a vertex
+  /// property sh_max_band) the vertex element needs band 0 only, the rows of sh_order_<l> the rest.
   void check_slots_filled(const std::vector<int>& slot) const {
-    std::vector<bool> seen(6 + 3 * mesh_.coeff_count(), false);
+    const bool sparse = std::find(slot.begin(), slot.end(), kMaxBandSlot) != slot.end();
+    std::vector<bool> seen(6 + 3 * (sparse ? 1 : mesh_.coeff_count()), false);
     for (int s : slot)
-      if (s >= 0) seen[s] = true;
+      if (s >= 0 && size_t(s) < seen.size()) seen[size_t(s)] = true;
+    const bool rows = std::any_of(elements_.begin(), elements_.end(), [](const Element& e) { return e.name.rfind("sh_order_", 0) == 0; });
     for (size_t s = 0; s < seen.size(); ++s)
-      if (!seen[s])
+      if (!seen[s] && s >= 6 && rows)
+        throw InputError(path_, "element sh_order_<l> rows in a file whose vertices have no sh_max_band property (expected uchar sh_max_band)");
+      else if (!seen[s])
         throw InputError(path_, s < 6 ? "vertex lacks position or normal properties"
                                       : "vertex lacks SH property for coefficient " + std::to_string((s - 6) / 3) +
                                             " (a PLY of plain mesh, or the wrong sh_order?)");
@@ -340,14 +401,14 @@ class PlyReader {
 
   /// Checks the declared count against the bytes that are there before allocating for it: a
   /// corrupt or hostile count (4e9 vertices) would otherwise ask for tens of gigabytes.
-  void check_vertex_bytes(const Element& e, size_t row) {
+  void check_element_bytes(const Element& e, size_t row) {
     const auto here = in_.tellg();
     in_.seekg(0, std::ios::end);
     const auto end = in_.tellg();
     in_.seekg(here);
     const double available = here >= 0 && end >= here ? double(end - here) : 0.0;
     if (double(e.count) * double(row) > available)
-      throw InputError(path_, "element vertex declares " + std::to_string(e.count) + " vertices of " + std::to_string(row) +
+      throw InputError(path_, "element " + e.name + " declares " + std::to_string(e.count) + (e.name == "vertex" ? " vertices of " : " rows of ") + std::to_string(row) +
                                   " bytes, but only " + std::to_string(static_cast<long long>(available)) +
                                   " bytes follow the header (truncated file or wrong count)");
   }
@@ -357,7 +418,7 @@ class PlyReader {
     size_t row = 0;
     const std::vector<int> slot = vertex_slots(e, row);
     check_slots_filled(slot);
-    check_vertex_bytes(e, row);
+    check_element_bytes(e, row);
     const int nk = mesh_.coeff_count();
     mesh_.positions.resize(e.count);
     mesh_.normals.resize(e.count);
@@ -365,6 +426,10 @@ class PlyReader {
     mesh_.kinds.assign(e.count, 0);
     mesh_.rel_errors.assign(e.count, 0.0f);
     if (std::find(slot.begin(), slot.end(), kDiffuseSlot) != slot.end()) mesh_.diffuse.assign(3 * e.count, 0.0f);
+    if (std::find(slot.begin(), slot.end(), kMaxBandSlot) != slot.end()) {
+      max_band_.assign(e.count, 0);
+      row_seen_.assign(e.count, 0);
+    }
     std::vector<char> buf(row);
     for (size_t v = 0; v < e.count; ++v) {
       if (!in_.read(buf.data(), static_cast<std::streamsize>(row)))
@@ -392,6 +457,11 @@ class PlyReader {
       mesh_.kinds[v] = static_cast<uint8_t>(val);
     } else if (s == kRelErrorSlot) {
       mesh_.rel_errors[v] = static_cast<float>(val);
+    } else if (s == kMaxBandSlot) {
+      if (!(val >= 0 && val <= mesh_.order && val == std::floor(val)))
+        throw InputError(path_, "vertex " + std::to_string(v) + ": sh_max_band " + std::to_string(val) + " (expected an integer from 0 to sh_order " +
+                                    std::to_string(mesh_.order) + ")");
+      max_band_[v] = static_cast<uint8_t>(val);
     } else if (s <= kDiffuseSlot) {
       if (!mesh_.diffuse.empty()) mesh_.diffuse[3 * v + size_t(kDiffuseSlot - s)] = static_cast<float>(val);
     } else if (s < 3) {
@@ -468,6 +538,77 @@ class PlyReader {
     return values;
   }
 
+  /// Reads the rows of element sh_order_<l>: each names a vertex whose sh_max_band is l and holds
+  /// its coefficients 1 .. (l + 1)^2 - 1.
+  void read_band_rows(const Element& e, int l) {
+    if (max_band_.empty())
+      throw InputError(path_, e.line, "element " + e.name + " in a file whose vertices have no sh_max_band property");
+    const int nk = sh_count(l);
+    std::vector<int> slot(e.props.size(), kUnusedSlot);
+    std::vector<bool> seen(size_t(3 * nk), false);
+    size_t row = 0;
+    int vertex_prop = -1;
+    for (size_t i = 0; i < e.props.size(); ++i) {
+      const Property& p = e.props[i];
+      if (p.is_list) throw InputError(path_, e.line, "element " + e.name + ": property '" + p.name + "' is a list");
+      row += type_size(p.type);
+      if (p.name == "vertex") vertex_prop = int(i);
+      for (int c = 0; c < 3; ++c) {
+        const std::string prefix = std::string("sh_") + "rgb"[c] + "_";
+        if (p.name.rfind(prefix, 0) != 0) continue;
+        int k = -1;
+        try {
+          k = std::stoi(p.name.substr(prefix.size()));
+        } catch (...) {
+        }
+        if (k < 1 || k >= nk)
+          throw InputError(path_, e.line, "element " + e.name + ": property '" + p.name + "' is not a coefficient of bands 1 to " + std::to_string(l));
+        slot[i] = 3 * k + c;
+        seen[size_t(3 * k + c)] = true;
+      }
+    }
+    if (vertex_prop < 0) throw InputError(path_, e.line, "element " + e.name + " has no property 'vertex'");
+    for (int j = 3; j < 3 * nk; ++j)
+      if (!seen[size_t(j)])
+        throw InputError(path_, e.line, "element " + e.name + " lacks coefficient " + std::to_string(j / 3) + " (expected sh_r_k sh_g_k sh_b_k for k = 1 to " +
+                                            std::to_string(nk - 1) + ")");
+    check_element_bytes(e, row);
+    std::vector<char> buf(row);
+    std::vector<double> values(e.props.size());
+    for (size_t r = 0; r < e.count; ++r) {
+      if (!in_.read(buf.data(), static_cast<std::streamsize>(row)))
+        throw InputError(path_, "file truncated in row " + std::to_string(r) + " of element " + e.name);
+      size_t off = 0;
+      for (size_t i = 0; i < e.props.size(); ++i) {
+        values[i] = decode(e.props[i].type, buf.data() + off);
+        off += type_size(e.props[i].type);
+      }
+      const double vd = values[size_t(vertex_prop)];
+      if (!(vd >= 0 && vd < double(mesh_.vertex_count())))
+        throw InputError(path_, "element " + e.name + " row " + std::to_string(r) + ": vertex index out of range");
+      const size_t v = size_t(vd);
+      if (max_band_[v] != l)
+        throw InputError(path_, "element " + e.name + " row " + std::to_string(r) + ": vertex " + std::to_string(v) + " has sh_max_band " +
+                                    std::to_string(int(max_band_[v])));
+      if (row_seen_[v]) throw InputError(path_, "element " + e.name + " row " + std::to_string(r) + ": vertex " + std::to_string(v) + " is listed twice");
+      row_seen_[v] = 1;
+      for (size_t i = 0; i < e.props.size(); ++i) {
+        if (slot[i] == kUnusedSlot) continue;
+        if (!std::isfinite(values[i]))
+          throw InputError(path_, "element " + e.name + " row " + std::to_string(r) + ": property '" + e.props[i].name + "' is not finite");
+        mesh_.coeffs[v * size_t(mesh_.coeff_count()) * 3 + size_t(slot[i])] = static_cast<float>(values[i]);
+      }
+    }
+  }
+
+  /// In the sparse layout, every vertex above band 0 must have had its row.
+  void check_band_rows_complete() const {
+    for (size_t v = 0; v < max_band_.size(); ++v)
+      if (max_band_[v] > 0 && !row_seen_[v])
+        throw InputError(path_, "vertex " + std::to_string(v) + " has sh_max_band " + std::to_string(int(max_band_[v])) + " but no row in element sh_order_" +
+                                    std::to_string(int(max_band_[v])));
+  }
+
   /// Skips an element we do not use.
   void skip_element(const Element& e) {
     for (size_t r = 0; r < e.count; ++r)
@@ -489,6 +630,7 @@ class PlyReader {
   std::string line_;
   long line_no_ = 0;
   ShMesh mesh_;
+  std::vector<uint8_t> max_band_, row_seen_;  // sparse layout only: per vertex
   std::vector<Element> elements_;
   bool format_ok_ = false;
 };

@@ -1,20 +1,24 @@
 // The per-vertex SH file (PLY, binary little endian): the contract between shbake, shview and other tools.
 //
-// Layout (DESIGN.md, "Files"), format version kShPlyVersion:
-//   comment shbake_format <version>        comment sh_order <L>
+// Layout (DESIGN.md, "Files"). Format version 2 (PlyLayout::Sparse, the default) stores each vertex
+// up to its highest band holding a nonzero coefficient (band_rule.h says which bands a bake keeps):
+//   comment shbake_format 2                comment sh_order <L> (the bake's order)
 //   comment sh_basis <sentence>            comment sh_function <outgoing radiance>
-//   comment <key> <value> ...              (units, scene, paths, estimated_relative_error, ...)
-//   element vertex N: float x y z nx ny nz, then float sh_r_k sh_g_k sh_b_k for k < (L+1)^2,
-//                     then uchar sample_kind (0: outgoing radiance, 1: mirror, stores incident)
-//                     and float rel_error (the vertex's estimated relative standard error);
+//   comment <key> <value> ...              (units, scene, paths, sh_bands, estimated_relative_error, ...)
+//   element vertex N: float x y z nx ny nz, float sh_r_0 sh_g_0 sh_b_0, uchar sample_kind
+//                     (0: outgoing radiance, 1: mirror, stores incident), float rel_error (the
+//                     vertex's estimated relative standard error), uchar sh_max_band (l_v, 0..L);
 //                     with albedo textures also float diffuse_r diffuse_g diffuse_b (below)
 //   element face F:   list uchar int vertex_indices; with albedo textures also
 //                     list uchar float texcoord (u0 v0 u1 v1 u2 v2) and int texnumber (MeshLab's
 //                     names: the index of the face's `comment TextureFile <file>`, -1 for none)
-// Albedo textures: the SH of such a file hold the outgoing radiance with every albedo texture taken
-// as white (the material's Kd factor alone); `diffuse` is the texture-free diffuse part D of it,
-// Kd E / pi. The radiance at a surface point is sum_k C_k Y_k(w) + (T(uv) - 1) D, with T the
-// linear value of the face's texture at the point and D, C_k interpolated from the corners.
+//   element sh_order_<l> M_l, for each l = 1..L that some vertex has as l_v, ascending: one row
+//                     per such vertex, uint vertex (its index), then float sh_r_k sh_g_k sh_b_k for
+//                     k = 1 .. (l + 1)^2 - 1.
+//   A coefficient a vertex does not store is exactly zero. Every element has fixed-size rows but
+//   the faces, so plyfile, trimesh and numpy read it directly.
+// Format version 1 (PlyLayout::Dense) has no sh_max_band and no sh_order_<l> elements: the vertex
+// element holds sh_r_k sh_g_k sh_b_k for every k < (L + 1)^2 (zeros included). Both are read.
 // Readers must not depend on the comment order; unknown comments are kept as metadata.
 #pragma once
 
@@ -26,7 +30,12 @@
 
 namespace shbake {
 
-inline constexpr int kShPlyVersion = 1;
+/// The sparse layout's format version; the dense one is version 1.
+inline constexpr int kShPlyVersion = 2;
+inline constexpr int kShPlyDenseVersion = 1;
+
+/// How write_sh_ply lays the coefficients out (the header comment above).
+enum class PlyLayout { Sparse, Dense };
 /// The sentence written as sh_basis in every file we produce.
 inline constexpr const char* kShBasisSentence =
     "real orthonormal SH, k=l(l+1)+m, no Condon-Shortley phase, theta from +z, phi from +x to +y, "
@@ -67,12 +76,15 @@ struct ShMesh {
   std::string meta(const std::string& key, const std::string& fallback = "") const;
 };
 
+/// The highest band of vertex v holding a nonzero coefficient (0 if none): what the sparse layout stores.
+int vertex_max_band(const ShMesh& mesh, size_t v);
+
 /// Writes atomically (temporary file plus rename). Throws InputError on I/O failure or on a
 /// non-finite value anywhere in the mesh: no writer lets NaN or Inf out.
-void write_sh_ply(const std::string& path, const ShMesh& mesh);
+void write_sh_ply(const std::string& path, const ShMesh& mesh, PlyLayout layout = PlyLayout::Sparse);
 
-/// Reads a file written by write_sh_ply (or any binary little endian PLY with the same
-/// properties, in any order). Throws InputError naming the file on anything unexpected.
+/// Reads a file written by write_sh_ply in either layout (or any binary little endian PLY with the
+/// same properties, in any order), into the dense coeffs (zero where a vertex stores nothing). Throws InputError naming the file on anything unexpected.
 ShMesh read_sh_ply(const std::string& path);
 
 }  // namespace shbake

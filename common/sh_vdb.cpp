@@ -47,6 +47,14 @@ std::string ShVolume::meta(const std::string& key, const std::string& fallback) 
   return fallback;
 }
 
+int probe_max_band(const ShVolume& v, size_t p) {
+  const int nk = v.coeff_count();
+  const float* c = &v.coeffs[p * size_t(nk) * 3];
+  for (int k = nk - 1; k > 0; --k)
+    if (c[3 * k] != 0 || c[3 * k + 1] != 0 || c[3 * k + 2] != 0) return sh_band(k);
+  return 0;
+}
+
 VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool compress) {
   initialize_openvdb();
   const auto t0 = std::chrono::steady_clock::now();
@@ -76,12 +84,17 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
                                "(a voxel of about 1.45e-5 or more; scale the scene up)");
   }
   openvdb::GridPtrVec grids;
+  // Sparse in the bands: grid sh_k is active only at the probes that store band l(k), those whose
+  // highest nonzero band is at least l(k); a reader's getValue elsewhere gives the background, 0.
+  std::vector<int> max_band(np);
+  for (size_t p = 0; p < np; ++p) max_band[p] = probe_max_band(v, p);
   for (size_t k = 0; k < nk; ++k) {
     auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
     grid->setName("sh_" + std::to_string(k));
     grid->setTransform(transform->copy());
     auto acc = grid->getAccessor();
     for (size_t p = 0; p < np; ++p) {
+      if (k > 0 && sh_band(int(k)) > max_band[p]) continue;
       const auto& c = v.coords[p];
       acc.setValue(openvdb::Coord(c[0], c[1], c[2]),
                    openvdb::Vec3s(v.coeffs[(p * nk + k) * 3], v.coeffs[(p * nk + k) * 3 + 1], v.coeffs[(p * nk + k) * 3 + 2]));
@@ -225,7 +238,9 @@ void read_coefficients(const std::string& path, const std::vector<openvdb::Vec3S
   for (int k = 0; k < nk; ++k) {
     auto acc = sh[k]->getConstAccessor();
     for (size_t p = 0; p < v.coords.size(); ++p) {
-      const openvdb::Vec3s val = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
+      // An inactive voxel is a band the probe does not store: exactly zero, whatever value it holds.
+      openvdb::Vec3s val(0.0f);
+      if (!acc.probeValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]), val)) continue;
       for (int c = 0; c < 3; ++c) {
         if (!std::isfinite(val[c]))
           throw InputError(path, "grid sh_" + std::to_string(k) + ": non-finite coefficient at voxel " + voxel_text(v.coords[p]));

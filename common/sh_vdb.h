@@ -1,7 +1,10 @@
 // The probe volume file (OpenVDB): SH of incident radiance per active voxel, read by shview, Blender, Houdini and pyopenvdb.
 //
 // Layout (DESIGN.md, "Files"), format version kShVdbVersion:
-//   grids  sh_0 .. sh_<(L+1)^2 - 1>   Vec3SGrid, RGB coefficient k of the incident radiance
+//   grids  sh_0 .. sh_<(L+1)^2 - 1>   Vec3SGrid, RGB coefficient k of the incident radiance; sh_0
+//                                     is active at every probe, sh_k (k > 0) only at the probes that
+//                                     store band l(k) (a probe stores up to its highest nonzero band,
+//                                     band_rule.h says which a bake keeps); inactive means exactly 0
 //          rel_error                  FloatGrid, each probe's estimated relative standard error
 //          probe_offset               Vec3SGrid, active only where a probe was moved off a surface:
 //                                     baked position minus voxel centre (world units)
@@ -53,6 +56,9 @@ struct ShVolume {
   }
   std::string meta(const std::string& key, const std::string& fallback = "") const;
 };
+
+/// The highest band of probe p holding a nonzero coefficient (0 if none): what the file stores.
+int probe_max_band(const ShVolume& v, size_t p);
 
 struct VdbWriteStats {
   uint64_t bytes = 0;

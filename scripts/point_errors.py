@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Where a bake's error is: per-vertex true error of a baked .ply against a reference .ply.
 
-    /usr/bin/python3 scripts/point_errors.py REFERENCE.ply BAKE.ply [--worst N]
+    /usr/bin/python3 scripts/point_errors.py REFERENCE.ply BAKE.ply [--worst N] [--json]
 
 Both files must hold the same mesh (the same scene and --max-edge). Vertices are matched by index
 over the front copies the two files share (back copies, appended after them, depend on the run and
@@ -11,31 +11,20 @@ the median and 99th-percentile relative error, the share of the relative MSE the
 carry, and the N worst vertices with their position, normal and brightness against the median.
 """
 import argparse
+import json
+import os
 import sys
 
 import numpy as np
 
-TYPES = {"float": "<f4", "uchar": "u1", "int": "<i4", "uint": "<u4"}
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from shply import read_sh_arrays  # noqa: E402
 
 
 def read_ply(path):
-    with open(path, "rb") as f:
-        props, n, element = [], 0, None
-        while True:
-            line = f.readline().decode("ascii", errors="replace").strip()
-            if not line:
-                sys.exit(f"point_errors: {path}: no end_header")
-            words = line.split()
-            if words[0] == "element":
-                element = words[1]
-                if element == "vertex":
-                    n = int(words[2])
-            elif words[0] == "property" and element == "vertex":
-                props.append((words[2], TYPES[words[1]]))
-            elif words[0] == "end_header":
-                break
-        rec = np.frombuffer(f.read(n * np.dtype(props).itemsize), dtype=np.dtype(props))
-    return rec
+    """The vertex records and the dense coefficients (N, K, 3), either PLY layout."""
+    _, _, rec, coeffs = read_sh_arrays(path)
+    return rec, coeffs.reshape(len(rec), -1)
 
 
 def main():
@@ -43,9 +32,11 @@ def main():
     ap.add_argument("reference")
     ap.add_argument("bake")
     ap.add_argument("--worst", type=int, default=10)
+    ap.add_argument("--json", action="store_true", help="print relMSE, median, p95 and p99 as one JSON object")
     a = ap.parse_args()
-    ref, bake = read_ply(a.reference), read_ply(a.bake)
-    sh = [p for p in ref.dtype.names if p.startswith("sh_")]
+    (ref, ref_sh), (bake, bake_sh) = read_ply(a.reference), read_ply(a.bake)
+    if ref_sh.shape[1] != bake_sh.shape[1]:
+        sys.exit("point_errors: the two files' SH orders differ")
     kind = "sample_kind" in ref.dtype.names
     # Front copies: the vertices both files have, in the same order (same mesh).
     m = min(len(ref), len(bake))
@@ -56,13 +47,17 @@ def main():
     if n < m // 2:
         sys.exit("point_errors: the two files' vertices differ: not the same mesh")
     pos = np.stack([ref[c][:n] for c in "xyz"], 1)
-    r = np.stack([ref[p][:n].astype(np.float64) for p in sh], 1)
-    x = np.stack([bake[p][:n].astype(np.float64) for p in sh], 1)
+    r = ref_sh[:n].astype(np.float64)
+    x = bake_sh[:n].astype(np.float64)
     num, den = ((x - r) ** 2).sum(1), (r**2).sum(1)
     lit = den > 1e-14 * den.max()
     med = np.median(den[lit])
     e2 = np.where(lit, num / (den + 1e-4 * med), 0.0)
     s = np.sort(e2[lit])[::-1]
+    if a.json:
+        print(json.dumps({"vertices": int(lit.sum()), "rel_mse": float(s.mean()), "median": float(np.sqrt(np.median(s))),
+                          "p95": float(np.sqrt(np.quantile(s, 0.95))), "p99": float(np.sqrt(np.quantile(s, 0.99)))}))
+        return
     print(f"{lit.sum()} lit vertices of {n}: relMSE {s.mean():.3g}, median relative error {100 * np.sqrt(np.median(s)):.2f}%, "
           f"99th percentile {100 * np.sqrt(np.quantile(s, 0.99)):.2f}%; the worst 1% carry {s[: len(s) // 100].sum() / s.sum():.0%} "
           f"of the relMSE, the worst 10% {s[: len(s) // 10].sum() / s.sum():.0%}")

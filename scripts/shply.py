@@ -1,7 +1,9 @@
 """Reads shbake's per-vertex SH PLY files with the standard library only (numpy optional elsewhere).
 
 Usage as a module: mesh = read_sh_ply(path) -> dict with 'order', 'meta', 'vertices' (list of dicts
-with x y z nx ny nz, 'sh' = list of (r, g, b) per coefficient, 'kind', and in a file baked with
+with x y z nx ny nz, 'sh' = list of (r, g, b) per coefficient, all (order + 1)^2 of them, zero where
+the file stores none (format 2 stores each vertex up to its 'sh_max_band', the rest in elements
+sh_order_<l>; format 1 every coefficient), 'kind', and in a file baked with
 albedo textures 'diffuse_r' 'diffuse_g' 'diffuse_b'), 'faces' (vertex index triples), and for such
 a file 'face_uv' (u0 v0 u1 v1 u2 v2 per face), 'face_texture' (index into 'texture_files', -1 none)
 and 'texture_files'. The textured radiance at a point is the SH sum plus (T(uv) - 1) * diffuse
@@ -47,8 +49,21 @@ def read_sh_ply(path):
             for i in range(count):
                 vals = dict(zip(names, struct.unpack_from(fmt, data, off)))
                 off += size
-                vals["sh"] = [(vals[f"sh_r_{k}"], vals[f"sh_g_{k}"], vals[f"sh_b_{k}"]) for k in range(nk)]
+                vals["sh"] = [(vals.get(f"sh_r_{k}", 0.0), vals.get(f"sh_g_{k}", 0.0), vals.get(f"sh_b_{k}", 0.0))
+                              for k in range(nk)]
                 verts.append(vals)
+        elif name.startswith("sh_order_"):
+            # Rows of the vertices whose highest band is l: their coefficients 1 .. (l + 1)^2 - 1.
+            fmt = "<" + "".join(_TYPES[p[0]] for p in props)
+            size = struct.calcsize(fmt)
+            names = [p[1] for p in props]
+            l = int(name[len("sh_order_"):])
+            for i in range(count):
+                vals = dict(zip(names, struct.unpack_from(fmt, data, off)))
+                off += size
+                sh = verts[vals["vertex"]]["sh"]
+                for k in range(1, (l + 1) ** 2):
+                    sh[k] = (vals[f"sh_r_{k}"], vals[f"sh_g_{k}"], vals[f"sh_b_{k}"])
         elif name == "face":
             for i in range(count):
                 face = {}
@@ -68,6 +83,52 @@ def read_sh_ply(path):
                     face_texture.append(face.get("texnumber", -1))
     return {"order": order, "meta": meta, "vertices": verts, "faces": faces, "face_uv": face_uv,
             "face_texture": face_texture, "texture_files": texture_files}
+
+
+def read_sh_arrays(path):
+    """numpy reader for large files: (order, meta, vertex record array, coefficients (N, (L+1)^2, 3)),
+    either layout. The faces are read past; needs numpy."""
+    import numpy as np
+    npt = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "<i2", "int16": "<i2",
+           "ushort": "<u2", "uint16": "<u2", "int": "<i4", "int32": "<i4", "uint": "<u4", "uint32": "<u4",
+           "float": "<f4", "float32": "<f4", "double": "<f8", "float64": "<f8"}
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    meta, elements = {}, []
+    for line in data[:end].decode("ascii").splitlines():
+        w = line.split()
+        if w and w[0] == "comment" and len(w) >= 2 and w[1] != "TextureFile":
+            meta[w[1]] = line.split(None, 2)[2] if len(w) > 2 else ""
+        elif w and w[0] == "element":
+            elements.append((w[1], int(w[2]), []))
+        elif w and w[0] == "property":
+            elements[-1][2].append(tuple(w[1:]))
+    order = int(meta["sh_order"])
+    off, vertices, coeffs = end, None, None
+    for name, count, props in elements:
+        if any(p[0] == "list" for p in props):
+            for _ in range(count):  # rows of lists (the faces): read past
+                for p in props:
+                    if p[0] == "list":
+                        n = int(np.frombuffer(data, npt[p[1]], 1, off)[0])
+                        off += np.dtype(npt[p[1]]).itemsize + n * np.dtype(npt[p[2]]).itemsize
+                    else:
+                        off += np.dtype(npt[p[0]]).itemsize
+            continue
+        dt = np.dtype([(p[1], npt[p[0]]) for p in props])
+        rec = np.frombuffer(data, dt, count, off)
+        off += count * dt.itemsize
+        if name == "vertex":
+            vertices = rec
+            coeffs = np.zeros((count, (order + 1) ** 2, 3), np.float32)
+            for k in range((order + 1) ** 2):
+                if f"sh_r_{k}" in dt.names:
+                    coeffs[:, k] = np.stack([rec[f"sh_{c}_{k}"] for c in "rgb"], axis=1)
+        elif name.startswith("sh_order_"):
+            for k in range(1, (int(name[9:]) + 1) ** 2):
+                coeffs[rec["vertex"], k] = np.stack([rec[f"sh_{c}_{k}"] for c in "rgb"], axis=1)
+    return order, meta, vertices, coeffs
 
 
 def band0_radiance(v):

@@ -4,7 +4,7 @@ add_executable(shbake_tests
   test_statistics.cpp
   test_sh.cpp test_bsdf.cpp test_ply.cpp test_scene.cpp test_furnace.cpp test_cornell.cpp test_cli.cpp test_probes.cpp
   test_sampling.cpp test_ray_tracer.cpp test_bake_info.cpp
-  test_error.cpp test_singularity.cpp test_lobes.cpp test_extremes.cpp test_dering.cpp test_malformed.cpp test_metadata.cpp test_transport.cpp test_sobol.cpp test_unbiased.cpp test_distributed.cpp test_render.cpp test_lights.cpp test_gltf.cpp test_textures.cpp)
+  test_error.cpp test_singularity.cpp test_lobes.cpp test_extremes.cpp test_dering.cpp test_malformed.cpp test_metadata.cpp test_transport.cpp test_sobol.cpp test_unbiased.cpp test_distributed.cpp test_render.cpp test_lights.cpp test_gltf.cpp test_textures.cpp test_bands.cpp)
 target_link_libraries(shbake_tests PRIVATE shbake_pipeline GTest::gtest_main nlohmann_json::nlohmann_json shbake_warnings)
 target_compile_definitions(shbake_tests PRIVATE
   SHBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -20,6 +20,10 @@ add_test(NAME pyopenvdb.ReadsTheProbeVolume
 add_test(NAME blender.ImportsTheProbeVolume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_vdb_blender.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 77)
+# plyfile and trimesh (PyPI, in a venv the script makes under the build folder) read the PLY.
+add_test(NAME python.PlyfileAndTrimeshReadTheVertexFile
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_ply_readers.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR})
+set_tests_properties(python.PlyfileAndTrimeshReadTheVertexFile PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # The scene loader's libFuzzer target (tests/fuzz/): built with clang in build/fuzz by the script,
 # regressions replayed, then 15 s of fuzzing from the seed corpus. Skipped (77) without clang/libFuzzer.

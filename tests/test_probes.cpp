@@ -27,12 +27,12 @@ constexpr double kFamilyAlpha = 1e-3;
 // 1.3% in bands 1-2 at 2M directions, so it is variance, not bias). The adaptive allocation
 // (LocalEstimator::adapt) gives such probes the gathers they need: at 20k paths its estimated error
 // is about 1%, near the median probe's, and its band 2 is 2.0% from Mitsuba's (measured, order 2;
-// 2.5% at order 4). So every probe is held to the bounds, at 20k paths with the adaptive
-// allocation (about three and a half minutes on 2 cores: the pilots give half the grid's probes 8
-// times the gathers on average). The thinnest margin is band 0 at (-0.6, 1.5, -0.5): -1.7% to
-// -1.8% against the 2% bound, with a standard error of about 1% there and Mitsuba's own 0.3% (over
-// five bakes of other seeds and settings its band 0 ran 0.3% to 1.5% low).
-constexpr uint64_t kCornellProbePaths = 20000;
+// 2.5% at order 4). So every probe is held to the bounds with the adaptive allocation.
+// Once the grid of 7,000 probes was baked to compare six, at 20k paths in three and a half minutes
+// (the thinnest margin then band 0 at (-0.6, 1.5, -0.5): -1.7% to -1.8% against the 2% bound);
+// now only the six are (--probe-region), and 200k paths take a few seconds: worst band 0 about
+// 0.19%, band 2 at the shadowed probe 0.96% (measured on the seed below).
+constexpr uint64_t kCornellProbePaths = 200000;
 
 Vec3 probe_world(const ShVolume& v, size_t p) {
   return v.voxel * Vec3(v.coords[p][0], v.coords[p][1], v.coords[p][2]) + Vec3(v.offsets[p][0], v.offsets[p][1], v.offsets[p][2]);
@@ -285,6 +285,33 @@ TEST(Probes, DepthMomentsMatchTheGeometry) {
   EXPECT_LT(chebyshev_visibility(mean, mean2, 0.7), kVisibilityFloor);
 }
 
+// --probe-region: the probes placed inside a union of boxes are exactly those of the whole
+// scene's grid that lie in them, with the same positions (moved or not); none is tested outside.
+TEST(Probes, RegionsKeepTheWholeGridsProbesInsideThem) {
+  const Scene scene = load_obj_scene(test::source_dir() + "/scenes/furnace/furnace-cube-050.obj");
+  const RayTracer tracer(scene);
+  ProbeParams pp;
+  pp.voxel = 0.1;
+  const ProbeSet all = place_probes(scene, tracer, pp);
+  pp.regions = {Bounds{Vec3(0.05, 0.05, 0.05), Vec3(0.42, 0.33, 0.95)}, Bounds{Vec3(0.6, 0.6, 0.6), Vec3(0.9, 2.0, 0.7)}};
+  const ProbeSet some = place_probes(scene, tracer, pp);
+  size_t inside = 0;
+  for (size_t p = 0; p < all.coord.size(); ++p) {
+    const Vec3 c = 0.1 * Vec3(all.coord[p][0], all.coord[p][1], all.coord[p][2]);
+    bool in = false;
+    for (const Bounds& r : pp.regions) in = in || (glm::all(glm::greaterThanEqual(c, r.lo)) && glm::all(glm::lessThanEqual(c, r.hi)));
+    if (!in) continue;
+    ASSERT_LT(inside, some.coord.size());
+    EXPECT_EQ(some.coord[inside], all.coord[p]);
+    EXPECT_EQ(some.position[inside], all.position[p]);
+    EXPECT_EQ(some.moved[inside], all.moved[p]);
+    ++inside;
+  }
+  EXPECT_EQ(inside, some.coord.size());
+  EXPECT_GT(inside, 20u);
+  EXPECT_LT(some.candidates, all.candidates / 4);
+}
+
 // Mitsuba 3's probes of McGuire's Cornell box (order 4, at multiples of 0.1: voxel centres of a
 // 0.1 grid anchored at the origin). The bounds: band 0 within 2% per channel, bands 1 and
 // 2 within 5% in the L2 norm of the band. The reference's own error is about 0.3% and 0.6%.
@@ -303,6 +330,14 @@ TEST(Probes, CornellBoxMatchesMitsuba) {
   test::BakeSpec spec;
   spec.vertices = false;
   spec.voxel = 0.1;
+  // Only the compared probes are baked (a region of one voxel centre around each): each probe's
+  // estimate is unbiased whatever the other points are (its connections and gathers are its own;
+  // only the adaptive share of the gathers is now among these six), and the grid of 7,000 probes
+  // the test once baked to compare six took 6 minutes of CI.
+  for (const auto& item : ref.at("probes").at("items")) {
+    const Vec3 c(item["position"][0].get<double>(), item["position"][1].get<double>(), item["position"][2].get<double>());
+    spec.probe_regions.push_back(Bounds{c - Vec3(0.01), c + Vec3(0.01)});
+  }
   // The adaptive allocation that equalises the probes' errors (--max-gather-boost 64
   // --gather-boost-exponent 2): the compared probes include the worst one, in the shadow of the
   // tall block at (0.6, 0.5, 0.6), which the default Neyman rule serves less (8% in band 2 at these

@@ -64,6 +64,8 @@ struct BakeSpec {
   /// The plain allocation of gathers (KernelParams's default) unless a test asks for the adaptive
   /// one (kAdaptiveGatherBoost).
   double max_gather_boost = KernelParams{}.max_gather_boost;
+  /// Boxes to place probes in (ProbeParams::regions; empty: the whole scene).
+  std::vector<Bounds> probe_regions;
   /// References to measure the true error against (reference.h), e.g. "uniform:2".
   std::vector<std::string> references;
 };
@@ -77,6 +79,7 @@ inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const
   job.probes = spec.voxel > 0;
   job.probe.voxel = spec.voxel;
   job.probe.clearance_fraction = spec.clearance_fraction;
+  job.probe.regions = spec.probe_regions;
   job.params = params;
   job.params.kernel.max_gather_boost = spec.max_gather_boost;
   job.references = spec.references;

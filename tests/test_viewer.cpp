@@ -587,7 +587,9 @@ TEST(Viewer, BadFilesGetAClearMessageAndNonZeroExit) {
   const fs::path shot = dir / "never.exr";
   const std::string tail = " --size 32x32 --quiet --screenshot " + shot.string();
   const shbake::ShMesh good = exact_furnace_mesh(2);
-  shbake::write_sh_ply((dir / "good.ply").string(), good);
+  // The dense layout, whose vertex element names every coefficient (so that a wrong sh_order, below,
+  // contradicts it; a sparse file of band 0 alone is good at any order).
+  shbake::write_sh_ply((dir / "good.ply").string(), good, shbake::PlyLayout::Dense);
   // Truncated: the first half of a good file.
   {
     std::ifstream in(dir / "good.ply", std::ios::binary);

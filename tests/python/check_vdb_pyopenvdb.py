@@ -50,5 +50,14 @@ exact = 2 * math.sqrt(math.pi) * 2
 value = acc.getValue((2, 2, 2))
 check(all(abs(c / exact - 1) < 0.03 for c in value), f"C_0 at the centre {value} vs exact {exact:.4f}")
 check(not acc.isValueOn((5, 5, 5)), "no probe outside the box")
-print(f"{9 + 2 + 4 + 7 - len(failures)} passed, {len(failures)} failed")
+# Bands per probe (--bands significant): the furnace's field is constant, so (but for false alarms,
+# at most 1% of the probes per band) sh_1 .. sh_8 are active at fewer probes than sh_0, and an
+# inactive coefficient reads 0.
+active = [names[f"sh_{k}"].activeVoxelCount() for k in range(9)]
+check(all(a < active[0] for a in active[1:]), f"sh_1 .. sh_8 active at fewer probes than sh_0: {active}")
+dropped = next(((i, j, k) for i in range(5) for j in range(5) for k in range(5)
+                if acc.isValueOn((i, j, k)) and not names["sh_8"].getConstAccessor().isValueOn((i, j, k))), None)
+check(dropped is not None and tuple(names["sh_8"].getConstAccessor().getValue(dropped)) == (0.0, 0.0, 0.0),
+      f"a probe without band 2 reads 0 in sh_8 (probe {dropped})")
+print(f"{9 + 2 + 4 + 9 - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)

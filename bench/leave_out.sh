@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# What leaving out bands saves and costs (docs/LEAVE-OUT.md, issue 18 item 1). Each case is baked
+# twice from the same seed and paths: the uniform files of before (--bands all --ply-layout dense)
+# and the defaults (--bands significant, sparse PLY). Since the light paths are the same, the two
+# differ only by the rule, and the error each has is measured against one long reference bake
+# (--bands all, another seed) from the files. Cases: the built-in Cornell box with its back wall
+# made Phong (Kd 0.35, Ks 0.35, Ns 50) at orders 2 and 4, --max-edge 20 --voxel 50 (the efficiency
+# issue's settings); Dabrovic Sponza from ../shared under sun and sky (scripts/bake-sponza.sh's
+# lights), order 2, --max-edge 1 --voxel 1, where ../shared is present. Writes
+# docs/bench-leave-out.md. Uses build/.
+# Usage: bash bench/leave_out.sh [OUTDIR]   (default /tmp/shbake-leave-out)
+#   environment: BOX_PATHS (1500), BOX_REF_PATHS (12000), SPONZA_PATHS (600), SPONZA_REF_PATHS (4800)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-/tmp/shbake-leave-out}
+mkdir -p "$out"
+bake=build/baker/shbake
+shared=${SHBAKE_SHARED:-../shared}
+sed '/^g back_wall$/i usemtl glossy' scenes/cornell-box/cornell-box.obj | sed 's/mtllib cornell-box.mtl/mtllib phong-wall.mtl/' > "$out/phong-wall.obj"
+{ cat scenes/cornell-box/cornell-box.mtl; printf '\nnewmtl glossy\nKd 0.35 0.35 0.35\nKs 0.35 0.35 0.35\nNs 50\n'; } > "$out/phong-wall.mtl"
+: > "$out/cases.txt"
+
+# run_case NAME SCENE PATHS REF_PATHS ARGS...: the reference (kept between runs), the uniform and
+# the leave-out bakes, and each one's per-point errors against the reference.
+run_case() {
+  local name=$1 scene=$2 paths=$3 ref_paths=$4
+  shift 4
+  echo "== $name: reference ($ref_paths paths), uniform and leave-out ($paths paths each)"
+  [ -f "$out/$name-ref.vdb" ] || $bake "$scene" --out "$out/$name-ref.ply" --out "$out/$name-ref.vdb" --paths "$ref_paths" --seed 1001 \
+    --bands all --quiet --report "$out/$name-ref.json" "$@"
+  $bake "$scene" --out "$out/$name-uniform.ply" --out "$out/$name-uniform.vdb" --paths "$paths" --seed 7 \
+    --bands all --ply-layout dense --quiet --report "$out/$name-uniform.json" "$@"
+  $bake "$scene" --out "$out/$name-leave-out.ply" --out "$out/$name-leave-out.vdb" --paths "$paths" --seed 7 \
+    --quiet --report "$out/$name-leave-out.json" "$@"
+  for run in uniform leave-out; do
+    /usr/bin/python3 scripts/point_errors.py "$out/$name-ref.ply" "$out/$name-$run.ply" --json > "$out/$name-$run.vertex-error.json"
+    /usr/bin/python3 scripts/probe_errors.py "$out/$name-ref.vdb" "$out/$name-$run.vdb" --json > "$out/$name-$run.probe-error.json"
+  done
+  echo "$name $paths $ref_paths $*" >> "$out/cases.txt"
+}
+
+for L in 2 4; do
+  run_case "box-order-$L" "$out/phong-wall.obj" "${BOX_PATHS:-1500}" "${BOX_REF_PATHS:-12000}" --order "$L" --max-edge 20 --voxel 50
+done
+sponza=$shared/scenes/dabrovic-sponza/sponza.obj
+if [ -f "$sponza" ]; then
+  run_case sponza "$sponza" "${SPONZA_PATHS:-600}" "${SPONZA_REF_PATHS:-4800}" --order 2 --max-edge 1 --voxel 1 \
+    --sun 0.35,1,0.25,6,5.6,5 --sky 0.25,0.35,0.55
+else
+  echo "leave_out.sh: $sponza not found: Sponza left out"
+fi
+
+/usr/bin/python3 - "$out" <<'PY' > docs/bench-leave-out.md
+import json, os, platform, subprocess, sys
+out = sys.argv[1]
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
+load = lambda p: json.load(open(os.path.join(out, p)))
+day = subprocess.run(["date", "-u", "+%Y-%m-%d"], capture_output=True, text=True).stdout.strip()
+print("# Leaving out bands: bytes and error (bench/leave_out.sh)\n")
+print(f"`bash bench/leave_out.sh` on {os.cpu_count()} cores of {cpu}, {day}. Each case is baked twice from the same seed and "
+      "light paths: *uniform* is `--bands all --ply-layout dense` (the files of before), *leave-out* the defaults "
+      "(`--bands significant`, sparse PLY), so that they differ by the rule alone; both against one long reference "
+      "(`--bands all`, another seed). Errors are per point, relative L2 over directions, from the files "
+      "(scripts/point_errors.py, scripts/probe_errors.py), not less the reference's own noise (the same for both; its "
+      "estimated error is in the last column). Bake seconds are the leave-out bake's against the uniform one's.\n")
+print("| case | file | uniform bytes | leave-out bytes | smaller by | coefficients stored | uniform median / p95 error | leave-out median / p95 error | bake s (uniform, leave-out) | reference's estimated error |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+cases = [l.split() for l in open(os.path.join(out, "cases.txt"))]
+for c in cases:
+    name, paths, ref_paths, args = c[0], c[1], c[2], " ".join(c[3:])
+    ref, uni, lo = load(f"{name}-ref.json"), load(f"{name}-uniform.json"), load(f"{name}-leave-out.json")
+    for what, ext, key in (("vertices", "ply", "vertex"), ("probes", "vdb", "probe")):
+        u = os.path.getsize(os.path.join(out, f"{name}-uniform.{ext}"))
+        o = os.path.getsize(os.path.join(out, f"{name}-leave-out.{ext}"))
+        share = lo["bands"][what]["stored_share"]
+        eu, eo = load(f"{name}-uniform.{key}-error.json"), load(f"{name}-leave-out.{key}-error.json")
+        own = ref["vertex_estimated_relative_error"] if what == "vertices" else ref["probes"]["estimated_relative_error"]
+        print(f"| {name} | {what} (.{ext}) | {u:,} | {o:,} | {u / o:.2f}x | {100 * share:.1f}% "
+              f"| {100 * eu['median']:.2f}% / {100 * eu['p95']:.2f}% | {100 * eo['median']:.2f}% / {100 * eo['p95']:.2f}% "
+              f"| {uni['seconds']:.1f}, {lo['seconds']:.1f} | {100 * own:.2f}% |")
+print()
+for c in cases:
+    name, paths, ref_paths, args = c[0], c[1], c[2], " ".join(c[3:])
+    b = load(f"{name}-leave-out.json")["bands"]
+    print(f"- {name}: `{args}`, {paths} paths ({ref_paths} for the reference); points by the highest band stored: "
+          f"vertices {b['vertices']['points_by_max_band']}, probes {b['probes']['points_by_max_band']}.")
+PY
+echo "wrote docs/bench-leave-out.md"

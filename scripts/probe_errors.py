@@ -1,0 +1,67 @@
+#!/usr/bin/python3
+"""Where a probe volume's error is: per-probe true error of a baked .vdb against a reference .vdb.
+
+    /usr/bin/python3 scripts/probe_errors.py REFERENCE.vdb BAKE.vdb [--json]
+
+Both files must hold probes of the same voxel size (the same scene and --voxel); probes are matched
+by voxel, over those active in both files' sh_0. Per probe, the relative squared error
+sum_kc (x - r)^2 / (sum_kc r^2 + eps), eps 1e-4 of the median of sum_kc r^2 over lit probes
+(docs/ERROR.md's floor), over the bands of the lower of the two orders, a coefficient that a probe
+does not store (inactive in its sh_k) counting as 0. Prints, over lit probes, the relative MSE, the
+median, 95th and 99th percentile relative error; --json prints them as one JSON object. Needs
+Debian's python3-openvdb (importable by /usr/bin/python3 only).
+"""
+import argparse
+import json
+
+import numpy as np
+import pyopenvdb as vdb
+
+
+def read(path):
+    grids, meta = vdb.readAll(path)
+    g = {x.name: x for x in grids}
+    order = int(meta["sh_order"])
+    coords = []
+    acc0 = g["sh_0"].getConstAccessor()
+    lo, hi = g["sh_0"].evalActiveVoxelBoundingBox()
+    for i in range(lo[0], hi[0] + 1):
+        for j in range(lo[1], hi[1] + 1):
+            for k in range(lo[2], hi[2] + 1):
+                if acc0.isValueOn((i, j, k)):
+                    coords.append((i, j, k))
+    c = np.zeros((len(coords), (order + 1) ** 2, 3))
+    for kk in range((order + 1) ** 2):
+        acc = g[f"sh_{kk}"].getConstAccessor()
+        for p, ijk in enumerate(coords):
+            if acc.isValueOn(ijk):
+                c[p, kk] = acc.getValue(ijk)
+    return order, dict(zip(coords, range(len(coords)))), c
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("reference")
+    ap.add_argument("bake")
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args()
+    ro, rindex, rc = read(a.reference)
+    bo, bindex, bc = read(a.bake)
+    nk = (min(ro, bo) + 1) ** 2
+    both = [ijk for ijk in bindex if ijk in rindex]
+    r = np.array([rc[rindex[ijk], :nk] for ijk in both]).reshape(len(both), -1)
+    x = np.array([bc[bindex[ijk], :nk] for ijk in both]).reshape(len(both), -1)
+    num, den = ((x - r) ** 2).sum(1), (r ** 2).sum(1)
+    lit = den > 1e-14 * den.max()
+    e2 = num[lit] / (den[lit] + 1e-4 * np.median(den[lit]))
+    out = {"probes": int(lit.sum()), "rel_mse": float(e2.mean()), "median": float(np.sqrt(np.median(e2))),
+           "p95": float(np.sqrt(np.quantile(e2, 0.95))), "p99": float(np.sqrt(np.quantile(e2, 0.99)))}
+    if a.json:
+        print(json.dumps(out))
+    else:
+        print(f"{out['probes']} lit probes: relMSE {out['rel_mse']:.3g}, median relative error {100 * out['median']:.2f}%, "
+              f"95th percentile {100 * out['p95']:.2f}%, 99th {100 * out['p99']:.2f}%")
+
+
+if __name__ == "__main__":
+    main()
