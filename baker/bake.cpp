@@ -707,7 +707,7 @@ ShVolume make_sh_volume(const SamplePoints& points, const ProbeSet& probes, cons
     v.coords.push_back(probes.coord[p]);
     const size_t first = points.slot(i, 0, 0, 0);  // a probe's slots are contiguous, k * 3 + c
     const int kept = significance ? probe_significant_order(points.order, std::span(result.mean).subspan(first, size_t(nk) * 3),
-                                                            std::span(result.std_error).subspan(first, size_t(nk) * 3))
+                                                            std::span(result.std_error).subspan(first, size_t(nk) * 3), result.stats.batches)
                                   : points.order;
     for (int k = 0; k < nk; ++k)
       for (int c = 0; c < 3; ++c) v.coeffs.push_back(k < sh_count(kept) ? static_cast<float>(result.mean[points.slot(i, 0, k, c)]) : 0.0f);

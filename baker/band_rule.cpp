@@ -33,8 +33,8 @@ std::string band_rule_sentence(BandRule rule) {
     case BandRule::All: return "all: every point at sh_order (Lambertian vertices band 0, whose upper bands are zero)";
     case BandRule::Material: return "material: " + material + ", probes every band";
     case BandRule::Significant:
-      return "significant: " + material + "; probes up to their highest band with a coefficient beyond z standard errors of its batch means, z two-sided "
-             "at " + format_double(100 * kBandSignificanceAlpha) + "% over the band's coefficients (Bonferroni)";
+      return "significant: " + material + "; probes up to their highest band with a coefficient beyond t standard errors of its batch means, t Student's "
+             "two-sided at " + format_double(100 * kBandSignificanceAlpha) + "% over the band's coefficients (Bonferroni)";
   }
   return "";
 }
@@ -74,11 +74,22 @@ double normal_quantile(double p) {
   return x;
 }
 
-int probe_significant_order(int order, std::span<const double> mean, std::span<const double> se, double alpha) {
+double student_t_quantile(double p, double nu) {
+  const double z = normal_quantile(p), z2 = z * z;
+  const double g1 = (z2 + 1) * z / 4;
+  const double g2 = ((5 * z2 + 16) * z2 + 3) * z / 96;
+  const double g3 = (((3 * z2 + 19) * z2 + 17) * z2 - 15) * z / 384;
+  const double g4 = ((((79 * z2 + 776) * z2 + 1482) * z2 - 1920) * z2 - 945) * z / 92160;
+  return z + g1 / nu + g2 / (nu * nu) + g3 / (nu * nu * nu) + g4 / (nu * nu * nu * nu);
+}
+
+int probe_significant_order(int order, std::span<const double> mean, std::span<const double> se, uint64_t batches, double alpha) {
+  if (batches < kMinBatchesForBandTest) return order;
   int highest = 0;
   for (int l = 1; l <= order; ++l) {
     const int count = 3 * (2 * l + 1);
-    const double z = normal_quantile(1 - alpha / (2.0 * count));  // two-sided, Bonferroni over the band's coefficients
+    // Two-sided, Bonferroni over the band's coefficients, Student's t of the batch means.
+    const double z = student_t_quantile(1 - alpha / (2.0 * count), double(batches - 1));
     bool significant = false;
     for (int k = l * l; k < (l + 1) * (l + 1) && !significant; ++k)
       for (int c = 0; c < 3; ++c) {

@@ -14,6 +14,7 @@
 //     set to zero (probe_significant_order).
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 
@@ -29,7 +30,8 @@ enum class BandRule {
 
 /// Relative L2 truncation error of a Phong lobe that BandRule::Material accepts (DESIGN.md's "1%").
 inline constexpr double kPhongTruncationTolerance = 0.01;
-/// One-sided false-alarm rate of the test that keeps a probe's band (probe_significant_order).
+/// The rate at which the test of probe_significant_order keeps a band that is all noise (two-sided,
+/// per band).
 inline constexpr double kBandSignificanceAlpha = 0.01;
 
 /// "all", "material", "significant"; throws std::invalid_argument on anything else.
@@ -41,22 +43,35 @@ std::string band_rule_sentence(BandRule rule);
 /// The highest band a surface point of material m keeps at file order `order`.
 int material_order(const Reflectance& m, int order, BandRule rule);
 
+/// Fewest batch means whose spread probe_significant_order trusts; with fewer a probe keeps every band.
+inline constexpr uint64_t kMinBatchesForBandTest = 16;
+
 /// The highest band of a probe that stands out of noise. Band l is significant if any of its
-/// 3 (2l + 1) coefficients (2l + 1 per channel) lies more than z standard errors from zero, with
-/// z the two-sided normal quantile at alpha / (3 (2l + 1)) (Bonferroni): if the whole band were zero,
+/// 3 (2l + 1) coefficients (2l + 1 per channel) lies more than t standard errors from zero, with
+/// t the two-sided quantile at alpha / (3 (2l + 1)) (Bonferroni) of Student's t with batches - 1
+/// degrees of freedom (a mean over its standard error from B batch means is t-distributed, not
+/// normal: with 64 batches the normal quantile at l = 8 would keep noise 2.2 times too often,
+/// with 8 batches far more). If the whole band were zero,
 /// the chance of a false keep is at most alpha, whatever the correlation between its coefficients
 /// (the three channels of a grey scene carry the same noise; a sum-of-squares test that takes
 /// them as independent kept a band at 22% of the probes of a constant field, against its 1%). The
 /// probe keeps bands 0..l*, l* the highest significant band (0 if none). A coefficient with se = 0
-/// and C != 0 (a bake of one batch has no standard errors) is significant. se is each mean's
-/// standard error from the batch means. Why alpha = 1%: a band dropped by error is one whose
-/// coefficients all lie within about 3.4 (l = 2) to 3.7 (l = 8) standard errors of zero; one kept
-/// by error costs only its noise, at 1% of the probes' bands in a field that has none.
+/// and C != 0 is significant; with fewer than kMinBatchesForBandTest batches every band is kept.
+/// Why alpha = 1%: a band dropped by error is one whose coefficients all lie within about 3.5 (l = 2)
+/// to 3.9 (l = 8, 64 batches) standard errors of zero; one kept by error costs only its noise, at
+/// 1% of the probes' bands in a field that has none.
 /// `mean` and `se` hold (order + 1)^2 x 3 values, coefficient-major (k * 3 + c).
-int probe_significant_order(int order, std::span<const double> mean, std::span<const double> se,
+int probe_significant_order(int order, std::span<const double> mean, std::span<const double> se, uint64_t batches,
                             double alpha = kBandSignificanceAlpha);
 
 /// The standard normal quantile of p in (0, 1).
 double normal_quantile(double p);
+
+/// The quantile of p of Student's t with nu degrees of freedom, by the Cornish-Fisher expansion
+/// about the normal quantile z (Abramowitz and Stegun 26.7.5, four terms in 1/nu). Against scipy's
+/// exact quantiles at the band test's rates (1 - 0.01 / (6l + 3), l = 1 to 16): within 0.02% for
+/// nu >= 15 (hence kMinBatchesForBandTest), low by 0.1% to 0.4% at nu = 7 and by 1% to 4% at nu = 4
+/// (Bands.StudentQuantileMatchesTheTables).
+double student_t_quantile(double p, double nu);
 
 }  // namespace shbake

@@ -59,7 +59,7 @@ DeringStats dering_and_write(const DeringCommandOptions& o, bool ply) {
           const fs::path rel = fs::relative(in_dir / t, out_dir, ec);
           t = ec || rel.empty() ? (in_dir / t).lexically_normal().string() : rel.generic_string();
         }
-    write_sh_ply(o.out_path, mesh);
+    write_sh_ply(o.out_path, mesh, mesh.layout);
     return stats;
   }
   ShVolume volume = read_sh_vdb(o.in_path);

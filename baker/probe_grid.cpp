@@ -99,6 +99,12 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   ProbeSet set;
   set.voxel = params.voxel;
   set.clearance = params.clearance_fraction * params.voxel;
+  // A bound that is a whole number of voxels in decimal is rarely one in binary, and the OBJ's
+  // coordinates arrive as float (1e-4f / 2.5e-5 = 3.9999999): round to the nearest index when
+  // within a few float roundings of it.
+  constexpr double kIndexTolerance = 1e-5;
+  auto first_index = [&](double x) { return static_cast<int64_t>(std::ceil(x / params.voxel - kIndexTolerance)); };
+  auto last_index = [&](double x) { return static_cast<int64_t>(std::floor(x / params.voxel + kIndexTolerance)); };
   std::array<int64_t, 3> lo{}, hi{};
   double count = 1;
   // With regions, the candidates' index box shrinks to the scene's bounds met with the regions' hull.
@@ -113,12 +119,8 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
     box.hi = glm::min(box.hi, hull.hi);
   }
   for (int a = 0; a < 3; ++a) {
-    // A bound that is a whole number of voxels in decimal is rarely one in binary, and the OBJ's
-    // coordinates arrive as float (1e-4f / 2.5e-5 = 3.9999999): round to the nearest index when
-    // within a few float roundings of it.
-    constexpr double kIndexTolerance = 1e-5;
-    lo[a] = static_cast<int64_t>(std::ceil(box.lo[a] / params.voxel - kIndexTolerance));
-    hi[a] = static_cast<int64_t>(std::floor(box.hi[a] / params.voxel + kIndexTolerance));
+    lo[a] = first_index(box.lo[a]);
+    hi[a] = last_index(box.hi[a]);
     count *= double(std::max<int64_t>(0, hi[a] - lo[a] + 1));
   }
   if (count > double(1 << 27))
@@ -127,16 +129,26 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   const std::vector<Vec3> dirs = fibonacci_directions(size_t(params.test_rays));
   const int64_t nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1, nz = hi[2] - lo[2] + 1;
   const size_t total = count > 0 ? size_t(nx * ny * nz) : 0;
-  auto centre = [&](size_t idx) {
-    const int64_t i = lo[0] + int64_t(idx) % nx, j = lo[1] + (int64_t(idx) / nx) % ny, k = lo[2] + int64_t(idx) / (nx * ny);
-    return params.voxel * Vec3(double(i), double(j), double(k));
+  auto index_of = [&](size_t idx) {
+    return std::array<int64_t, 3>{lo[0] + int64_t(idx) % nx, lo[1] + (int64_t(idx) / nx) % ny, lo[2] + int64_t(idx) / (nx * ny)};
   };
+  auto centre = [&](size_t idx) {
+    const auto c = index_of(idx);
+    return params.voxel * Vec3(double(c[0]), double(c[1]), double(c[2]));
+  };
+  // A region holds the voxel centres from its lower bound to its upper one, both included, with the
+  // same rounding as the scene's bounds (in index space, so that 0.3 holds 0.1 * 3 either way).
+  std::vector<std::array<int64_t, 6>> region_index;
+  for (const Bounds& r : params.regions)
+    region_index.push_back({first_index(r.lo.x), first_index(r.lo.y), first_index(r.lo.z), last_index(r.hi.x), last_index(r.hi.y), last_index(r.hi.z)});
   std::vector<size_t> candidates;  // voxel indices inside a region (all of them without regions)
   for (size_t idx = 0; idx < total; ++idx) {
-    const Vec3 c = centre(idx);
-    bool inside = params.regions.empty();
-    for (size_t r = 0; r < params.regions.size() && !inside; ++r)
-      inside = glm::all(glm::greaterThanEqual(c, params.regions[r].lo)) && glm::all(glm::lessThanEqual(c, params.regions[r].hi));
+    const auto c = index_of(idx);
+    bool inside = region_index.empty();
+    for (size_t r = 0; r < region_index.size() && !inside; ++r) {
+      const auto& b = region_index[r];
+      inside = c[0] >= b[0] && c[1] >= b[1] && c[2] >= b[2] && c[0] <= b[3] && c[1] <= b[4] && c[2] <= b[5];
+    }
     if (inside) candidates.push_back(idx);
   }
   std::vector<Probe> probes(candidates.size());

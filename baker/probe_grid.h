@@ -25,8 +25,9 @@ struct ProbeParams {
   /// Keep a probe whose test rays all leave the scene (it sees the sun or the sky); without
   /// lights at infinity it would see nothing and is left out.
   bool keep_open = false;
-  /// Boxes (world units) to place probes in: only voxel centres inside one of them, and inside the
-  /// scene's bounds, are candidates (e.g. the playable part of a level). Empty: the whole scene.
+  /// Boxes (world units) to place probes in: only voxel centres inside one of them (bounds
+  /// included, to within 1e-5 voxel), and inside the scene's bounds, are candidates (e.g. the
+  /// playable part of a level). Empty: the whole scene.
   std::vector<Bounds> regions;
 };
 

@@ -151,7 +151,10 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
     if (job.dering) dering_output(volume.order, volume.coeffs, volume.probe_count(), volume.metadata);
     out.probe_bands = count_bands(volume.order, volume.probe_count(), [&](size_t p) { return probe_max_band(volume, p); });
   }
-  if (job.vertices) out.vertex_bands = count_bands(out.mesh.order, out.mesh.vertex_count(), [&](size_t v) { return vertex_max_band(out.mesh, v); });
+  if (job.vertices) {
+    out.vertex_bands = count_bands(out.mesh.order, out.mesh.vertex_count(), [&](size_t v) { return vertex_max_band(out.mesh, v); });
+    if (job.ply_layout == PlyLayout::Dense) out.vertex_bands.stored_coefficients = out.vertex_bands.dense_coefficients;  // the file holds them all
+  }
 }
 
 /// Checks that can be made before loading anything.

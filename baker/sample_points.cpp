@@ -63,11 +63,13 @@ SamplePoints build_surface_points(const Scene& scene, int order, BandRule rule) 
   pts.sides.resize(n);
   pts.offset.resize(n);
   size_t slot = 0;
+  std::vector<uint32_t> material_count(scene.materials.size());  // coefficients each material keeps
+  for (size_t m = 0; m < scene.materials.size(); ++m) material_count[m] = uint32_t(sh_count(material_order(scene.materials[m], order, rule)));
   for (size_t i = 0; i < n; ++i) {
     pts.sample_position[i] = pts.position[i];
     const Material& m = scene.materials[pts.material[i]];
     pts.kind[i] = m.mirror ? SampleKind::Mirror : SampleKind::Outgoing;
-    pts.coeff_count[i] = uint32_t(sh_count(material_order(m, order, rule)));  // Lambertian: band 0 only
+    pts.coeff_count[i] = material_count[pts.material[i]];  // Lambertian: band 0 only
     pts.sides[i] = m.mirror ? 1 : 2;
     pts.offset[i] = slot;
     slot += size_t(pts.sides[i]) * pts.coeff_count[i] * 3;

@@ -328,6 +328,8 @@ class PlyReader {
         std::find_if(elements_.begin(), elements_.end(), [](const Element& e) { return e.name == "vertex"; });
     if (vertex_element == elements_.end())
       throw InputError(path_, "no 'element vertex' in the header (expected element vertex, then element face)");
+    for (auto e = std::next(vertex_element); e != elements_.end(); ++e)
+      if (e->name == "vertex") throw InputError(path_, e->line, "a second element vertex (expected one)");
     for (auto e = elements_.begin(); e != vertex_element; ++e) {
       if (e->name == "face") throw InputError(path_, e->line, "element face comes before element vertex (expected the vertices first)");
       if (band_of_element(*e) > 0) throw InputError(path_, e->line, "element " + e->name + " comes before element vertex (expected the vertices first)");
@@ -391,7 +393,7 @@ class PlyReader {
       if (s >= 0 && size_t(s) < seen.size()) seen[size_t(s)] = true;
     const bool rows = std::any_of(elements_.begin(), elements_.end(), [](const Element& e) { return e.name.rfind("sh_order_", 0) == 0; });
     for (size_t s = 0; s < seen.size(); ++s)
-      if (!seen[s] && s >= 6 && rows)
+      if (!seen[s] && s >= 6 && rows && !sparse)
         throw InputError(path_, "element sh_order_<l> rows in a file whose vertices have no sh_max_band property (expected uchar sh_max_band)");
       else if (!seen[s])
         throw InputError(path_, s < 6 ? "vertex lacks position or normal properties"
@@ -426,9 +428,13 @@ class PlyReader {
     mesh_.kinds.assign(e.count, 0);
     mesh_.rel_errors.assign(e.count, 0.0f);
     if (std::find(slot.begin(), slot.end(), kDiffuseSlot) != slot.end()) mesh_.diffuse.assign(3 * e.count, 0.0f);
+    max_band_.clear();
+    row_seen_.clear();
+    mesh_.layout = PlyLayout::Dense;
     if (std::find(slot.begin(), slot.end(), kMaxBandSlot) != slot.end()) {
       max_band_.assign(e.count, 0);
       row_seen_.assign(e.count, 0);
+      mesh_.layout = PlyLayout::Sparse;
     }
     std::vector<char> buf(row);
     for (size_t v = 0; v < e.count; ++v) {
@@ -584,8 +590,8 @@ class PlyReader {
         off += type_size(e.props[i].type);
       }
       const double vd = values[size_t(vertex_prop)];
-      if (!(vd >= 0 && vd < double(mesh_.vertex_count())))
-        throw InputError(path_, "element " + e.name + " row " + std::to_string(r) + ": vertex index out of range");
+      if (!(vd >= 0 && vd < double(max_band_.size()) && vd == std::floor(vd)))
+        throw InputError(path_, "element " + e.name + " row " + std::to_string(r) + ": vertex index out of range or not an integer");
       const size_t v = size_t(vd);
       if (max_band_[v] != l)
         throw InputError(path_, "element " + e.name + " row " + std::to_string(r) + ": vertex " + std::to_string(v) + " has sh_max_band " +

@@ -67,6 +67,8 @@ struct ShMesh {
   std::vector<int32_t> face_texture;
   std::vector<std::string> texture_files;
   bool textured() const { return !face_uv.empty(); }
+  /// The layout the file was read in (a tool that rewrites it keeps it).
+  PlyLayout layout = PlyLayout::Sparse;
   /// Comment metadata other than shbake_format and sh_order, in file order.
   std::vector<std::pair<std::string, std::string>> metadata;
 

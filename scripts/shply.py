@@ -81,6 +81,14 @@ def read_sh_ply(path):
                 if "texcoord" in face:
                     face_uv.append(face["texcoord"])
                     face_texture.append(face.get("texnumber", -1))
+        else:  # an element of no interest: read past its rows (lists included)
+            for i in range(count):
+                for p in props:
+                    if p[0] == "list":
+                        n = struct.unpack_from("<" + _TYPES[p[1]], data, off)[0]
+                        off += struct.calcsize(_TYPES[p[1]]) + n * struct.calcsize(_TYPES[p[2]])
+                    else:
+                        off += struct.calcsize(_TYPES[p[0]])
     return {"order": order, "meta": meta, "vertices": verts, "faces": faces, "face_uv": face_uv,
             "face_texture": face_texture, "texture_files": texture_files}
 

@@ -101,6 +101,20 @@ TEST(Bands, PhongKeepsTheLowestOrderWithinOnePercentOfItsLobe) {
   EXPECT_EQ(phong_bands_needed(100.0, 8), 8);  // capped at the bake's order
 }
 
+// The quantiles the band test uses, against printed tables (normal; Student's t, e.g. Abramowitz
+// and Stegun table 26.10) and, in the far tail at 15 degrees of freedom, scipy 1.10.1's t.ppf.
+TEST(Bands, StudentQuantileMatchesTheTables) {
+  EXPECT_NEAR(normal_quantile(0.975), 1.959964, 1e-6);
+  EXPECT_NEAR(normal_quantile(0.9999), 3.719016, 1e-6);
+  EXPECT_NEAR(normal_quantile(0.01), -2.326348, 1e-6);
+  struct Row {
+    double p, nu, t;
+  };
+  for (const Row r : {Row{0.975, 5, 2.5706}, Row{0.995, 10, 3.1693}, Row{0.999, 20, 3.5518}, Row{0.9995, 30, 3.6460},
+                      Row{0.9995, 60, 3.4602}, Row{1 - 0.01 / 102, 15, 4.8901}})
+    EXPECT_NEAR(student_t_quantile(r.p, r.nu) / r.t, 1.0, 2e-4) << "p " << r.p << " nu " << r.nu;
+}
+
 // The glossy box at order 16: Lambertian (red) vertices store band 0, the Phong walls (Ns 20) the
 // bands of their exponent, the mirror every band; what a Phong vertex keeps is bit for bit what
 // the same bake with every band gives (the dropped bands were never accumulated, and no other
@@ -199,7 +213,7 @@ TEST(Bands, ProbesKeepTheBandsWellAboveTheirNoise) {
     const size_t i = b.points->surface_count + p;
     const int kept = probe_max_band(v, p);
     for (int l = 1; l <= order; ++l) {
-      const double z = normal_quantile(1 - kBandSignificanceAlpha / (2.0 * 3 * (2 * l + 1)));
+      const double z = student_t_quantile(1 - kBandSignificanceAlpha / (2.0 * 3 * (2 * l + 1)), double(b.result.stats.batches - 1));
       double strongest = 0;
       for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
         const double se = b.result.std_error[b.points->slot(i, 0, k, 0)];

@@ -240,6 +240,7 @@ TEST(Ply, BadSparseFilesGiveClearMessages) {
   EXPECT_NE(with("element sh_order_1 1\nproperty uint vertex\n", "element sh_order_1 1\nproperty uint vertez\n").find("has no property 'vertex'"),
             std::string::npos);
   EXPECT_NE(with("property uchar sh_max_band\n", "property uchar sh_max_bond\n").find("whose vertices have no sh_max_band"), std::string::npos);
+  EXPECT_NE(with("element sh_order_1 1\n", "element vertex 1\n").find("a second element vertex"), std::string::npos);
   {
     // The row of element sh_order_1 names vertex 1; point it at vertex 0 (band 0), then at 9.
     std::string t = good;

@@ -46,15 +46,21 @@ TEST(Probes, FurnaceWithSolidCube) {
   BakeParams params;
   params.order = 2;
   // Measured at 100k paths: median C_0 deviation 0.26%, worst 1.45% (probes moved to 0.026 from a
-  // wall, where the near field is hardest); 250k paths bring the worst under the 1% bound.
+  // wall, where the near field is hardest); 250k paths bring the worst under the 1% bound (over the
+  // octant below, 208 probes: worst 0.55%).
   params.paths = 250000;
   params.seed = 9;
   test::BakeSpec spec;
   spec.vertices = false;
   spec.voxel = 0.1;
+  // The box and its central cube share the cube's 48 symmetries, so the octant x, y, z <= 0.5 holds
+  // a probe of every kind the whole grid has (beside a wall, an edge, a corner of the box, a face,
+  // an edge, a corner of the cube, and the cube's own inside); baking it alone takes an eighth of
+  // the time (CI).
+  spec.probe_regions = {Bounds{Vec3(-1.0), Vec3(0.5 + 1e-6)}};
   test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-cube-050.obj", spec, params);
   const ShVolume& v = b.volume;
-  ASSERT_GT(v.probe_count(), 500u);
+  ASSERT_GT(v.probe_count(), 60u);
   const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) * 2.0;
   const int nk = v.coeff_count();
   const double z = test::sidak_z(kFamilyAlpha, v.probe_count() * nk * 3);
@@ -295,12 +301,17 @@ TEST(Probes, RegionsKeepTheWholeGridsProbesInsideThem) {
   const ProbeSet all = place_probes(scene, tracer, pp);
   pp.regions = {Bounds{Vec3(0.05, 0.05, 0.05), Vec3(0.42, 0.33, 0.95)}, Bounds{Vec3(0.6, 0.6, 0.6), Vec3(0.9, 2.0, 0.7)}};
   const ProbeSet some = place_probes(scene, tracer, pp);
+  // The second box's bounds 0.6 and 0.7 are voxel centres (0.1 * 7 is 0.7000000000000001 in
+  // binary): both are inside, by index. The boxes' index ranges, written out.
+  const int range[2][6] = {{1, 1, 1, 4, 3, 9}, {6, 6, 6, 9, 20, 7}};
+  bool saw_upper_centre = false;
   size_t inside = 0;
   for (size_t p = 0; p < all.coord.size(); ++p) {
-    const Vec3 c = 0.1 * Vec3(all.coord[p][0], all.coord[p][1], all.coord[p][2]);
+    const auto& c = all.coord[p];
     bool in = false;
-    for (const Bounds& r : pp.regions) in = in || (glm::all(glm::greaterThanEqual(c, r.lo)) && glm::all(glm::lessThanEqual(c, r.hi)));
+    for (const auto& r : range) in = in || (c[0] >= r[0] && c[1] >= r[1] && c[2] >= r[2] && c[0] <= r[3] && c[1] <= r[4] && c[2] <= r[5]);
     if (!in) continue;
+    saw_upper_centre = saw_upper_centre || c[2] == 7;
     ASSERT_LT(inside, some.coord.size());
     EXPECT_EQ(some.coord[inside], all.coord[p]);
     EXPECT_EQ(some.position[inside], all.position[p]);
@@ -308,6 +319,7 @@ TEST(Probes, RegionsKeepTheWholeGridsProbesInsideThem) {
     ++inside;
   }
   EXPECT_EQ(inside, some.coord.size());
+  EXPECT_TRUE(saw_upper_centre);
   EXPECT_GT(inside, 20u);
   EXPECT_LT(some.candidates, all.candidates / 4);
 }
