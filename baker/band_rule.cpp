@@ -26,15 +26,15 @@ std::string band_rule_name(BandRule rule) {
 }
 
 std::string band_rule_sentence(BandRule rule) {
-  const std::string material = "Lambertian vertices band 0, Phong vertices the lowest order within " +
-                               format_double(100 * kPhongTruncationTolerance) +
-                               "% L2 of their lobe, mirror vertices every band";
+  // Short: the .vdb carries it on every grid (a sentence of 200 characters cost 20 KB on 150 grids).
+  // docs/LEAVE-OUT.md and the report's bands.definition have the rule in full.
+  const std::string phong = "Phong vertices to " + format_double(100 * kPhongTruncationTolerance) + "% L2 of their lobe";
   switch (rule) {
-    case BandRule::All: return "all: every point at sh_order (Lambertian vertices band 0, whose upper bands are zero)";
-    case BandRule::Material: return "material: " + material + ", probes every band";
+    case BandRule::All: return "all: every point to sh_order";
+    case BandRule::Material: return "material: " + phong + " (docs/LEAVE-OUT.md)";
     case BandRule::Significant:
-      return "significant: " + material + "; probes up to their highest band with a coefficient beyond t standard errors of its batch means, t Student's "
-             "two-sided at " + format_double(100 * kBandSignificanceAlpha) + "% over the band's coefficients (Bonferroni)";
+      return "significant: " + phong + ", probes to their highest band above noise at " + format_double(100 * kBandSignificanceAlpha) +
+             "% (docs/LEAVE-OUT.md)";
   }
   return "";
 }
