@@ -308,8 +308,12 @@ void print_summary(const BakeJob& job, const BakeOutcome& o) {
     std::string by;
     for (size_t l = 0; l < b.points_by_max_band.size(); ++l)
       if (b.points_by_max_band[l] > 0) by += (by.empty() ? "" : ", ") + std::to_string(b.points_by_max_band[l]) + " to band " + std::to_string(l);
-    std::fprintf(stderr, "shbake: bands: %s store %.1f%% of the dense coefficients (%s)\n", what,
-                 b.dense_coefficients > 0 ? 100.0 * double(b.stored_coefficients) / double(b.dense_coefficients) : 100.0, by.c_str());
+    const std::string bytes = b.dense_file_bytes > 0 && b.file_bytes > 0
+                                  ? "; " + std::to_string(b.file_bytes) + " bytes, " + std::to_string(b.dense_file_bytes) + " in the dense layout"
+                                  : "";
+    std::fprintf(stderr, "shbake: bands: %s store %.1f%% of the dense coefficients (%s)%s\n", what,
+                 b.dense_coefficients > 0 ? 100.0 * double(b.stored_coefficients) / double(b.dense_coefficients) : 100.0, by.c_str(),
+                 bytes.c_str());
   };
   if (job.vertices) band_line("vertices", o.vertex_bands);
   if (job.probes) band_line("probes", o.probe_bands);

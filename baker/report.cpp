@@ -162,6 +162,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
     if (job.vertices) {
       b["vertices"] = band_counts_json(o.vertex_bands);
       b["vertices"]["ply_layout"] = job.ply_layout == PlyLayout::Sparse ? "sparse" : "dense";
+      b["vertices"]["dense_file_bytes"] = o.vertex_bands.dense_file_bytes;
     }
     if (job.probes) b["probes"] = band_counts_json(o.probe_bands);
     r["bands"] = b;

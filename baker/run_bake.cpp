@@ -154,6 +154,7 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
   if (job.vertices) {
     out.vertex_bands = count_bands(out.mesh.order, out.mesh.vertex_count(), [&](size_t v) { return vertex_max_band(out.mesh, v); });
     if (job.ply_layout == PlyLayout::Dense) out.vertex_bands.stored_coefficients = out.vertex_bands.dense_coefficients;  // the file holds them all
+    out.vertex_bands.dense_file_bytes = sh_ply_bytes(out.mesh, PlyLayout::Dense);
   }
 }
 

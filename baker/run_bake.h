@@ -93,6 +93,7 @@ struct BandCounts {
   std::vector<uint64_t> points_by_max_band;  // index l = 0..order
   uint64_t stored_coefficients = 0, dense_coefficients = 0;
   uint64_t file_bytes = 0;  // of the file written (0: none written)
+  uint64_t dense_file_bytes = 0;  // vertices: the same bake's .ply in the dense layout (sh_ply_bytes)
 };
 
 struct BakeOutcome {

@@ -35,6 +35,7 @@ void check_finite(const std::string& path, const char* what, size_t index, float
 
 }  // namespace
 
+
 int vertex_max_band(const ShMesh& mesh, size_t v) {
   const int nk = mesh.coeff_count();
   const float* c = &mesh.coeffs[v * size_t(nk) * 3];
@@ -43,46 +44,21 @@ int vertex_max_band(const ShMesh& mesh, size_t v) {
   return 0;
 }
 
-void write_sh_ply(const std::string& path, const ShMesh& mesh, PlyLayout layout) {
-  const size_t nv = mesh.vertex_count(), nk = mesh.coeff_count();
-  if (mesh.normals.size() != nv || mesh.coeffs.size() != nv * nk * 3 || mesh.kinds.size() != nv || mesh.rel_errors.size() != nv)
-    throw std::logic_error("write_sh_ply: inconsistent array sizes");
-  for (size_t v = 0; v < nv; ++v) {
-    for (int i = 0; i < 3; ++i) {
-      check_finite(path, "position", v, mesh.positions[v][i]);
-      check_finite(path, "normal", v, mesh.normals[v][i]);
-    }
-    for (size_t j = 0; j < nk * 3; ++j) check_finite(path, "SH coefficient", v, mesh.coeffs[v * nk * 3 + j]);
-    check_finite(path, "error estimate", v, mesh.rel_errors[v]);
-  }
-  for (const auto& f : mesh.faces)
-    for (int32_t i : f)
-      if (i < 0 || static_cast<size_t>(i) >= nv) throw std::logic_error("write_sh_ply: face index out of range");
-  const bool textured = mesh.textured();
-  if (textured) {
-    if (mesh.diffuse.size() != 3 * nv || mesh.face_uv.size() != mesh.faces.size() || mesh.face_texture.size() != mesh.faces.size())
-      throw std::logic_error("write_sh_ply: inconsistent texture array sizes");
-    for (size_t v = 0; v < nv; ++v)
-      for (int c = 0; c < 3; ++c) check_finite(path, "diffuse radiance", v, mesh.diffuse[3 * v + size_t(c)]);
-    for (int32_t t : mesh.face_texture)
-      if (t < -1 || t >= int32_t(mesh.texture_files.size())) throw std::logic_error("write_sh_ply: texnumber out of range");
-  }
+namespace {
 
-  const bool sparse = layout == PlyLayout::Sparse;
-  // The sparse layout: each vertex's highest nonzero band, and the vertices of each band l >= 1.
-  std::vector<uint8_t> max_band;
+/// The vertices of each band l >= 1 (by their highest nonzero band): the sparse layout's rows.
+std::vector<std::vector<uint32_t>> band_rows(const ShMesh& mesh) {
   std::vector<std::vector<uint32_t>> rows(size_t(mesh.order) + 1);
-  if (sparse) {
-    max_band.resize(nv);
-    for (size_t v = 0; v < nv; ++v) {
-      max_band[v] = static_cast<uint8_t>(vertex_max_band(mesh, v));
-      if (max_band[v] > 0) rows[max_band[v]].push_back(uint32_t(v));
-    }
-  }
-  const size_t stored_k = sparse ? 1 : nk;  // coefficients in the vertex element
+  for (size_t v = 0; v < mesh.vertex_count(); ++v)
+    if (const int l = vertex_max_band(mesh, v); l > 0) rows[size_t(l)].push_back(uint32_t(v));
+  return rows;
+}
 
-  AtomicFile file(path);
-  std::ostream& out = file.stream();
+/// The header of either layout, end_header included.
+std::string ply_header(const ShMesh& mesh, bool sparse, const std::vector<std::vector<uint32_t>>& rows) {
+  std::ostringstream out;
+  const size_t nv = mesh.vertex_count(), nk = mesh.coeff_count(), stored_k = sparse ? 1 : nk;
+  const bool textured = mesh.textured();
   out << "ply\nformat binary_little_endian 1.0\n";
   out << "comment shbake_format " << (sparse ? kShPlyVersion : kShPlyDenseVersion) << "\n";
   out << "comment sh_order " << mesh.order << "\n";
@@ -117,6 +93,58 @@ void write_sh_ply(const std::string& path, const ShMesh& mesh, PlyLayout layout)
     sh_properties(1, size_t(sh_count(l)));
   }
   out << "end_header\n";
+  return out.str();
+}
+
+}  // namespace
+
+uint64_t sh_ply_bytes(const ShMesh& mesh, PlyLayout layout) {
+  const bool sparse = layout == PlyLayout::Sparse, textured = mesh.textured();
+  const auto rows = sparse ? band_rows(mesh) : std::vector<std::vector<uint32_t>>(size_t(mesh.order) + 1);
+  const uint64_t nk = uint64_t(mesh.coeff_count()), stored_k = sparse ? 1 : nk;
+  uint64_t bytes = ply_header(mesh, sparse, rows).size();
+  bytes += mesh.vertex_count() * (6 * 4 + stored_k * 12 + 1 + 4 + (sparse ? 1 : 0) + (textured ? 12 : 0));
+  bytes += mesh.faces.size() * (1 + 3 * 4 + (textured ? 1 + 6 * 4 + 4 : 0));
+  for (size_t l = 1; l < rows.size(); ++l) bytes += rows[l].size() * (4 + (uint64_t(sh_count(int(l))) - 1) * 12);
+  return bytes;
+}
+
+void write_sh_ply(const std::string& path, const ShMesh& mesh, PlyLayout layout) {
+  const size_t nv = mesh.vertex_count(), nk = mesh.coeff_count();
+  if (mesh.normals.size() != nv || mesh.coeffs.size() != nv * nk * 3 || mesh.kinds.size() != nv || mesh.rel_errors.size() != nv)
+    throw std::logic_error("write_sh_ply: inconsistent array sizes");
+  for (size_t v = 0; v < nv; ++v) {
+    for (int i = 0; i < 3; ++i) {
+      check_finite(path, "position", v, mesh.positions[v][i]);
+      check_finite(path, "normal", v, mesh.normals[v][i]);
+    }
+    for (size_t j = 0; j < nk * 3; ++j) check_finite(path, "SH coefficient", v, mesh.coeffs[v * nk * 3 + j]);
+    check_finite(path, "error estimate", v, mesh.rel_errors[v]);
+  }
+  for (const auto& f : mesh.faces)
+    for (int32_t i : f)
+      if (i < 0 || static_cast<size_t>(i) >= nv) throw std::logic_error("write_sh_ply: face index out of range");
+  const bool textured = mesh.textured();
+  if (textured) {
+    if (mesh.diffuse.size() != 3 * nv || mesh.face_uv.size() != mesh.faces.size() || mesh.face_texture.size() != mesh.faces.size())
+      throw std::logic_error("write_sh_ply: inconsistent texture array sizes");
+    for (size_t v = 0; v < nv; ++v)
+      for (int c = 0; c < 3; ++c) check_finite(path, "diffuse radiance", v, mesh.diffuse[3 * v + size_t(c)]);
+    for (int32_t t : mesh.face_texture)
+      if (t < -1 || t >= int32_t(mesh.texture_files.size())) throw std::logic_error("write_sh_ply: texnumber out of range");
+  }
+
+  const bool sparse = layout == PlyLayout::Sparse;
+  // The sparse layout: each vertex's highest nonzero band, and the vertices of each band l >= 1.
+  const auto rows = sparse ? band_rows(mesh) : std::vector<std::vector<uint32_t>>(size_t(mesh.order) + 1);
+  std::vector<uint8_t> max_band(sparse ? nv : 0);
+  for (size_t l = 1; l < rows.size(); ++l)
+    for (uint32_t v : rows[l]) max_band[v] = uint8_t(l);
+  const size_t stored_k = sparse ? 1 : nk;  // coefficients in the vertex element
+
+  AtomicFile file(path);
+  std::ostream& out = file.stream();
+  out << ply_header(mesh, sparse, rows);
   for (size_t v = 0; v < nv; ++v) {
     for (int i = 0; i < 3; ++i) put(out, mesh.positions[v][i]);
     for (int i = 0; i < 3; ++i) put(out, mesh.normals[v][i]);

@@ -81,6 +81,10 @@ struct ShMesh {
 /// The highest band of vertex v holding a nonzero coefficient (0 if none): what the sparse layout stores.
 int vertex_max_band(const ShMesh& mesh, size_t v);
 
+/// The size in bytes of the file write_sh_ply would write for `mesh` in `layout`, without writing it
+/// (what a bake's report compares: the sparse file against the dense one of the same bake).
+uint64_t sh_ply_bytes(const ShMesh& mesh, PlyLayout layout);
+
 /// Writes atomically (temporary file plus rename). Throws InputError on I/O failure or on a
 /// non-finite value anywhere in the mesh: no writer lets NaN or Inf out.
 void write_sh_ply(const std::string& path, const ShMesh& mesh, PlyLayout layout = PlyLayout::Sparse);

@@ -208,6 +208,21 @@ TEST(Ply, SparseLayoutStoresEachVertexToItsHighestNonzeroBand) {
   const long body_difference = 4L * ((nk - 1) * 12 - 1) - (4 + 3 * 12) - (4 + (nk - 1) * 12);
   const long header_difference = long(header.size()) - long(file_text(dense).find("end_header"));
   EXPECT_EQ(long(dense_bytes) - long(sparse_bytes), body_difference - header_difference);
+  EXPECT_EQ(sh_ply_bytes(m, PlyLayout::Sparse), sparse_bytes);
+  EXPECT_EQ(sh_ply_bytes(m, PlyLayout::Dense), dense_bytes);
+  {
+    // With the texture layer: per-vertex diffuse, per-face coordinates and texture.
+    ShMesh t = m;
+    t.diffuse.assign(3 * t.vertex_count(), 0.5f);
+    t.face_uv.assign(t.faces.size(), {0.f, 0.f, 1.f, 0.f, 0.f, 1.f});
+    t.face_texture.assign(t.faces.size(), 0);
+    t.texture_files = {"checker.png"};
+    for (PlyLayout layout : {PlyLayout::Sparse, PlyLayout::Dense}) {
+      write_sh_ply(sparse, t, layout);
+      EXPECT_EQ(sh_ply_bytes(t, layout), std::filesystem::file_size(sparse));
+    }
+    write_sh_ply(sparse, m);
+  }
   for (const std::string& path : {sparse, dense}) {
     const ShMesh r = read_sh_ply(path);
     EXPECT_EQ(r.coeffs, m.coeffs) << path;
