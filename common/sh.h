@@ -35,6 +35,14 @@ inline constexpr double kY00 = 0.28209479177387814347;
 /// 2 sqrt(pi) = 1 / Y_00: the C_0 of a constant 1 (a constant radiance L has C_0 = 2 sqrt(pi) L).
 inline constexpr double kTwoSqrtPi = 3.5449077018110318;
 
+/// The highest band holding a nonzero coefficient of one point's `count` coefficients of RGB
+/// (rgb[3 k + c]); 0 if none: the band the files store a point up to (sh_ply.h, sh_vdb.h).
+inline int highest_nonzero_band(const float* rgb, int count) {
+  for (int k = count - 1; k > 0; --k)
+    if (rgb[3 * k] != 0 || rgb[3 * k + 1] != 0 || rgb[3 * k + 2] != 0) return sh_band(k);
+  return 0;
+}
+
 /// Evaluates every Y_k(w), k < (order + 1)^2, at the unit direction (x, y, z) into out.
 ///
 /// Method: the fully normalised associated Legendre functions divided by sin^m(theta),

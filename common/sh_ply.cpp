@@ -37,11 +37,7 @@ void check_finite(const std::string& path, const char* what, size_t index, float
 
 
 int vertex_max_band(const ShMesh& mesh, size_t v) {
-  const int nk = mesh.coeff_count();
-  const float* c = &mesh.coeffs[v * size_t(nk) * 3];
-  for (int k = nk - 1; k > 0; --k)
-    if (c[3 * k] != 0 || c[3 * k + 1] != 0 || c[3 * k + 2] != 0) return sh_band(k);
-  return 0;
+  return highest_nonzero_band(&mesh.coeffs[v * size_t(mesh.coeff_count()) * 3], mesh.coeff_count());
 }
 
 namespace {

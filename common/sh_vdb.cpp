@@ -48,11 +48,7 @@ std::string ShVolume::meta(const std::string& key, const std::string& fallback) 
 }
 
 int probe_max_band(const ShVolume& v, size_t p) {
-  const int nk = v.coeff_count();
-  const float* c = &v.coeffs[p * size_t(nk) * 3];
-  for (int k = nk - 1; k > 0; --k)
-    if (c[3 * k] != 0 || c[3 * k + 1] != 0 || c[3 * k + 2] != 0) return sh_band(k);
-  return 0;
+  return highest_nonzero_band(&v.coeffs[p * size_t(v.coeff_count()) * 3], v.coeff_count());
 }
 
 VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool compress) {
