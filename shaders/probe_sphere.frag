@@ -5,7 +5,6 @@ layout(binding = 0) uniform sampler3D probe_coeffs;
 uniform int display;
 uniform float error_scale;
 uniform ivec3 grid_size;
-uniform ivec2 tiles;
 
 in vec3 normal;
 flat in ivec3 cell;
@@ -27,7 +26,7 @@ void main() {
   vec3 L = vec3(0.0);
   for (int l = 0; l <= SH_ORDER; ++l)
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
-      ivec3 t = ivec3((k % tiles.x) * grid_size.x + cell.x, (k / tiles.x) * grid_size.y + cell.y, cell.z);
+      ivec3 t = ivec3((k % PROBE_TILES_X) * grid_size.x + cell.x, (k / PROBE_TILES_X) * grid_size.y + cell.y, cell.z);
       L += sh_window[l] * texelFetch(probe_coeffs, t, 0).rgb * Y[k];
     }
   color = vec4(L, 1.0);

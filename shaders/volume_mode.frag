@@ -17,7 +17,7 @@ layout(std430, binding = 4) readonly buffer PhongFactors { float phong_factors[]
 // Per face, its corners' texture coordinates (u0 v0 u1 v1 u2 v2), where the scene has textures.
 layout(std430, binding = 8) readonly buffer FaceUv { float face_uv[]; };
 
-layout(binding = 0) uniform sampler3D probe_coeffs;  // tiled: coefficient k in tile (k % tiles.x, k / tiles.x)
+layout(binding = 0) uniform sampler3D probe_coeffs;  // tiled: coefficient k in tile (k % PROBE_TILES_X, k / PROBE_TILES_X)
 layout(binding = 1) uniform sampler3D probe_info;    // xyz: offset of a moved probe, w: rel_error, -1 if invalid
 layout(binding = 2) uniform sampler3D probe_depth;   // rg: depth moments, texel (tx, ty) of the octahedral map in tile (tx, ty)
 uniform int vis_res;                                 // texels per side of the maps; 0: no depth moments
@@ -27,12 +27,11 @@ uniform int display;
 uniform float voxel;
 uniform ivec3 grid_min;
 uniform ivec3 grid_size;
-uniform ivec2 tiles;
 
 out vec4 color;
 
 vec3 probe_coefficient(ivec3 idx, int k) {
-  ivec3 t = ivec3((k % tiles.x) * grid_size.x + idx.x, (k / tiles.x) * grid_size.y + idx.y, idx.z);
+  ivec3 t = ivec3((k % PROBE_TILES_X) * grid_size.x + idx.x, (k / PROBE_TILES_X) * grid_size.y + idx.y, idx.z);
   return texelFetch(probe_coeffs, t, 0).rgb;
 }
 

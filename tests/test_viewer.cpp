@@ -770,17 +770,19 @@ TEST(Viewer, DynamicResolutionHoldsTheFrameTime) {
     scale = dyn.next(true);
     dyn.frame_done(cost(scale, kPerPixel));
   }
-  const double settled = std::sqrt((kTarget - kFixed) / kPerPixel);  // 0.558
+  // Moving frames aim at kAim of the target, to stay within it despite their scatter.
+  const double aim = shview::DynamicResolution::kAim * kTarget;
+  const double settled = std::sqrt((aim - kFixed) / kPerPixel);  // 0.528
   EXPECT_NEAR(dyn.next(true), settled, kTolerance);
   dyn.frame_done(cost(dyn.next(true), kPerPixel));
   EXPECT_EQ(dyn.next(false), 1.0) << "a still camera gets a full-resolution frame";
   dyn.frame_done(cost(1.0, kPerPixel));  // a still frame's time does not steer the moving scale
   EXPECT_NEAR(dyn.next(true), settled, kTolerance) << "the next move starts from the settled scale";
-  // Before any moving frame, a full-resolution frame's time says where to start: sqrt(T / cost(1)).
+  // Before any moving frame, a full-resolution frame's time says where to start: sqrt(aim / cost(1)).
   shview::DynamicResolution fresh(kTarget, 1.0 / 8.0);
   EXPECT_EQ(fresh.next(false), 1.0);
   fresh.frame_done(cost(1.0, kPerPixel));
-  EXPECT_NEAR(fresh.next(true), std::sqrt(kTarget / cost(1.0, kPerPixel)), 1.0 / 128);
+  EXPECT_NEAR(fresh.next(true), std::sqrt(aim / cost(1.0, kPerPixel)), 1.0 / 128);
   shview::DynamicResolution slow(kTarget, 1.0 / 8.0);
   for (int i = 0; i < 40; ++i) slow.frame_done(cost(slow.next(true), 100.0));
   EXPECT_EQ(slow.next(true), 1.0 / 8.0);

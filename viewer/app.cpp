@@ -74,9 +74,6 @@ std::string hud_line(double fps, const ViewSettings& s, int order, double scale 
   return buf;
 }
 
-/// The render scale at and below which frames skip the depth pre-pass (render_scaled).
-constexpr double kPrepassScale = 0.5;
-
 /// Renders a frame of the window's size at `scale` of its resolution: into `full` at scale 1, else
 /// into `low` (made, or remade when the size changes, with bilinear sampling); returns the target
 /// drawn into. The caller tone-maps it, upscaling when it is `low`.
@@ -90,11 +87,7 @@ const gl::RenderTarget& render_scaled(const Renderer& r, const shbake::Camera& c
   const int lw = std::max(1, int(std::lround(w * scale))), lh = std::max(1, int(std::lround(h * scale)));
   if (!low || low->width() != lw || low->height() != lh)
     low = std::make_unique<gl::RenderTarget>(lw, lh, gl::RenderTarget::Format::Float, gl::RenderTarget::Filter::Linear);
-  // Vertex mode below kPrepassScale: the second geometry pass costs more than the overdraw it
-  // saves (Sponza at 160x90: 41 ms a frame with it, 31 without; at 1280x720, 96 and 106; moving,
-  // 22 fps with it, 28 without). Volume mode's fragments are dear and Sponza's overdraw deep: it
-  // keeps the pre-pass (moving, 15 fps with it, 12 without).
-  r.render_linear(*low, camera, s, scale > kPrepassScale || s.mode == Mode::Volume);
+  r.render_linear(*low, camera, s);
   return *low;
 }
 

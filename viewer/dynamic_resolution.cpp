@@ -19,15 +19,16 @@ void DynamicResolution::frame_done(double seconds) {
   const auto snap = [&](double x) { return std::clamp(std::round(std::clamp(x, min_scale_, 1.0) * 64.0) / 64.0, min_scale_, 1.0); };
   if (!last_moving_) {
     // A full-resolution frame: until a moving frame has been timed, it says where to start.
-    if (!measured_moving_) moving_scale_ = snap(std::sqrt(target_ / seconds));
+    if (!measured_moving_) moving_scale_ = snap(std::sqrt(kAim * target_ / seconds));
     return;
   }
   measured_moving_ = true;
-  // The scale that would have taken the target, if the whole cost went with the pixels; taken at
-  // once when the frame was far off (more than 1.5 times or less than half the target), else
+  // The scale that would have taken the aim, if the whole cost went with the pixels; taken at
+  // once when the frame was far off (more than 1.5 times or less than half the aim), else
   // halfway there in log scale (the square root of the product of the two).
-  const double ideal = last_scale_ * std::sqrt(target_ / seconds);
-  const bool far = seconds > 1.5 * target_ || seconds < 0.5 * target_;
+  const double aim = kAim * target_;
+  const double ideal = last_scale_ * std::sqrt(aim / seconds);
+  const bool far = seconds > 1.5 * aim || seconds < 0.5 * aim;
   moving_scale_ = snap(far ? ideal : std::sqrt(last_scale_ * ideal));
 }
 

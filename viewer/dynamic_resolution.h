@@ -5,7 +5,9 @@ namespace shview {
 
 /// A frame's cost is about a fixed part plus a part in proportion to its pixels, that is to
 /// scale^2. While the camera moves, each frame's scale is the last one's times
-/// sqrt(target / last frame time): at once when the frame was far off the target (more than 1.5
+/// sqrt(aim / last frame time), aim kAim times the target (so that frame times, which scatter by
+/// some 10% from one frame to the next on a shared machine, stay within the target rather than
+/// straddle it): at once when the frame was far off the target (more than 1.5
 /// times it, or under half), else moved halfway there in log scale, so that near the target the
 /// noise of frame times does not make the scale jitter; within [min_scale, 1] and on a grid of
 /// 1/64 (so that the offscreen target is not reallocated every frame). When the camera stops, the
@@ -13,6 +15,8 @@ namespace shview {
 /// a moving frame has been timed it is guessed from the full-resolution frames' time.
 class DynamicResolution {
  public:
+  /// The share of the target that moving frames aim at.
+  static constexpr double kAim = 0.9;
   explicit DynamicResolution(double target_seconds = 1.0 / 30.0, double min_scale = 1.0 / 8.0);
   /// The scale of the next frame: 1 when the camera is still.
   double next(bool moving);

@@ -28,7 +28,24 @@ FrameView make_frame_view(const shbake::Camera& c, int width, int height, const 
   std::copy(glm::value_ptr(mf), glm::value_ptr(mf) + 16, v.view_proj.begin());
   v.eye = {float(eye.x), float(eye.y), float(eye.z)};
   v.settings = settings;
+  // lookAt's basis: x_ndc = proj[0][0] x_view / -z_view and y_ndc = f y_view / -z_view, so the
+  // view-space ray through (x_ndc, y_ndc) is (x_ndc / proj[0][0], y_ndc / f, -1).
+  const glm::dvec3 forward = glm::normalize(target - eye), right = glm::normalize(glm::cross(forward, up));
+  const glm::dvec3 true_up = glm::cross(right, forward);
+  const glm::dvec3 rx = right / proj[0][0], uy = true_up / f;
+  v.ray_forward = {float(forward.x), float(forward.y), float(forward.z)};
+  v.ray_right = {float(rx.x), float(rx.y), float(rx.z)};
+  v.ray_up = {float(uy.x), float(uy.y), float(uy.z)};
+  v.viewport_size = {float(width), float(height)};
   return v;
+}
+
+void FrameView::set_pixel_rays(const gl::Program& p) const {
+  p.set_vec3("ray_origin", eye.data());
+  p.set_vec3("ray_forward", ray_forward.data());
+  p.set_vec3("ray_right", ray_right.data());
+  p.set_vec3("ray_up", ray_up.data());
+  p.set_vec2("viewport_size", viewport_size.data());
 }
 
 }  // namespace shview

@@ -4,6 +4,7 @@
 #include <array>
 
 #include "camera.h"
+#include "gl.h"
 #include "view_settings.h"
 
 namespace shview {
@@ -12,10 +13,12 @@ struct FrameView {
   std::array<float, 16> view_proj{};  // column major, world to clip
   std::array<float, 3> eye{};
   ViewSettings settings;
-  /// Draw depth first and shade only the visible fragment of each pixel (two geometry passes, one
-  /// shading per pixel); false: one pass with the depth test (the same picture, the nearest
-  /// fragment wins), cheaper when the pixels are few and the geometry many (dynamic resolution).
-  bool depth_prepass = true;
+  /// The ray through the pixel at normalised device coordinates (x, y) runs from eye along
+  /// ray_forward + x ray_right + y ray_up (the inverse of view_proj, computed in double).
+  std::array<float, 3> ray_forward{}, ray_right{}, ray_up{};
+  std::array<float, 2> viewport_size{};  // pixels
+  /// Sets the uniforms of mesh_face.glsl's pixel rays (ray_origin ..., viewport_size) in p, in use.
+  void set_pixel_rays(const gl::Program& p) const;
 };
 
 /// The projection of glm::perspective(fovy, width / height, ...) with reversed, infinite depth, times

@@ -164,6 +164,21 @@ RenderTarget::RenderTarget(int width, int height, Format format, Filter filter) 
   fbo_ = Handle(fbo, delete_framebuffer);
   if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw GlError("the offscreen framebuffer of " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete");
+  if (format != Format::Float) return;
+  // The face-id layer: its own framebuffer over the same depth, so that the shading pass, drawing
+  // into the colour, reads the ids from a texture that is not attached to what it draws into.
+  GLuint ids = 0, id_fbo = 0;
+  glCreateTextures(GL_TEXTURE_2D, 1, &ids);
+  glTextureStorage2D(ids, 1, GL_R32UI, width, height);
+  glTextureParameteri(ids, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(ids, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  ids_ = Handle(ids, delete_texture);
+  glCreateFramebuffers(1, &id_fbo);
+  glNamedFramebufferTexture(id_fbo, GL_COLOR_ATTACHMENT0, ids, 0);
+  glNamedFramebufferRenderbuffer(id_fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  id_fbo_ = Handle(id_fbo, delete_framebuffer);
+  if (glCheckNamedFramebufferStatus(id_fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw GlError("the face-id framebuffer of " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete");
 }
 
 void RenderTarget::bind() const {
@@ -172,6 +187,17 @@ void RenderTarget::bind() const {
 }
 
 void RenderTarget::bind_color_texture(int unit) const { glBindTextureUnit(unit, color_.id()); }
+
+void RenderTarget::bind_face_ids() const {
+  if (!id_fbo_) throw GlError("a byte render target has no face-id layer");
+  glBindFramebuffer(GL_FRAMEBUFFER, id_fbo_.id());
+  glViewport(0, 0, width_, height_);
+  const GLuint none = 0;
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);  // glClear obeys the write masks
+  glClearNamedFramebufferuiv(id_fbo_.id(), GL_COLOR, 0, &none);
+}
+
+void RenderTarget::bind_face_id_texture(int unit) const { glBindTextureUnit(unit, ids_.id()); }
 
 std::vector<float> RenderTarget::read_float() const {
   std::vector<float> raw(size_t(width_) * height_ * 4), out(raw.size());
@@ -213,11 +239,10 @@ void set_state(Depth depth, Cull cull, bool blend) {
     glDisable(GL_DEPTH_TEST);
   } else {
     glEnable(GL_DEPTH_TEST);
-    glDepthFunc(depth == Depth::Equal ? GL_EQUAL : GL_GREATER);
+    glDepthFunc(depth == Depth::Covered ? GL_LESS : GL_GREATER);
   }
-  glDepthMask(depth == Depth::Equal ? GL_FALSE : GL_TRUE);
-  const GLboolean colour = depth == Depth::DepthOnly ? GL_FALSE : GL_TRUE;
-  glColorMask(colour, colour, colour, colour);
+  glDepthMask(depth == Depth::Test ? GL_TRUE : GL_FALSE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   if (cull == Cull::Back) {
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);

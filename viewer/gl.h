@@ -114,8 +114,9 @@ class Texture3D {
   Handle texture_;
 };
 
-/// An offscreen colour + depth target. Float targets hold linear radiance (RGBA32F); byte targets
-/// hold the tone-mapped sRGB picture (RGBA8).
+/// An offscreen colour + depth target. Float targets hold linear radiance (RGBA32F) and, beside
+/// it, a face-id layer (R32UI) sharing the same depth: the visibility buffer of a deferred frame
+/// (renderer.h). Byte targets hold the tone-mapped sRGB picture (RGBA8).
 class RenderTarget {
  public:
   enum class Format { Float, Byte };
@@ -124,9 +125,14 @@ class RenderTarget {
   enum class Filter { Nearest, Linear };
   RenderTarget() = default;
   RenderTarget(int width, int height, Format format, Filter filter = Filter::Nearest);
-  /// Draws into it from now on, with the viewport set to its size.
+  /// Draws into its colour from now on, with the viewport set to its size.
   void bind() const;
   void bind_color_texture(int unit) const;
+  /// Float targets: draws into the face-id layer (cleared to 0, "no face", here) and the shared
+  /// depth from now on; a fragment shader's one uint output lands there.
+  void bind_face_ids() const;
+  /// The face-id layer as a usampler2D, read with texelFetch.
+  void bind_face_id_texture(int unit) const;
   int width() const { return width_; }
   int height() const { return height_; }
   /// RGBA rows, top row first (GL's bottom-up rows flipped).
@@ -136,17 +142,18 @@ class RenderTarget {
  private:
   int width_ = 0, height_ = 0;
   Format format_ = Format::Float;
-  Handle fbo_, color_, depth_;
+  Handle fbo_, color_, depth_, id_fbo_, ids_;
 };
 
 /// Draws into the window's back buffer from now on.
 void bind_window_framebuffer(int width, int height);
 void clear(float r, float g, float b, float a);
 enum class Cull { None, Back };
-/// Off: no depth test (full-screen passes). Test: the nearest fragment wins. DepthOnly: the same,
-/// writing depth but no colour (a pre-pass). Equal: colour only where the pre-pass left this very
-/// depth, so that an expensive fragment shader runs once per pixel.
-enum class Depth { Off, Test, DepthOnly, Equal };
+/// Off: no depth test, depth left as it is (full-screen passes). Test: the nearest fragment wins.
+/// Covered: a full-screen pass (depth 0, infinitely far) runs only where an earlier pass left a
+/// surface, writing no depth: the rasteriser's early depth test drops the empty pixels before the
+/// fragment shader runs (llvmpipe runs a discarded fragment's shader to its end).
+enum class Depth { Off, Test, Covered };
 /// Depth mode, face culling, and alpha blending for overlays.
 void set_state(Depth depth, Cull cull, bool blend = false);
 /// glDrawArraysInstanced(GL_TRIANGLES, 0, vertex_count, instances) with an empty vertex array.

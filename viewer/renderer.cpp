@@ -8,6 +8,11 @@
 
 namespace shview {
 
+namespace {
+/// The texture unit of the face-id layer (mesh_face.glsl's face_ids).
+constexpr int kFaceIdUnit = 7;
+}  // namespace
+
 Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, const shbake::ShVolume* volume, const SceneMesh* scene,
                    const std::vector<shbake::Texture>& mesh_textures) {
   bool first = true;
@@ -36,15 +41,22 @@ int Renderer::order(Mode m) const {
   return volume_ ? volume_->order() : -1;
 }
 
-void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings,
-                             bool depth_prepass) const {
+void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const {
   target.bind();
   gl::clear(0, 0, 0, 1);
-  FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
-  view.depth_prepass = depth_prepass;
+  const FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
   if (sky_ && settings.display == Display::Radiance) sky_->draw(view);
-  if (settings.mode == Mode::Vertex && vertex_) vertex_->draw(view);
-  if (settings.mode == Mode::Volume && volume_) volume_->draw(view);
+  const bool vertex = settings.mode == Mode::Vertex && vertex_, volume = settings.mode == Mode::Volume && volume_;
+  if (vertex || volume) {
+    target.bind_face_ids();
+    if (vertex) vertex_->draw_face_ids(view);
+    if (volume) volume_->draw_face_ids(view);
+    target.bind();
+    target.bind_face_id_texture(kFaceIdUnit);
+    if (vertex) vertex_->shade(view);
+    if (volume) volume_->shade(view);
+  }
+  // The probe spheres, depth tested against the geometry pass's depth (shared by both layers).
   if (settings.probes && volume_) volume_->draw_probes(view);
 }
 

@@ -1,4 +1,11 @@
 // The frame: the bake's sky, the current mode's radiance over it into a linear float target, probe spheres on top, then the tone-mapping pass.
+//
+// The modes' frames are deferred through a visibility buffer (Burns and Hunt, "The Visibility
+// Buffer", JCGT 2(2), 2013): one geometry pass with a trivial fragment shader writes each
+// pixel's nearest face and depth, then one full-screen pass shades each pixel once from its face
+// (mesh_face.glsl). A software rasteriser such as llvmpipe runs a fragment shader over whole
+// blocks of pixels for every triangle that touches them, so a scene of many small triangles paid
+// for its expensive shading many times over per pixel, even behind a depth pre-pass.
 #pragma once
 
 #include <array>
@@ -32,10 +39,9 @@ class Renderer {
   }
   const std::array<float, 3>& bounds_lo() const { return lo_; }
   const std::array<float, 3>& bounds_hi() const { return hi_; }
-  /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target.
-  /// `depth_prepass` as FrameView's (false only for low-resolution moving frames).
-  void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings,
-                     bool depth_prepass = true) const;
+  /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target, a
+  /// Float one (its face-id layer holds the geometry pass).
+  void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const;
   /// Exposure, tone map and sRGB from linear into the bound framebuffer: of linear's size, pixel
   /// for pixel, or with `upscale` of any size, linear sampled bilinearly (a Filter::Linear target).
   void tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale = false) const;

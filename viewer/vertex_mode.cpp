@@ -12,8 +12,8 @@ namespace shview {
 
 VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<shbake::Texture>& textures)
     : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())), textured_(mesh.textured() && !textures.empty()) {
-  program_ = load_program(shader_dir, "mesh.vert", "vertex_mode.frag", mesh.order, {}, {"mesh_face.glsl", "albedo.glsl"});
-  depth_program_ = load_program(shader_dir, "mesh.vert", "depth_only.frag", mesh.order);
+  program_ = load_program(shader_dir, "fullscreen.vert", "vertex_mode.frag", mesh.order, {}, {"mesh_face.glsl", "albedo.glsl"});
+  id_program_ = load_program(shader_dir, "mesh.vert", "face_id.frag", mesh.order);
   positions_ = gl::StorageBuffer(mesh.positions.data(), mesh.positions.size() * sizeof(mesh.positions[0]));
   faces_ = gl::StorageBuffer(mesh.faces.data(), mesh.faces.size() * sizeof(mesh.faces[0]));
   coeffs_ = gl::StorageBuffer(mesh.coeffs.data(), mesh.coeffs.size() * sizeof(float));
@@ -44,20 +44,19 @@ VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir
   albedo_ = AlbedoTextures(textured_ ? textures : none, warnings_);
 }
 
-void VertexMode::draw(const FrameView& view) const {
+void VertexMode::draw_face_ids(const FrameView& view) const {
+  gl::set_state(gl::Depth::Test, gl::Cull::Back);
+  id_program_.use();
+  id_program_.set_mat4("view_proj", view.view_proj.data());
   positions_.bind(0);
-  faces_.bind(1);
-  // Depth first, then the SH only at the visible fragment of each pixel (or one pass: FrameView).
-  if (view.depth_prepass) {
-    gl::set_state(gl::Depth::DepthOnly, gl::Cull::Back);
-    depth_program_.use();
-    depth_program_.set_mat4("view_proj", view.view_proj.data());
-    gl::draw_indexed_triangles(faces_, 3 * face_count_);
-  }
-  gl::set_state(view.depth_prepass ? gl::Depth::Equal : gl::Depth::Test, gl::Cull::Back);
+  gl::draw_indexed_triangles(faces_, 3 * face_count_);
+}
+
+void VertexMode::shade(const FrameView& view) const {
+  gl::set_state(gl::Depth::Covered, gl::Cull::None);
   program_.use();
-  program_.set_mat4("view_proj", view.view_proj.data());
   program_.set_vec3("eye", view.eye.data());
+  view.set_pixel_rays(program_);
   program_.set("display", static_cast<int>(view.settings.display));
   program_.set("error_scale", static_cast<float>(view.settings.error_scale));
   const std::vector<float> window = window_factors(view.settings.window, order_);
@@ -72,7 +71,7 @@ void VertexMode::draw(const FrameView& view) const {
   face_textures_.bind(8);
   diffuse_.bind(9);
   program_.set("textured", textured_ ? 1 : 0);
-  gl::draw_indexed_triangles(faces_, 3 * face_count_);
+  gl::draw_triangles(3);
 }
 
 }  // namespace shview

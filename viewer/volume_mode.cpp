@@ -18,10 +18,19 @@ constexpr int kSphereRings = 8, kSphereSegments = 16;
 
 VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const std::string& shader_dir)
     : order_(v.order), face_count_(static_cast<int>(scene.faces.size())), voxel_(static_cast<float>(v.voxel)) {
-  surface_program_ = load_program(shader_dir, "mesh.vert", "volume_mode.frag", v.order, {}, {"mesh_face.glsl", "albedo.glsl"});
-  depth_program_ = load_program(shader_dir, "mesh.vert", "depth_only.frag", v.order);
+  // The coefficient texture's tiles: coefficient k of every probe in tile (k % tiles x, k / tiles x).
+  const int nk = v.coeff_count();
+  tiles_[0] = static_cast<int>(std::ceil(std::sqrt(double(nk))));
+  tiles_[1] = (nk + tiles_[0] - 1) / tiles_[0];
+  // The tiles per row go to the shaders as a constant: their loops over k are unrolled, so each
+  // fetch's tile is then folded at compile time, where a uniform cost an integer division and a
+  // remainder per fetch (Sponza at order 8, 1280x720 under llvmpipe: 0.79 frames per second in
+  // place of 0.57).
+  const std::vector<GlslDefine> tiling{{"PROBE_TILES_X", tiles_[0]}};
+  surface_program_ = load_program(shader_dir, "fullscreen.vert", "volume_mode.frag", v.order, tiling, {"mesh_face.glsl", "albedo.glsl"});
+  id_program_ = load_program(shader_dir, "mesh.vert", "face_id.frag", v.order);
   sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order,
-                                 {{"PROBE_SPHERE_RINGS", kSphereRings}, {"PROBE_SPHERE_SEGMENTS", kSphereSegments}});
+                                 {{"PROBE_SPHERE_RINGS", kSphereRings}, {"PROBE_SPHERE_SEGMENTS", kSphereSegments}, tiling[0]});
 
   // The probe grid: the bounding box of the active voxels.
   std::array<int, 3> lo{0, 0, 0}, hi{0, 0, 0};
@@ -34,9 +43,6 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
     grid_min_[i] = lo[i];
     grid_size_[i] = v.probe_count() ? hi[i] - lo[i] + 1 : 1;
   }
-  const int nk = v.coeff_count();
-  tiles_[0] = static_cast<int>(std::ceil(std::sqrt(double(nk))));
-  tiles_[1] = (nk + tiles_[0] - 1) / tiles_[0];
   const int nx = grid_size_[0], ny = grid_size_[1], nz = grid_size_[2];
   const size_t tw = size_t(tiles_[0]) * nx, th = size_t(tiles_[1]) * ny;
   std::vector<float> coeffs(tw * th * nz * 3, 0.0f);
@@ -90,27 +96,24 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
   phong_factors_ = gl::StorageBuffer(phong.data(), phong.size() * sizeof(float));
 }
 
-void VolumeMode::draw(const FrameView& view) const {
+void VolumeMode::draw_face_ids(const FrameView& view) const {
+  gl::set_state(gl::Depth::Test, gl::Cull::None);
+  id_program_.use();
+  id_program_.set_mat4("view_proj", view.view_proj.data());
   positions_.bind(0);
-  faces_.bind(1);
-  // Depth first, then the probe gathering only at the visible fragment of each pixel (or one
-  // pass: FrameView).
-  if (view.depth_prepass) {
-    gl::set_state(gl::Depth::DepthOnly, gl::Cull::None);
-    depth_program_.use();
-    depth_program_.set_mat4("view_proj", view.view_proj.data());
-    gl::draw_indexed_triangles(faces_, 3 * face_count_);
-  }
-  gl::set_state(view.depth_prepass ? gl::Depth::Equal : gl::Depth::Test, gl::Cull::None);
+  gl::draw_indexed_triangles(faces_, 3 * face_count_);
+}
+
+void VolumeMode::shade(const FrameView& view) const {
+  gl::set_state(gl::Depth::Covered, gl::Cull::None);
   const gl::Program& p = surface_program_;
   p.use();
-  p.set_mat4("view_proj", view.view_proj.data());
   p.set_vec3("eye", view.eye.data());
+  view.set_pixel_rays(p);
   p.set("display", static_cast<int>(view.settings.display));
   p.set("voxel", voxel_);
   p.set_ivec3("grid_min", grid_min_.data());
   p.set_ivec3("grid_size", grid_size_.data());
-  p.set_ivec2("tiles", tiles_.data());
   const std::vector<float> window = window_factors(view.settings.window, order_);
   p.set_floats("sh_window", window.data(), static_cast<int>(window.size()));
   positions_.bind(0);
@@ -124,7 +127,7 @@ void VolumeMode::draw(const FrameView& view) const {
   coeffs_.bind(0);
   info_.bind(1);
   depth_.bind(2);
-  gl::draw_indexed_triangles(faces_, 3 * face_count_);
+  gl::draw_triangles(3);
 }
 
 void VolumeMode::draw_probes(const FrameView& view) const {
@@ -138,7 +141,6 @@ void VolumeMode::draw_probes(const FrameView& view) const {
   p.set("radius", 0.15f * voxel_);
   p.set_ivec3("grid_min", grid_min_.data());
   p.set_ivec3("grid_size", grid_size_.data());
-  p.set_ivec2("tiles", tiles_.data());
   p.set("show_invalid", view.settings.display == Display::Validity ? 1 : 0);
   const std::vector<float> window = window_factors(view.settings.window, order_);
   p.set_floats("sh_window", window.data(), static_cast<int>(window.size()));

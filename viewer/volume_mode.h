@@ -18,8 +18,11 @@ class VolumeMode {
   /// Uploads the probes and the scene, compiles the shaders for the volume's order. Throws
   /// gl::GlError (a grid too large for this GL's 3D textures among others).
   VolumeMode(const shbake::ShVolume& volume, const SceneMesh& scene, const std::string& shader_dir);
-  /// Draws the scene into the bound target (depth tested; no culling, reflectors are two-sided).
-  void draw(const FrameView& view) const;
+  /// The geometry pass into the bound face-id layer (depth tested; no culling, reflectors are
+  /// two-sided).
+  void draw_face_ids(const FrameView& view) const;
+  /// The shading pass into the bound colour, at every pixel with a face (the ids bound to unit 7).
+  void shade(const FrameView& view) const;
   /// Draws a sphere at every probe (and at invalid grid cells in the validity display).
   void draw_probes(const FrameView& view) const;
   int order() const { return order_; }
@@ -32,7 +35,7 @@ class VolumeMode {
   float voxel_ = 0;
   std::array<int, 3> grid_min_{}, grid_size_{};
   std::array<int, 2> tiles_{};
-  gl::Program surface_program_, depth_program_, sphere_program_;
+  gl::Program surface_program_, id_program_, sphere_program_;
   gl::StorageBuffer positions_, faces_, materials_, face_material_, phong_factors_, face_uv_;
   AlbedoTextures albedo_;
   gl::Texture3D coeffs_, info_, depth_;  // depth_: the probes' depth moments (an empty texture without them)
