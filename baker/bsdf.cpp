@@ -7,7 +7,6 @@ namespace shbake {
 
 namespace {
 constexpr double kInvPi = 1.0 / std::numbers::pi;
-double mean(const Vec3& v) { return (v.x + v.y + v.z) / 3.0; }
 }  // namespace
 
 Vec3 bsdf_eval(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo) {
@@ -22,7 +21,7 @@ Vec3 bsdf_eval(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& 
 
 double bsdf_pdf(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo) {
   if (m.mirror) return 0.0;
-  const double pd = mean(m.kd), ps = m.has_phong() ? mean(m.ks) : 0.0;
+  const double pd = channel_mean(m.kd), ps = m.has_phong() ? channel_mean(m.ks) : 0.0;
   if (pd + ps <= 0.0) return 0.0;
   const double cos_o = glm::dot(n, wo);
   double pdf = pd / (pd + ps) * cosine_hemisphere_pdf(cos_o);
@@ -39,7 +38,7 @@ BsdfSample bsdf_sample(const Reflectance& m, const Vec3& n, const Vec3& wi, doub
     s.valid = true;
     return s;
   }
-  const double pd = mean(m.kd), ps = m.has_phong() ? mean(m.ks) : 0.0;
+  const double pd = channel_mean(m.kd), ps = m.has_phong() ? channel_mean(m.ks) : 0.0;
   if (pd + ps <= 0.0) return s;
   if (u_lobe * (pd + ps) < pd) {
     s.wo = Frame(n).to_world(sample_cosine_hemisphere(u1, u2));

@@ -19,14 +19,13 @@
 namespace shbake {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 }  // namespace
 
 EnvironmentMap::EnvironmentMap(const std::string& path, const Vec3& up, double rotate_deg, double scale)
     : EnvironmentMap(read_exr(path), up, rotate_deg, scale, path) {}
 
 EnvironmentMap::EnvironmentMap(ImageRgb image, const Vec3& up, double rotate_deg, double scale, const std::string& name)
-    : image_(std::move(image)), rotate_(rotate_deg * kPi / 180.0), scale_(scale) {
+    : image_(std::move(image)), rotate_(rotate_deg * std::numbers::pi / 180.0), scale_(scale) {
   if (!(glm::length(up) > 0) || !std::isfinite(glm::length(up))) throw InputError(name, "the sky's up axis must be a nonzero vector");
   const SkyFrame f = sky_frame(up);
   up_ = f.up;
@@ -44,8 +43,8 @@ void EnvironmentMap::build(const std::string& name) {
   pixel_pdf_.assign(size_t(w) * size_t(h), 0.0);
   double total = 0;
   for (int y = 0; y < h; ++y) {
-    const double band = std::cos(kPi * y / h) - std::cos(kPi * (y + 1) / h);
-    const double omega = 2.0 * kPi / w * band;
+    const double band = std::cos(std::numbers::pi * y / h) - std::cos(std::numbers::pi * (y + 1) / h);
+    const double omega = 2.0 * std::numbers::pi / w * band;
     double row = 0;
     for (int x = 0; x < w; ++x) {
       const float* px = &image_.rgb[(size_t(y) * w + x) * 3];
@@ -70,17 +69,17 @@ void EnvironmentMap::build(const std::string& name) {
 
 Vec3 EnvironmentMap::direction(double u, double cos_theta) const {
   const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
-  const double phi = 2.0 * kPi * u + rotate_;
+  const double phi = 2.0 * std::numbers::pi * u + rotate_;
   return sin_theta * std::sin(phi) * right_ + cos_theta * up_ + sin_theta * std::cos(phi) * forward_;
 }
 
 int EnvironmentMap::pixel_of(const Vec3& w) const {
   const double cos_theta = std::clamp(glm::dot(w, up_), -1.0, 1.0);
   double phi = std::atan2(glm::dot(w, right_), glm::dot(w, forward_)) - rotate_;
-  double u = phi / (2.0 * kPi);
+  double u = phi / (2.0 * std::numbers::pi);
   u -= std::floor(u);
   const int x = std::min(image_.width - 1, std::max(0, int(u * image_.width)));
-  const int y = std::min(image_.height - 1, std::max(0, int(std::acos(cos_theta) / kPi * image_.height)));
+  const int y = std::min(image_.height - 1, std::max(0, int(std::acos(cos_theta) / std::numbers::pi * image_.height)));
   return y * image_.width + x;
 }
 
@@ -92,7 +91,7 @@ Vec3 EnvironmentMap::radiance(const Vec3& w) const {
 double EnvironmentMap::pdf(const Vec3& w) const {
   const int i = pixel_of(w);
   const int y = i / image_.width;
-  const double omega = 2.0 * kPi / image_.width * (std::cos(kPi * y / image_.height) - std::cos(kPi * (y + 1) / image_.height));
+  const double omega = 2.0 * std::numbers::pi / image_.width * (std::cos(std::numbers::pi * y / image_.height) - std::cos(std::numbers::pi * (y + 1) / image_.height));
   return pixel_pdf_[size_t(i)] / omega;
 }
 
@@ -107,9 +106,9 @@ Vec3 EnvironmentMap::sample(double u1, double u2, double& pdf_out) const {
   const double clo = cdf[x], chi = cdf[x + 1];
   const double su = chi > clo ? std::clamp((u1 - clo) / (chi - clo), 0.0, 1.0) : 0.5;
   // Uniform in solid angle within the pixel: u linear, cos theta linear across the row's band.
-  const double c0 = std::cos(kPi * y / h), c1 = std::cos(kPi * (y + 1) / h);
+  const double c0 = std::cos(std::numbers::pi * y / h), c1 = std::cos(std::numbers::pi * (y + 1) / h);
   const Vec3 dir = direction((x + su) / w, c0 + sv * (c1 - c0));
-  const double omega = 2.0 * kPi / w * (c0 - c1);
+  const double omega = 2.0 * std::numbers::pi / w * (c0 - c1);
   pdf_out = pixel_pdf_[size_t(y) * w + x] / omega;
   return dir;
 }

@@ -29,10 +29,6 @@ namespace shbake {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-double mean(const Vec3& v) { return (v.x + v.y + v.z) / 3.0; }
-
 bool finite_non_negative(const Vec3& v) {
   for (int c = 0; c < 3; ++c)
     if (!(v[c] >= 0) || !std::isfinite(v[c])) return false;
@@ -58,7 +54,7 @@ Vec3 sample_cone(const Vec3& axis, double omc, double u1, double u2) {
   const double t = u1 * omc;  // 1 - cos theta
   const double cos_theta = 1.0 - t;
   const double sin_theta = std::sqrt(std::max(0.0, t * (2.0 - t)));
-  const double phi = 2.0 * kPi * u2;
+  const double phi = 2.0 * std::numbers::pi * u2;
   return Frame(axis).to_world(Vec3(sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta));
 }
 
@@ -73,7 +69,7 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : area_(scene) {
   centre_ = 0.5 * (scene.bounds.lo + scene.bounds.hi);
   // A little beyond the bounding sphere, so that no path starts on the scene's outermost surface.
   radius_ = 0.5 * scene.bounds.diagonal() * 1.01 + 1e-9;
-  const double disk_area = kPi * radius_ * radius_;
+  const double disk_area = std::numbers::pi * radius_ * radius_;
 
   struct Candidate {
     Kind kind;
@@ -83,17 +79,17 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : area_(scene) {
   std::vector<Candidate> candidates;
   {
     const Vec3 p = area_.total_power();
-    if (area_.size() > 0 && mean(p) > 0) candidates.push_back({Kind::Area, 0, mean(p)});
+    if (area_.size() > 0 && channel_mean(p) > 0) candidates.push_back({Kind::Area, 0, channel_mean(p)});
     total_power_ += p;
   }
   for (size_t i = 0; i < specs.points.size(); ++i) {
     const PointLight& l = specs.points[i];
     if (!finite_non_negative(l.intensity)) throw bad("point light", i, "the intensity must be finite and non-negative");
     if (!std::isfinite(glm::length(l.position))) throw bad("point light", i, "the position must be finite");
-    if (!(mean(l.intensity) > 0)) continue;
+    if (!(channel_mean(l.intensity) > 0)) continue;
     lamps_.push_back({l.position, Vec3(0.0), l.intensity, -1.0, -1.0, false});
-    candidates.push_back({Kind::Lamp, int(lamps_.size()) - 1, 4.0 * kPi * mean(l.intensity)});
-    total_power_ += 4.0 * kPi * l.intensity;
+    candidates.push_back({Kind::Lamp, int(lamps_.size()) - 1, 4.0 * std::numbers::pi * channel_mean(l.intensity)});
+    total_power_ += 4.0 * std::numbers::pi * l.intensity;
   }
   for (size_t i = 0; i < specs.spots.size(); ++i) {
     const SpotLight& l = specs.spots[i];
@@ -105,11 +101,11 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : area_(scene) {
                     ", outer " + format_double(l.outer_deg) + ")");
     const std::optional<Vec3> axis = unit_direction(l.axis);
     if (!axis) throw bad("spot light", i, "the direction must be a finite nonzero vector");
-    if (!(mean(l.intensity) > 0)) continue;
-    Lamp lamp{l.position, *axis, l.intensity, std::cos(l.inner_deg * kPi / 180.0), std::cos(l.outer_deg * kPi / 180.0), true};
+    if (!(channel_mean(l.intensity) > 0)) continue;
+    Lamp lamp{l.position, *axis, l.intensity, std::cos(l.inner_deg * std::numbers::pi / 180.0), std::cos(l.outer_deg * std::numbers::pi / 180.0), true};
     lamps_.push_back(lamp);
-    const double cone = 2.0 * kPi * one_minus_cos(l.outer_deg * kPi / 180.0);
-    candidates.push_back({Kind::Lamp, int(lamps_.size()) - 1, cone * mean(l.intensity)});
+    const double cone = 2.0 * std::numbers::pi * one_minus_cos(l.outer_deg * std::numbers::pi / 180.0);
+    candidates.push_back({Kind::Lamp, int(lamps_.size()) - 1, cone * channel_mean(l.intensity)});
     total_power_ += cone * l.intensity;
   }
   for (size_t i = 0; i < specs.suns.size(); ++i) {
@@ -118,17 +114,17 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : area_(scene) {
     if (!(l.angle_deg >= 0 && l.angle_deg < 180)) throw bad("sun", i, "the angular diameter must be in [0, 180) degrees");
     const std::optional<Vec3> toward = unit_direction(l.direction);
     if (!toward) throw bad("sun", i, "the direction must be a finite nonzero vector");
-    if (!(mean(l.irradiance) > 0)) continue;
+    if (!(channel_mean(l.irradiance) > 0)) continue;
     Sun s;
     s.direction = *toward;
-    const double half = 0.5 * l.angle_deg * kPi / 180.0;
+    const double half = 0.5 * l.angle_deg * std::numbers::pi / 180.0;
     s.delta = !(half > 0);
     s.cos_half = std::cos(half);
     s.one_minus_cos = one_minus_cos(half);
     // E = integral over the cone of L cos = pi L sin^2(half).
-    s.radiance = s.delta ? l.irradiance : l.irradiance / (kPi * std::sin(half) * std::sin(half));
+    s.radiance = s.delta ? l.irradiance : l.irradiance / (std::numbers::pi * std::sin(half) * std::sin(half));
     suns_.push_back(s);
-    candidates.push_back({Kind::Sun, int(suns_.size()) - 1, mean(l.irradiance) * disk_area});
+    candidates.push_back({Kind::Sun, int(suns_.size()) - 1, channel_mean(l.irradiance) * disk_area});
     total_power_ += l.irradiance * disk_area;
   }
   if (specs.sky) {
@@ -141,11 +137,11 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : area_(scene) {
       if (!finite_non_negative(sky.radiance) || !(sky.scale >= 0) || !std::isfinite(sky.scale))
         throw InputError(scene.path, "the sky's radiance and scale must be finite and non-negative");
       sky_constant_ = sky.radiance * sky.scale;
-      integral = 4.0 * kPi * sky_constant_;
+      integral = 4.0 * std::numbers::pi * sky_constant_;
     }
-    if (mean(integral) > 0) {
+    if (channel_mean(integral) > 0) {
       has_sky_ = true;
-      candidates.push_back({Kind::Sky, 0, mean(integral) * disk_area});
+      candidates.push_back({Kind::Sky, 0, channel_mean(integral) * disk_area});
       total_power_ += integral * disk_area;
     }
   }
@@ -235,11 +231,11 @@ Vec3 LightSet::sky_radiance(const Vec3& w) const {
   return sky_map_ ? sky_map_->radiance(w) : sky_constant_;
 }
 
-double LightSet::sky_pdf(const Vec3& w) const { return sky_map_ ? sky_map_->pdf(w) : 1.0 / (4.0 * kPi); }
+double LightSet::sky_pdf(const Vec3& w) const { return sky_map_ ? sky_map_->pdf(w) : 1.0 / (4.0 * std::numbers::pi); }
 
 Vec3 LightSet::sample_sky(double u1, double u2, double& pdf) const {
   if (sky_map_) return sky_map_->sample(u1, u2, pdf);
-  pdf = 1.0 / (4.0 * kPi);
+  pdf = 1.0 / (4.0 * std::numbers::pi);
   return sample_uniform_sphere(u1, u2);
 }
 
@@ -290,7 +286,7 @@ LightSample LightSet::sample(const Vec3& x, double u_pick, double u1, double u2)
       s.wi = sample_sun(sun, u1, u2);
       s.li = sun.radiance;
       s.delta = sun.delta;
-      s.pdf = sun.delta ? pk.p : pk.p / (2.0 * kPi * sun.one_minus_cos);
+      s.pdf = sun.delta ? pk.p : pk.p / (2.0 * std::numbers::pi * sun.one_minus_cos);
       s.infinite = true;
       s.valid = true;
       return s;
@@ -323,7 +319,7 @@ Vec3 LightSet::escaped(const Vec3& w) const {
 double LightSet::pdf_escaped(const Vec3& w) const {
   double p = has_sky_ ? sky_p_ * sky_pdf(w) : 0.0;
   for (const Sun& s : suns_)
-    if (!s.delta && glm::dot(w, s.direction) >= s.cos_half) p += s.p / (2.0 * kPi * s.one_minus_cos);
+    if (!s.delta && glm::dot(w, s.direction) >= s.cos_half) p += s.p / (2.0 * std::numbers::pi * s.one_minus_cos);
   return p;
 }
 
@@ -341,7 +337,7 @@ EmittedRay LightSet::emit(double u_pick, double u1, double u2) const {
       r.node_position = e.position;
       r.node_normal = e.normal;
       // Flux: Le cos / (pdf_area cos / pi) = pi Le / pdf_area.
-      r.node_beta = e.radiance * (kPi / (area_p_ * e.pdf_area));
+      r.node_beta = e.radiance * (std::numbers::pi / (area_p_ * e.pdf_area));
       r.triangle = e.triangle;
       r.origin = e.position;
       r.offset_normal = e.normal;
@@ -376,11 +372,11 @@ void LightSet::emit_direction(EmittedRay& r, double u1, double u2) const {
       double pdf;
       if (!l.spot) {
         r.dir = sample_uniform_sphere(u1, u2);
-        pdf = 1.0 / (4.0 * kPi);
+        pdf = 1.0 / (4.0 * std::numbers::pi);
       } else {
         const double omc = 1.0 - l.cos_outer;
         r.dir = sample_cone(l.axis, omc, u1, u2);
-        pdf = 1.0 / (2.0 * kPi * omc);
+        pdf = 1.0 / (2.0 * std::numbers::pi * omc);
       }
       r.beta = l.intensity * (lamp_profile(r.index, r.dir) / (r.p * pdf));
       return;
@@ -394,16 +390,16 @@ void LightSet::emit_direction(EmittedRay& r, double u1, double u2) const {
         const Sun& s = suns_[size_t(r.index)];
         w = sample_sun(s, u1, u2);
         l = s.radiance;
-        pdf = s.delta ? 1.0 : 1.0 / (2.0 * kPi * s.one_minus_cos);
+        pdf = s.delta ? 1.0 : 1.0 / (2.0 * std::numbers::pi * s.one_minus_cos);
       } else {
         w = sample_sky(u1, u2, pdf);
         l = sky_radiance(w);
       }
       const Frame f(w);
-      const double rr = radius_ * std::sqrt(r.disk_u1), phi = 2.0 * kPi * r.disk_u2;
+      const double rr = radius_ * std::sqrt(r.disk_u1), phi = 2.0 * std::numbers::pi * r.disk_u2;
       r.origin = centre_ + radius_ * w + rr * std::cos(phi) * f.t + rr * std::sin(phi) * f.b;
       r.dir = -w;
-      r.beta = pdf > 0 ? l * (kPi * radius_ * radius_ / (r.p * pdf)) : Vec3(0.0);
+      r.beta = pdf > 0 ? l * (std::numbers::pi * radius_ * radius_ / (r.p * pdf)) : Vec3(0.0);
       return;
     }
   }
