@@ -16,6 +16,30 @@ void delete_texture(uint32_t id) { glDeleteTextures(1, &id); }
 void delete_framebuffer(uint32_t id) { glDeleteFramebuffers(1, &id); }
 void delete_renderbuffer(uint32_t id) { glDeleteRenderbuffers(1, &id); }
 
+/// A 2D texture of one level, clamped at its edges, sampled with `filter` (GL_NEAREST or GL_LINEAR).
+Handle make_texture_2d(GLenum internal_format, int width, int height, GLint filter) {
+  GLuint t = 0;
+  glCreateTextures(GL_TEXTURE_2D, 1, &t);
+  glTextureStorage2D(t, 1, internal_format, width, height);
+  glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, filter);
+  glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, filter);
+  glTextureParameteri(t, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(t, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return Handle(t, delete_texture);
+}
+
+/// A framebuffer drawing into `color` (colour attachment 0) and the depth renderbuffer `depth`.
+/// Throws GlError naming `what` when the GL calls it incomplete.
+Handle make_framebuffer(GLuint color, GLuint depth, const std::string& what) {
+  GLuint fbo = 0;
+  glCreateFramebuffers(1, &fbo);
+  Handle h(fbo, delete_framebuffer);
+  glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, color, 0);
+  glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+  if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) throw GlError(what + " is incomplete");
+  return h;
+}
+
 std::string legend(const std::vector<ShaderPiece>& pieces) {
   std::string s = "  (GLSL source-string numbers: ";
   for (size_t i = 0; i < pieces.size(); ++i) s += (i ? ", " : "") + std::to_string(i) + " = " + pieces[i].name;
@@ -146,39 +170,18 @@ Texture3D::Texture3D(int width, int height, int depth, int channels, const float
 void Texture3D::bind(int unit) const { glBindTextureUnit(unit, texture_.id()); }
 
 RenderTarget::RenderTarget(int width, int height, Format format, Filter filter) : width_(width), height_(height), format_(format) {
-  GLuint color = 0, depth = 0, fbo = 0;
-  glCreateTextures(GL_TEXTURE_2D, 1, &color);
-  glTextureStorage2D(color, 1, format == Format::Float ? GL_RGBA32F : GL_RGBA8, width, height);
-  const GLint f = filter == Filter::Linear ? GL_LINEAR : GL_NEAREST;
-  glTextureParameteri(color, GL_TEXTURE_MIN_FILTER, f);
-  glTextureParameteri(color, GL_TEXTURE_MAG_FILTER, f);
-  glTextureParameteri(color, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(color, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  color_ = Handle(color, delete_texture);
+  GLuint depth = 0;
   glCreateRenderbuffers(1, &depth);
   glNamedRenderbufferStorage(depth, GL_DEPTH_COMPONENT32F, width, height);
   depth_ = Handle(depth, delete_renderbuffer);
-  glCreateFramebuffers(1, &fbo);
-  glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, color, 0);
-  glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-  fbo_ = Handle(fbo, delete_framebuffer);
-  if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw GlError("the offscreen framebuffer of " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete");
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  color_ = make_texture_2d(format == Format::Float ? GL_RGBA32F : GL_RGBA8, width, height, filter == Filter::Linear ? GL_LINEAR : GL_NEAREST);
+  fbo_ = make_framebuffer(color_.id(), depth, "the offscreen framebuffer of " + size);
   if (format != Format::Float) return;
   // The face-id layer: its own framebuffer over the same depth, so that the shading pass, drawing
   // into the colour, reads the ids from a texture that is not attached to what it draws into.
-  GLuint ids = 0, id_fbo = 0;
-  glCreateTextures(GL_TEXTURE_2D, 1, &ids);
-  glTextureStorage2D(ids, 1, GL_R32UI, width, height);
-  glTextureParameteri(ids, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTextureParameteri(ids, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  ids_ = Handle(ids, delete_texture);
-  glCreateFramebuffers(1, &id_fbo);
-  glNamedFramebufferTexture(id_fbo, GL_COLOR_ATTACHMENT0, ids, 0);
-  glNamedFramebufferRenderbuffer(id_fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-  id_fbo_ = Handle(id_fbo, delete_framebuffer);
-  if (glCheckNamedFramebufferStatus(id_fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-    throw GlError("the face-id framebuffer of " + std::to_string(width) + "x" + std::to_string(height) + " is incomplete");
+  ids_ = make_texture_2d(GL_R32UI, width, height, GL_NEAREST);
+  id_fbo_ = make_framebuffer(ids_.id(), depth, "the face-id framebuffer of " + size);
 }
 
 void RenderTarget::bind() const {
