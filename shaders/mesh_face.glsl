@@ -1,10 +1,11 @@
 // The pixel's face, for the shading passes of a deferred frame (renderer.h). The geometry pass
 // (mesh.vert, face_id.frag) left in face_ids each pixel's nearest face, as its index in the faces
 // buffer plus one; its corners and geometric normal come from the buffers. The world position is
-// where the ray through the pixel's centre meets the face's plane: the point the rasteriser's
-// perspective-correct interpolation gives at that centre, in exact arithmetic, and closer to it
-// in float than the interpolation itself. Its barycentrics are solved for in the face's plane.
-// A pixel with no face is discarded (the sky, drawn before, stays).
+// where the ray through the pixel's centre meets the face's plane: in exact arithmetic the point
+// the rasteriser's perspective-correct interpolation gave at that centre (screenshots differ from
+// the interpolated ones by 5e-5 relative at most, docs/bench-viewer.md). Its barycentrics are
+// solved for in the face's plane. Pixels no face covers do not reach the shader (the pass's depth
+// test, gl::Depth::Covered); one that did would be discarded, leaving the sky drawn before.
 layout(std430, binding = 0) readonly buffer Positions { float positions[]; };
 layout(std430, binding = 1) readonly buffer Faces { int faces[]; };
 layout(binding = 7) uniform usampler2D face_ids;
