@@ -18,9 +18,6 @@
 
 namespace shbake {
 
-namespace {
-}  // namespace
-
 EnvironmentMap::EnvironmentMap(const std::string& path, const Vec3& up, double rotate_deg, double scale)
     : EnvironmentMap(read_exr(path), up, rotate_deg, scale, path) {}
 
@@ -91,7 +88,8 @@ Vec3 EnvironmentMap::radiance(const Vec3& w) const {
 double EnvironmentMap::pdf(const Vec3& w) const {
   const int i = pixel_of(w);
   const int y = i / image_.width;
-  const double omega = 2.0 * std::numbers::pi / image_.width * (std::cos(std::numbers::pi * y / image_.height) - std::cos(std::numbers::pi * (y + 1) / image_.height));
+  const double omega =
+      2.0 * std::numbers::pi / image_.width * (std::cos(std::numbers::pi * y / image_.height) - std::cos(std::numbers::pi * (y + 1) / image_.height));
   return pixel_pdf_[size_t(i)] / omega;
 }
 

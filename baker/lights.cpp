@@ -102,7 +102,8 @@ LightSet::LightSet(const Scene& scene, const LightSpecs& specs) : area_(scene) {
     const std::optional<Vec3> axis = unit_direction(l.axis);
     if (!axis) throw bad("spot light", i, "the direction must be a finite nonzero vector");
     if (!(channel_mean(l.intensity) > 0)) continue;
-    Lamp lamp{l.position, *axis, l.intensity, std::cos(l.inner_deg * std::numbers::pi / 180.0), std::cos(l.outer_deg * std::numbers::pi / 180.0), true};
+    Lamp lamp{l.position, *axis, l.intensity, std::cos(l.inner_deg * std::numbers::pi / 180.0),
+              std::cos(l.outer_deg * std::numbers::pi / 180.0), true};
     lamps_.push_back(lamp);
     const double cone = 2.0 * std::numbers::pi * one_minus_cos(l.outer_deg * std::numbers::pi / 180.0);
     candidates.push_back({Kind::Lamp, int(lamps_.size()) - 1, cone * channel_mean(l.intensity)});

@@ -7,8 +7,8 @@ namespace shview {
 /// scale^2. While the camera moves, each frame's scale is the last one's times
 /// sqrt(aim / last frame time), aim kAim times the target (so that frame times, which scatter by
 /// some 10% from one frame to the next on a shared machine, stay within the target rather than
-/// straddle it): at once when the frame was far off the target (more than 1.5
-/// times it, or under half), else moved halfway there in log scale, so that near the target the
+/// straddle it): at once when the frame was far off the aim (more than 1.5 times it, or under
+/// half), else moved halfway there in log scale, so that near the aim the
 /// noise of frame times does not make the scale jitter; within [min_scale, 1] and on a grid of
 /// 1/64 (so that the offscreen target is not reallocated every frame). When the camera stops, the
 /// next frame is at full resolution; the moving scale is remembered for the next move, and until

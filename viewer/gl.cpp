@@ -196,7 +196,6 @@ void RenderTarget::bind_face_ids() const {
   glBindFramebuffer(GL_FRAMEBUFFER, id_fbo_.id());
   glViewport(0, 0, width_, height_);
   const GLuint none = 0;
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);  // glClear obeys the write masks
   glClearNamedFramebufferuiv(id_fbo_.id(), GL_COLOR, 0, &none);
 }
 
@@ -228,8 +227,7 @@ void bind_window_framebuffer(int width, int height) {
 void clear(float r, float g, float b, float a) {
   glClearColor(r, g, b, a);
   glClearDepth(0.0);  // reversed depth: 0 is infinitely far
-  glDepthMask(GL_TRUE);  // glClear obeys the write masks
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_TRUE);  // glClear obeys the write mask (the colour mask is never turned off)
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
@@ -245,7 +243,6 @@ void set_state(Depth depth, Cull cull, bool blend) {
     glDepthFunc(depth == Depth::Covered ? GL_LESS : GL_GREATER);
   }
   glDepthMask(depth == Depth::Test ? GL_TRUE : GL_FALSE);
-  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   if (cull == Cull::Back) {
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);

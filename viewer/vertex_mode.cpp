@@ -13,7 +13,7 @@ namespace shview {
 VertexMode::VertexMode(const shbake::ShMesh& mesh, const std::string& shader_dir, const std::vector<shbake::Texture>& textures)
     : order_(mesh.order), face_count_(static_cast<int>(mesh.faces.size())), textured_(mesh.textured() && !textures.empty()) {
   program_ = load_program(shader_dir, "fullscreen.vert", "vertex_mode.frag", mesh.order, {}, {"mesh_face.glsl", "albedo.glsl"});
-  id_program_ = load_program(shader_dir, "mesh.vert", "face_id.frag", mesh.order);
+  id_program_ = load_program(shader_dir, "mesh.vert", "face_id.frag", 0);
   positions_ = gl::StorageBuffer(mesh.positions.data(), mesh.positions.size() * sizeof(mesh.positions[0]));
   faces_ = gl::StorageBuffer(mesh.faces.data(), mesh.faces.size() * sizeof(mesh.faces[0]));
   coeffs_ = gl::StorageBuffer(mesh.coeffs.data(), mesh.coeffs.size() * sizeof(float));

@@ -28,7 +28,7 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
   // place of 0.57).
   const std::vector<GlslDefine> tiling{{"PROBE_TILES_X", tiles_[0]}};
   surface_program_ = load_program(shader_dir, "fullscreen.vert", "volume_mode.frag", v.order, tiling, {"mesh_face.glsl", "albedo.glsl"});
-  id_program_ = load_program(shader_dir, "mesh.vert", "face_id.frag", v.order);
+  id_program_ = load_program(shader_dir, "mesh.vert", "face_id.frag", 0);
   sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order,
                                  {{"PROBE_SPHERE_RINGS", kSphereRings}, {"PROBE_SPHERE_SEGMENTS", kSphereSegments}, tiling[0]});
 
