@@ -42,7 +42,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--seed", std::to_string(p.seed)},
       {"--paths", std::to_string(p.paths)},
       {"--batch-paths", std::to_string(p.batch_paths)},
-      {"--max-edge", format_double(job.max_edge)},
+      {"--max-edge", job.refine.enabled ? refine_setting(job.refine) : format_double(job.max_edge)},
       {"vertices (.ply)", job.vertices ? "yes" : "no"},
       {"probes (.vdb)", job.probes ? "yes" : "no"},
       {"--voxel", job.probes ? format_double(voxel) : "-"},

@@ -4,10 +4,14 @@
 // names the file and what was expected), 2 a bad argument (what was expected, in words), 130
 // interrupted (nothing written).
 #include <atomic>
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <csignal>
 #include <cstdio>
 #include <string>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -52,6 +56,7 @@ struct BakeCli {
   std::string batches;                // --batches A-B
   std::string bands_name = "significant", ply_layout_name = "sparse";
   std::vector<std::string> probe_regions;  // --probe-region X0,Y0,Z0,X1,Y1,Z1
+  std::string max_edge = "0";              // --max-edge: a length, or auto[:COARSE[:FINE]]
   LightCli lights;
   CLI::Option* paths_opt = nullptr;
 };
@@ -81,8 +86,23 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
                  "through walls (0: none)")
       ->check(cli::between(0, 64))
       ->capture_default_str();
-  app.add_option("--max-edge", o.job.max_edge, "Subdivide the mesh until no edge is longer than this (scene units; 0: as loaded)")
-      ->check(cli::non_negative());
+  app.add_option("--max-edge", o.max_edge,
+                 "Subdivide the mesh until no edge is longer than this (scene units; 0: as loaded), or auto[:COARSE[:FINE]]: "
+                 "to COARSE (default 1/16 of the longest side), then finer where the light (direct and first bounce) varies, down to FINE "
+                 "(default COARSE/16)")
+      ->default_str("0");
+  app.add_option("--refine-tolerance", o.job.refine.tolerance,
+                 "--max-edge auto: split a triangle where the light departs from the linear interpolation of its "
+                 "corners by more than this share of its brightest value")
+      ->check(cli::between(0.001, 1))
+      ->capture_default_str();
+  app.add_option("--refine-samples", o.job.refine.light_samples, "--max-edge auto: light samples per test point")
+      ->check(cli::between(1, 4096))
+      ->capture_default_str();
+  app.add_option("--refine-gathers", o.job.refine.gathers,
+                 "--max-edge auto: directions per side of each test point for the light after one bounce (0: direct light only)")
+      ->check(cli::between(0, 4096))
+      ->capture_default_str();
   o.paths_opt = app.add_option("--paths", o.job.params.paths, "Stop after this many light paths");
   app.add_option("--time", o.job.params.seconds, "Stop after this many seconds (default 10 when --paths is not given)")->check(cli::positive());
   app.add_option("--target-error", o.job.params.target_error,
@@ -206,6 +226,30 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
       ->capture_default_str();
 }
 
+/// --max-edge: a length (0: as loaded), or auto[:COARSE[:FINE]] (mesh_refine.h). False if malformed.
+bool parse_max_edge(const std::string& text, BakeJob& job) {
+  if (text.rfind("auto", 0) != 0) {
+    const std::optional<double> v = parse_double(text);
+    if (!v || !(*v >= 0) || !std::isfinite(*v)) return false;
+    job.max_edge = *v;
+    return true;
+  }
+  job.refine.enabled = true;
+  if (text == "auto") return true;
+  if (text[4] != ':') return false;
+  std::vector<double> parts;
+  std::string list = text.substr(5);
+  for (char& ch : list)
+    if (ch == ':') ch = ',';
+  if (!cli::parse_list(list, parts, {1, 2}) || !(parts[0] > 0)) return false;
+  job.refine.coarse = parts[0];
+  if (parts.size() == 2) {
+    if (!(parts[1] > 0) || parts[1] > parts[0]) return false;
+    job.refine.fine = parts[1];
+  }
+  return true;
+}
+
 /// Checks what CLI11 cannot and completes the job; returns 0, or 2 with a message for a bad argument.
 int finish_job(BakeCli& o) {
   BakeJob& job = o.job;
@@ -221,6 +265,13 @@ int finish_job(BakeCli& o) {
     job.probe.regions.push_back(Bounds{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])});
   }
   job.ply_layout = o.ply_layout_name == "dense" ? PlyLayout::Dense : PlyLayout::Sparse;
+  if (!parse_max_edge(o.max_edge, job)) {
+    std::fprintf(stderr,
+                 "shbake: --max-edge %s: expected a length of at least 0, or auto, auto:COARSE or auto:COARSE:FINE (lengths "
+                 "greater than 0, FINE at most COARSE)\n",
+                 o.max_edge.c_str());
+    return kBadArgument;
+  }
   if (job.dering && job.params.order > kMaxDeringOrder) {
     std::fprintf(stderr, "shbake: --dering supports orders up to %d (--order %d)\n", kMaxDeringOrder, job.params.order);
     return kBadArgument;
@@ -277,6 +328,11 @@ void print_setup(const BakeJob& job, const BakeSetup& s) {
   std::fprintf(stderr, "shbake: %s: %zu triangles, %zu emitter triangles, order %d\n", job.scene.c_str(), s.triangles, s.emitter_triangles,
                job.params.order);
   std::fprintf(stderr, "shbake: lights: %s\n", s.lights.c_str());
+  if (s.refine.ran)
+    std::fprintf(stderr,
+                 "shbake: --max-edge auto: %zu triangles at coarse %g, %zu after %d rounds down to %g (%.1f s, %.2f M shadow rays)\n",
+                 s.refine.coarse_triangles, s.refine.coarse, s.refine.triangles, s.refine.rounds, s.refine.fine, s.refine.seconds,
+                 double(s.refine.shadow_rays) * 1e-6);
   if (job.vertices) std::fprintf(stderr, "shbake: %zu sample vertices\n", s.sample_vertices);
   if (const ProbeSet* p = s.probes)
     std::fprintf(stderr,
@@ -340,6 +396,13 @@ int run_bake_command(const BakeCli& o) {
     if (!o.quiet) {
       cb.warning = [&](const std::string& w) { std::fprintf(stderr, "shbake: %s: warning: %s\n", o.job.scene.c_str(), w.c_str()); };
       cb.loaded = [&](const BakeSetup& s) { print_setup(o.job, s); };
+      // One line, rewritten each round on a terminal (print_setup then says what it came to).
+      if (::isatty(::fileno(stderr)))
+        cb.refining = [&](int round, size_t tested, size_t split, size_t triangles) {
+          std::fprintf(stderr, "\rshbake: --max-edge auto: round %d, %zu of %zu triangles split for the light, %zu triangles  ", round + 1,
+                       split, tested, triangles);
+          if (split == 0) std::fputc('\r', stderr);
+        };
     }
     cb.progress = [&](const BakeProgress& p) {
       bar.update(p);

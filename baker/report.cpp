@@ -106,7 +106,26 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["stopped_by"] = st.stopped_by;
   if (job.params.target_error > 0) r["target_error"] = job.params.target_error;
   r["order"] = job.params.order;
-  r["max_edge"] = job.max_edge;
+  if (job.refine.enabled) {
+    const RefineStats& rs = o.setup.refine;
+    r["max_edge"] = max_edge_text(job, rs);
+    r["refine"] = {{"coarse", rs.coarse},
+                   {"fine", rs.fine},
+                   {"tolerance", job.refine.tolerance},
+                   {"light_samples", job.refine.light_samples},
+                   {"rounds", rs.rounds},
+                   {"coarse_triangles", rs.coarse_triangles},
+                   {"coarse_vertices", rs.coarse_vertices},
+                   {"triangles", rs.triangles},
+                   {"vertices", rs.vertices},
+                   {"triangles_tested", rs.tested},
+                   {"triangles_split", rs.split_for_light},
+                   {"shadow_rays", rs.shadow_rays},
+                   {"irradiance_floor", rs.floor},
+                   {"seconds", rs.seconds}};
+  } else {
+    r["max_edge"] = job.max_edge;
+  }
   r["triangles"] = o.setup.triangles;
   r["lights"] = o.setup.lights;
   r["sample_points"] = o.points->size();

@@ -27,14 +27,18 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   SceneFile file = load_scene_file(scene_path.string());
   out.scene = std::make_unique<Scene>(std::move(file.scene));
   Scene& scene = *out.scene;
-  if (job.max_edge > 0) subdivide_scene(scene, job.max_edge);
-  if (cb.warning)
-    for (const auto& w : scene.warnings) cb.warning(w);
-  out.tracer = std::make_unique<RayTracer>(scene);
   LightSpecs given = job.lights;  // a relative sky map is where the bake ran, as the scene is (shbake merge)
   if (given.sky && !given.sky->map_path.empty() && !job.scene_dir.empty() && std::filesystem::path(given.sky->map_path).is_relative())
     given.sky->map_path = (std::filesystem::path(job.scene_dir) / given.sky->map_path).string();
-  out.lights = std::make_unique<LightSet>(scene, merge_lights(file.lights, given));
+  const LightSpecs specs = merge_lights(file.lights, given);
+  if (job.refine.enabled)
+    out.setup.refine = refine_mesh(scene, specs, job.refine, job.params.threads, cb.refining);
+  else if (job.max_edge > 0)
+    subdivide_scene(scene, job.max_edge);
+  if (cb.warning)
+    for (const auto& w : scene.warnings) cb.warning(w);
+  out.tracer = std::make_unique<RayTracer>(scene);
+  out.lights = std::make_unique<LightSet>(scene, specs);
   out.ctx = std::make_unique<TraceContext>(TraceContext{scene, *out.tracer, *out.lights, job.params.max_depth, job.params.rr_threshold});
   out.points = std::make_unique<SamplePoints>();
   out.points->order = job.params.order;
@@ -129,7 +133,7 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
       mesh.texture_files = texture_file_names(*out.scene, job.ply_path, out.embedded_textures);
     }
     mesh.metadata.push_back({"estimated_relative_error", format_double(st.vertex_error)});
-    mesh.metadata.push_back({"max_edge", format_double(job.max_edge)});
+    mesh.metadata.push_back({"max_edge", max_edge_text(job, out.setup.refine)});
     if (job.dering) dering_output(mesh.order, mesh.coeffs, mesh.vertex_count(), mesh.metadata);
   }
   if (job.probes) {
@@ -198,6 +202,10 @@ void write_outputs(const BakeJob& job, BakeOutcome& out) {
 }
 
 }  // namespace
+
+std::string max_edge_text(const BakeJob& job, const RefineStats& stats) {
+  return job.refine.enabled ? refine_description(job.refine, stats) : format_double(job.max_edge);
+}
 
 BakeOutcome run_bake(const BakeJob& job, const BakeCallbacks& cb) {
   check_job(job);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "bake.h"
+#include "mesh_refine.h"
 #include "probe_depth.h"
 #include "probe_grid.h"
 #include "reference.h"
@@ -24,6 +25,9 @@ struct BakeJob {
   std::string scene_dir;
   /// Subdivide (crack-free) until no edge is longer than this, in scene units; 0: as loaded.
   double max_edge = 0;
+  /// `--max-edge auto`: subdivide to refine.coarse, then refine where the light varies
+  /// (mesh_refine.h); max_edge is then unused.
+  RefineParams refine;
   /// Which points to bake: the mesh vertices (outgoing radiance) and/or probes in free space
   /// (incident radiance), from the same light paths.
   bool vertices = true;
@@ -72,6 +76,7 @@ struct BakeSetup {
   const ProbeSet* probes = nullptr;  // null when no probes are baked
   double voxel = 0;                  // the probe spacing used
   double load_seconds = 0;
+  RefineStats refine;  // what --max-edge auto did (ran false otherwise)
   /// What a --resume checkpoint held: its batches (0 when not resuming) and paths.
   uint64_t resumed_batches = 0, resumed_paths = 0;
 };
@@ -82,6 +87,8 @@ struct BakeCallbacks {
   std::function<void(const std::string&)> warning;
   /// The scene is loaded and the points are placed.
   std::function<void(const BakeSetup&)> loaded;
+  /// After each round of --max-edge auto's refinement.
+  RefineProgress refining;
   /// Progress of the bake; return false to stop it (then nothing is written).
   ProgressCallback progress;
 };
@@ -116,6 +123,10 @@ struct BakeOutcome {
   BandCounts vertex_bands, probe_bands;
   bool interrupted() const { return result.stats.interrupted; }
 };
+
+/// What the files' metadata and the report say of the subdivision: the number, or --max-edge auto's
+/// settings as used (refine_description).
+std::string max_edge_text(const BakeJob& job, const RefineStats& stats);
 
 /// Loads, places, bakes, derings and writes. Bad input throws InputError (file and line where
 /// known); an interrupted bake writes nothing. Outputs go to a temporary file and are renamed.

@@ -362,97 +362,106 @@ uint32_t material_without_coordinates(Scene& scene, uint32_t m) {
   return uint32_t(scene.materials.size() - 1);
 }
 
+EdgeSplit split_edges(Scene& scene, const std::function<bool(uint32_t, uint32_t)>& split) {
+  EdgeSplit out;
+  std::unordered_map<uint64_t, uint32_t> midpoint;
+  for (const auto& tri : scene.triangles)
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t a = tri[j], b = tri[(j + 1) % 3];
+      if (!midpoint.count(edge_key(a, b)) && split(a, b)) {
+        midpoint[edge_key(a, b)] = static_cast<uint32_t>(scene.positions.size());
+        scene.positions.push_back(0.5 * (scene.positions[a] + scene.positions[b]));
+      }
+    }
+  out.edges = midpoint.size();
+  if (midpoint.empty()) {
+    out.parent.resize(scene.triangles.size());
+    for (size_t t = 0; t < out.parent.size(); ++t) out.parent[t] = uint32_t(t);
+    out.kept.assign(scene.triangles.size(), 1);
+    return out;
+  }
+  std::vector<std::array<uint32_t, 3>> tris;
+  std::vector<uint32_t> mats;
+  std::vector<std::array<Vec2, 3>> uvs;  // the children's corners, interpolated like positions
+  const bool textured = scene.has_textures();
+  tris.reserve(scene.triangles.size() * 3);
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    const auto tri = scene.triangles[t];
+    const uint32_t mat = scene.triangle_material[t];
+    int mid[3];  // midpoint of edge j (tri[j], tri[j+1]) or -1
+    int n_split = 0;
+    for (int j = 0; j < 3; ++j) {
+      auto it = midpoint.find(edge_key(tri[j], tri[(j + 1) % 3]));
+      mid[j] = it == midpoint.end() ? -1 : static_cast<int>(it->second);
+      n_split += mid[j] >= 0;
+    }
+    // The texture coordinate of a child's corner: a parent corner's, or the mean of the two
+    // corners of the edge it halves (within this triangle, so seams stay seams).
+    auto uv_of = [&](uint32_t v) {
+      const auto& puv = scene.triangle_uv[t];
+      for (int j = 0; j < 3; ++j) {
+        if (v == tri[j]) return puv[j];
+        if (mid[j] >= 0 && v == uint32_t(mid[j])) return 0.5 * (puv[j] + puv[(j + 1) % 3]);
+      }
+      return Vec2(0.0);  // (every child corner is one of the six)
+    };
+    auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+      tris.push_back({a, b, c});
+      mats.push_back(mat);
+      if (textured) uvs.push_back({uv_of(a), uv_of(b), uv_of(c)});
+      out.parent.push_back(uint32_t(t));
+      out.kept.push_back(n_split == 0);
+    };
+    if (n_split == 0) {
+      emit(tri[0], tri[1], tri[2]);
+    } else if (n_split == 3) {
+      const uint32_t m0 = mid[0], m1 = mid[1], m2 = mid[2];
+      emit(tri[0], m0, m2);
+      emit(m0, tri[1], m1);
+      emit(m2, m1, tri[2]);
+      emit(m0, m1, m2);
+    } else if (n_split == 1) {
+      int j = mid[0] >= 0 ? 0 : mid[1] >= 0 ? 1 : 2;
+      const uint32_t a = tri[j], b = tri[(j + 1) % 3], c = tri[(j + 2) % 3], m = mid[j];
+      emit(a, m, c);
+      emit(m, b, c);
+    } else {
+      // Two split edges: the unsplit one is edge j (a, b); c is opposite. Midpoints mb on (b, c)
+      // and mc on (c, a). Cut off the corner triangle at c, split the remaining quad
+      // (a, b, mb, mc) along its shorter diagonal.
+      int j = mid[0] < 0 ? 0 : mid[1] < 0 ? 1 : 2;
+      const uint32_t a = tri[j], b = tri[(j + 1) % 3], c = tri[(j + 2) % 3];
+      const uint32_t mb = mid[(j + 1) % 3], mc = mid[(j + 2) % 3];
+      emit(mc, mb, c);
+      const double d1 = glm::length(scene.positions[a] - scene.positions[mb]);
+      const double d2 = glm::length(scene.positions[b] - scene.positions[mc]);
+      if (d1 <= d2) {
+        emit(a, b, mb);
+        emit(a, mb, mc);
+      } else {
+        emit(a, b, mc);
+        emit(b, mb, mc);
+      }
+    }
+  }
+  scene.triangles = std::move(tris);
+  scene.triangle_material = std::move(mats);
+  if (textured) scene.triangle_uv = std::move(uvs);
+  return out;
+}
+
 void subdivide_scene(Scene& scene, double max_edge) {
   if (!(max_edge > 0)) return;
   // An edge of exactly max_edge (a quarter of a wall at max-edge = wall / 4) is not split for the
   // last bit of its length: halving in binary leaves it 1 ulp longer or shorter at random scales.
-  constexpr double kEdgeTolerance = 1e-6;  // relative: coordinates far from the origin round midpoints by more than 1e-9
   const double limit2 = max_edge * max_edge * (1.0 + kEdgeTolerance);
-  for (int round = 0; round < 64; ++round) {
-    // Split every edge longer than max_edge once, at its midpoint, shared through an edge map.
-    std::unordered_map<uint64_t, uint32_t> midpoint;
-    auto key = [](uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a); };
-    auto long_edge = [&](uint32_t a, uint32_t b) {
-      const Vec3 d = scene.positions[a] - scene.positions[b];
-      return glm::dot(d, d) > limit2;
-    };
-    bool any = false;
-    for (const auto& tri : scene.triangles)
-      for (int j = 0; j < 3; ++j) {
-        const uint32_t a = tri[j], b = tri[(j + 1) % 3];
-        if (long_edge(a, b) && !midpoint.count(key(a, b))) {
-          midpoint[key(a, b)] = static_cast<uint32_t>(scene.positions.size());
-          scene.positions.push_back(0.5 * (scene.positions[a] + scene.positions[b]));
-          any = true;
-        }
-      }
-    if (!any) return;
-    std::vector<std::array<uint32_t, 3>> tris;
-    std::vector<uint32_t> mats;
-    std::vector<std::array<Vec2, 3>> uvs;  // the children's corners, interpolated like positions
-    const bool textured = scene.has_textures();
-    tris.reserve(scene.triangles.size() * 3);
-    for (size_t t = 0; t < scene.triangles.size(); ++t) {
-      const auto tri = scene.triangles[t];
-      const uint32_t mat = scene.triangle_material[t];
-      int mid[3];  // midpoint of edge j (tri[j], tri[j+1]) or -1
-      int n_split = 0;
-      for (int j = 0; j < 3; ++j) {
-        auto it = midpoint.find(key(tri[j], tri[(j + 1) % 3]));
-        mid[j] = it == midpoint.end() ? -1 : static_cast<int>(it->second);
-        n_split += mid[j] >= 0;
-      }
-      // The texture coordinate of a child's corner: a parent corner's, or the mean of the two
-      // corners of the edge it halves (within this triangle, so seams stay seams).
-      auto uv_of = [&](uint32_t v) {
-        const auto& puv = scene.triangle_uv[t];
-        for (int j = 0; j < 3; ++j) {
-          if (v == tri[j]) return puv[j];
-          if (mid[j] >= 0 && v == uint32_t(mid[j])) return 0.5 * (puv[j] + puv[(j + 1) % 3]);
-        }
-        return Vec2(0.0);  // (every child corner is one of the six)
-      };
-      auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
-        tris.push_back({a, b, c});
-        mats.push_back(mat);
-        if (textured) uvs.push_back({uv_of(a), uv_of(b), uv_of(c)});
-      };
-      if (n_split == 0) {
-        emit(tri[0], tri[1], tri[2]);
-      } else if (n_split == 3) {
-        const uint32_t m0 = mid[0], m1 = mid[1], m2 = mid[2];
-        emit(tri[0], m0, m2);
-        emit(m0, tri[1], m1);
-        emit(m2, m1, tri[2]);
-        emit(m0, m1, m2);
-      } else if (n_split == 1) {
-        int j = mid[0] >= 0 ? 0 : mid[1] >= 0 ? 1 : 2;
-        const uint32_t a = tri[j], b = tri[(j + 1) % 3], c = tri[(j + 2) % 3], m = mid[j];
-        emit(a, m, c);
-        emit(m, b, c);
-      } else {
-        // Two split edges: the unsplit one is edge j (a, b); c is opposite. Midpoints mb on (b, c)
-        // and mc on (c, a). Cut off the corner triangle at c, split the remaining quad
-        // (a, b, mb, mc) along its shorter diagonal.
-        int j = mid[0] < 0 ? 0 : mid[1] < 0 ? 1 : 2;
-        const uint32_t a = tri[j], b = tri[(j + 1) % 3], c = tri[(j + 2) % 3];
-        const uint32_t mb = mid[(j + 1) % 3], mc = mid[(j + 2) % 3];
-        emit(mc, mb, c);
-        const double d1 = glm::length(scene.positions[a] - scene.positions[mb]);
-        const double d2 = glm::length(scene.positions[b] - scene.positions[mc]);
-        if (d1 <= d2) {
-          emit(a, b, mb);
-          emit(a, mb, mc);
-        } else {
-          emit(a, b, mc);
-          emit(b, mb, mc);
-        }
-      }
-    }
-    scene.triangles = std::move(tris);
-    scene.triangle_material = std::move(mats);
-    if (textured) scene.triangle_uv = std::move(uvs);
-  }
+  auto long_edge = [&](uint32_t a, uint32_t b) {
+    const Vec3 d = scene.positions[a] - scene.positions[b];
+    return glm::dot(d, d) > limit2;
+  };
+  // Each round splits every edge longer than max_edge once, at its midpoint.
+  for (int round = 0; round < 64; ++round)
+    if (split_edges(scene, long_edge).edges == 0) return;
 }
 
 }  // namespace shbake

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,28 @@ uint32_t material_without_coordinates(Scene& scene, uint32_t m);
 /// known, the line. (That the scene has a light at all, emissive or given on the command line, is
 /// LightSet's check.)
 Scene load_obj_scene(const std::string& path);
+
+/// The key of the undirected edge (a, b), the same for (b, a).
+inline uint64_t edge_key(uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a); }
+
+/// Relative slack on edge lengths: an edge of exactly max_edge (a quarter of a wall at max-edge =
+/// wall / 4) is not split for the last bit of its length, since halving in binary leaves it 1 ulp
+/// longer or shorter at random scales (coordinates far from the origin round midpoints by more than 1e-9).
+inline constexpr double kEdgeTolerance = 1e-6;
+
+/// What split_edges did: per new triangle the index of the triangle it came from, and whether that
+/// triangle was kept whole (none of its edges split); the count of edges split.
+struct EdgeSplit {
+  std::vector<uint32_t> parent;
+  std::vector<uint8_t> kept;
+  size_t edges = 0;
+};
+
+/// Splits every edge (a, b) for which split(a, b) holds at its midpoint, conformingly (the
+/// midpoint is shared by both faces of the edge, so no cracks): a triangle with one split edge
+/// becomes two, with two three (along the shorter diagonal), with three four similar ones.
+/// Materials and texture coordinates follow. `split` must not depend on the order of a and b.
+EdgeSplit split_edges(Scene& scene, const std::function<bool(uint32_t, uint32_t)>& split);
 
 /// Splits triangles until no edge is longer than max_edge, by conforming edge-midpoint refinement
 /// (an edge split in one triangle is split in its neighbour too, so the mesh stays crack-free).

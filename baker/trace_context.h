@@ -66,20 +66,23 @@ inline ShadowRay shadow_ray_between(const TraceContext& ctx, const Vec3& from, c
   return ray;
 }
 
-/// Whether the light of next-event sample s reaches `org` (already offset off its surface): one
-/// shadow ray, to just in front of an emitter's point, to a lamp, or to infinity for the sun and
-/// the sky.
-inline bool light_visible(const TraceContext& ctx, const Vec3& org, const LightSample& s) {
+/// The shadow ray that tests whether the light of next-event sample s reaches `org` (already
+/// offset off its surface): to just in front of an emitter's point, to a lamp, or to infinity for
+/// the sun and the sky.
+inline ShadowRay light_shadow_ray(const TraceContext& ctx, const Vec3& org, const LightSample& s) {
+  if (!s.infinite) return shadow_ray_between(ctx, org, s.target + s.target_normal * ctx.tracer.epsilon());
   ShadowRay ray;
-  if (s.infinite) {
-    ray.org = org;
-    ray.dir = s.wi;
-    ray.tnear = 0;
-    ray.tfar = std::numeric_limits<double>::infinity();
-    ray.blocked = false;
-  } else {
-    ray = shadow_ray_between(ctx, org, s.target + s.target_normal * ctx.tracer.epsilon());
-  }
+  ray.org = org;
+  ray.dir = s.wi;
+  ray.tnear = 0;
+  ray.tfar = std::numeric_limits<double>::infinity();
+  ray.blocked = false;
+  return ray;
+}
+
+/// Whether the light of next-event sample s reaches `org`: one light_shadow_ray.
+inline bool light_visible(const TraceContext& ctx, const Vec3& org, const LightSample& s) {
+  ShadowRay ray = light_shadow_ray(ctx, org, s);
   ctx.tracer.occluded({&ray, 1});
   return !ray.blocked;
 }
