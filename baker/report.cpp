@@ -113,6 +113,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
                    {"fine", rs.fine},
                    {"tolerance", job.refine.tolerance},
                    {"light_samples", job.refine.light_samples},
+                   {"gathers", job.refine.gathers},
                    {"rounds", rs.rounds},
                    {"coarse_triangles", rs.coarse_triangles},
                    {"coarse_vertices", rs.coarse_vertices},

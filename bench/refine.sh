@@ -24,7 +24,7 @@ md=docs/bench-refine.md
   echo "# --max-edge auto against uniform subdivision"
   echo
   echo "\`bash bench/refine.sh $secs $ref_secs\`, $(date -u +%Y-%m-%d), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs))."
-  echo "Each mesh baked for ${secs} s (order 2, 2 threads, seed 1; the refinement's own time is inside it), shown by"
+  echo "Each mesh baked for ${secs} s in all (order 2, 2 threads, seed 1; \`--max-edge auto\` bakes for ${secs} s less its refinement's time), shown by"
   echo "shview at the camera below (640x360) and compared with a ${ref_secs} s \`shbake render\` of the same camera:"
   echo "image relMSE is the screenshot's relative MSE against it less the reference's own (from its error image)."
   echo
@@ -41,16 +41,23 @@ run_case() {
   {
     echo "## $name"
     echo
-    echo "Camera \`$cam\`; lights: ${lights:-the scene's emitters}."
+    local what=$lights
+    [ -n "$what" ] || what="its emitters"
+    echo "Camera \`$cam\`; lights: $what."
     echo
     echo "| --max-edge | triangles | vertices | refinement s | paths in ${secs} s | estimated error (median, p95 point) | .ply bytes | image relMSE |"
     echo "|---|---|---|---|---|---|---|---|"
   } >> "$md"
   for m in "$@"; do
     echo "== $name: --max-edge $m (${secs} s)"
-    local tag=${m//[:.]/_}
+    local tag=${m//[:.]/_} t=$secs
+    if [[ $m == auto* ]]; then  # the refinement's time comes out of the budget: measured by a bake of one path
+      # shellcheck disable=SC2086
+      $bake bake "$scene" $lights --max-edge "$m" --paths 1 --threads 2 --out "$work/$name-dry.ply" --report "$work/$name-dry.json" --quiet
+      t=$(json "$work/$name-dry.json" "max(1.0, $secs - d['refine']['seconds'])")
+    fi
     # shellcheck disable=SC2086
-    $bake bake "$scene" $lights --max-edge "$m" --time "$secs" --threads 2 --seed 1 --out "$work/$name-$tag.ply" \
+    $bake bake "$scene" $lights --max-edge "$m" --time "$t" --threads 2 --seed 1 --out "$work/$name-$tag.ply" \
       --report "$work/$name-$tag.json" --quiet
     shot "$work/$name-$tag.ply" --camera "$cam" --size 640x360 --screenshot "$work/$name-$tag.exr" --quiet > /dev/null
     shot "$work/$name-$tag.ply" --camera "$cam" --size 640x360 --screenshot "docs/refine/$name-$tag.png" --quiet > /dev/null

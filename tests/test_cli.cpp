@@ -463,12 +463,12 @@ TEST_F(Cli, ReportStatesWhatTheBakeUsed) {
 namespace shbake {
 
 // docs/REPORT.md lists every key the report writes, with its unit and definition: a bake with
-// vertices, probes, a reference (uniform:2 on the furnace) and deringing writes all of them, and
+// vertices, probes, a reference (uniform:2 on the furnace), deringing and --max-edge auto writes all of them, and
 // each must be in the first column of one of its tables.
 TEST_F(Cli, ReportKeysAreDocumented) {
   const fs::path ply = temp_dir() / "f.ply", vdb = temp_dir() / "f.vdb", report = temp_dir() / "f.json";
   const CliRun r = run_shbake(test::source_dir() + "/scenes/furnace/furnace-050.obj --out " + ply.string() + " --out " + vdb.string() +
-                              " --voxel 0.25 --paths 2000 --reference uniform:2 --dering --target-error 0.5 --quiet --report " +
+                              " --voxel 0.25 --paths 2000 --reference uniform:2 --dering --target-error 0.5 --max-edge auto --quiet --report " +
                               report.string());
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(report);
@@ -481,7 +481,7 @@ TEST_F(Cli, ReportKeysAreDocumented) {
     if (line.rfind("| `", 0) == 0) documented.insert(line.substr(3, line.find('`', 3) - 3));
   ASSERT_GT(documented.size(), 50u);
   for (const std::string& k : keys) EXPECT_TRUE(documented.count(k)) << "report key '" << k << "' is not in docs/REPORT.md";
-  for (const char* k : {"probes.voxel", "checkpoints[].rel_mse", "dering[].points", "true_relative_error", "target_error"})
+  for (const char* k : {"probes.voxel", "checkpoints[].rel_mse", "dering[].points", "true_relative_error", "target_error", "refine.rounds"})
     EXPECT_TRUE(keys.count(k)) << "the bake should have written " << k;
 }
 
