@@ -11,8 +11,6 @@
 #include <cstdio>
 #include <string>
 
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -396,13 +394,11 @@ int run_bake_command(const BakeCli& o) {
     if (!o.quiet) {
       cb.warning = [&](const std::string& w) { std::fprintf(stderr, "shbake: %s: warning: %s\n", o.job.scene.c_str(), w.c_str()); };
       cb.loaded = [&](const BakeSetup& s) { print_setup(o.job, s); };
-      // One line, rewritten each round on a terminal (print_setup then says what it came to).
-      if (::isatty(::fileno(stderr)))
-        cb.refining = [&](int round, size_t tested, size_t split, size_t triangles) {
-          std::fprintf(stderr, "\rshbake: --max-edge auto: round %d, %zu of %zu triangles split for the light, %zu triangles  ", round + 1,
-                       split, tested, triangles);
-          if (split == 0) std::fputc('\r', stderr);
-        };
+      // One line, rewritten each round as the progress bar is, ended by the last round.
+      cb.refining = [&](int round, size_t tested, size_t split, size_t triangles) {
+        std::fprintf(stderr, "\rshbake: --max-edge auto: round %d, %zu of %zu triangles split for the light, %zu triangles   %s", round + 1,
+                     split, tested, triangles, split == 0 ? "\n" : "");
+      };
     }
     cb.progress = [&](const BakeProgress& p) {
       bar.update(p);

@@ -300,6 +300,7 @@ RefineStats refine_mesh(Scene& scene, const LightSpecs& specs, const RefineParam
     ++st.rounds;
     if (progress) progress(round, candidates.size(), split, scene.triangles.size());
   }
+  if (st.rounds == kMaxRounds && progress) progress(kMaxRounds, 0, 0, scene.triangles.size());  // the last word
   st.triangles = scene.triangles.size();
   st.vertices = scene.positions.size();
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

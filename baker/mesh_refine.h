@@ -42,7 +42,8 @@ struct RefineStats {
   double seconds = 0;
 };
 
-/// After each round: its number (from 0), the triangles it tested and split, and the mesh's size.
+/// After each round: its number (from 0), the triangles it tested and split, and the mesh's size; the
+/// last call has split 0.
 using RefineProgress = std::function<void(int round, size_t tested, size_t split, size_t triangles)>;
 
 /// Refines `scene` in place (crack-free, materials and texture coordinates kept: split_edges). The

@@ -3,10 +3,13 @@
 //   shbake_image_compare REFERENCE.exr IMAGE.exr [--block N] [--skip-above S] [--reference-error ERR.exr [--error-scale F]]
 //
 // Prints one JSON object: rel_mse, the mean over pixels of sum_c (x - r)^2 / (sum_c r^2 + eps),
-// eps = 1e-4 of the median sum_c r^2 (the true error of the bakes and renders, docs/ERROR.md);
+// eps = 1e-4 of the median sum_c r^2 (of the mean where the median is 0) (the true error of the
+// bakes and renders, docs/ERROR.md);
 // mean_relative_difference, the mean over pixels of sum_c |x - r| / sum_c r (where sum_c r > 0);
-// and the pixels compared. --block N averages both images over N x N blocks first (a box-filtered
-// image of N times the pixel size: a 256x256 reference against a 128x128 render); --skip-above S
+// the pixels compared; and mean_ratio, the image's sum over the compared pixels and channels over
+// the reference's (1 for an image as bright as the reference on the whole). --block N averages
+// both images over N x N blocks first (a box-filtered image of N times the pixel size: a 256x256
+// reference against a 128x128 render); --skip-above S
 // leaves out pixels whose reference sums to more than S over its channels (the light itself);
 // --reference-error takes the reference's own per-pixel standard error (shbake render
 // --error-image) and adds reference_rel_mse, the same mean of sum_c se^2 / (sum_c r^2 + eps): the
@@ -79,8 +82,15 @@ int main(int argc, char** argv) {
       for (int c = 0; c < 3; ++c) r2[i] += double(ref.rgb[3 * i + c]) * ref.rgb[3 * i + c];
     std::vector<double> sorted = r2;
     std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-    const double eps = 1e-4 * sorted[n / 2];
-    double rel_mse = 0, mean_rel = 0, ref_own = 0;
+    // (Where most of the reference is black, e.g. the direct light alone, the median is 0: then
+    // 1e-4 of the mean, so that a black pixel matched by a black one counts as no error.)
+    double eps = 1e-4 * sorted[n / 2];
+    if (!(eps > 0)) {
+      double mean = 0;
+      for (double v : r2) mean += v / double(n);
+      eps = 1e-4 * mean;
+    }
+    double rel_mse = 0, mean_rel = 0, ref_own = 0, sum_img = 0, sum_ref = 0;
     size_t pixels = 0, rel_pixels = 0;
     for (size_t i = 0; i < n; ++i) {
       double e2 = 0, ad = 0, rs = 0;
@@ -92,6 +102,8 @@ int main(int argc, char** argv) {
       }
       if (rs > skip_above) continue;
       rel_mse += e2 / (r2[i] + eps);
+      sum_ref += rs;
+      sum_img += double(img.rgb[3 * i]) + img.rgb[3 * i + 1] + img.rgb[3 * i + 2];
       if (!ref_err.rgb.empty() && block == 1)
         for (int c = 0; c < 3; ++c) ref_own += error_scale * double(ref_err.rgb[3 * i + c]) * ref_err.rgb[3 * i + c] / (r2[i] + eps);
       ++pixels;
@@ -102,6 +114,7 @@ int main(int argc, char** argv) {
     }
     std::printf("{\"rel_mse\": %.6g, \"mean_relative_difference\": %.6g, \"pixels\": %zu", pixels ? rel_mse / double(pixels) : 0.0,
                 rel_pixels ? mean_rel / double(rel_pixels) : 0.0, pixels);
+    std::printf(", \"mean_ratio\": %.6g", sum_ref > 0 ? sum_img / sum_ref : 0.0);
     if (!ref_err.rgb.empty() && block == 1) std::printf(", \"reference_rel_mse\": %.6g", pixels ? ref_own / double(pixels) : 0.0);
     std::printf("}\n");
     return 0;
