@@ -7,7 +7,9 @@
 // bakes and renders, docs/ERROR.md);
 // mean_relative_difference, the mean over pixels of sum_c |x - r| / sum_c r (where sum_c r > 0);
 // the pixels compared; and mean_ratio, the image's sum over the compared pixels and channels over
-// the reference's (1 for an image as bright as the reference on the whole). --block N averages
+// the reference's (1 for an image as bright as the reference on the whole), leaving out also the
+// pixels where the image sums to more than --skip-above (a light's edge, drawn whole in one image
+// and averaged over the pixel in the other, would outweigh the rest). --block N averages
 // both images over N x N blocks first (a box-filtered image of N times the pixel size: a 256x256
 // reference against a 128x128 render); --skip-above S
 // leaves out pixels whose reference sums to more than S over its channels (the light itself);
@@ -102,8 +104,10 @@ int main(int argc, char** argv) {
       }
       if (rs > skip_above) continue;
       rel_mse += e2 / (r2[i] + eps);
-      sum_ref += rs;
-      sum_img += double(img.rgb[3 * i]) + img.rgb[3 * i + 1] + img.rgb[3 * i + 2];
+      if (const double is = double(img.rgb[3 * i]) + img.rgb[3 * i + 1] + img.rgb[3 * i + 2]; is <= skip_above) {
+        sum_ref += rs;
+        sum_img += is;
+      }
       if (!ref_err.rgb.empty() && block == 1)
         for (int c = 0; c < 3; ++c) ref_own += error_scale * double(ref_err.rgb[3 * i + c]) * ref_err.rgb[3 * i + c] / (r2[i] + eps);
       ++pixels;

@@ -5,7 +5,9 @@
 # estimate for SECONDS in all (`--max-edge auto` for SECONDS less its refinement's time, measured by
 # a bake of one path) and shown by shview at the same camera. Image relMSE is the screenshot's
 # relative MSE against the reference less the reference's own noise (from its error image); mean
-# ratio is the screenshot's brightness over the reference's. Cases: the built-in Cornell box (its
+# ratio is the screenshot's brightness over the reference's. Pixels brighter than 5 (the sum of
+# their channels) are left out: the light and its edge, which the render averages over the pixel
+# and the viewer draws whole or not at all. Cases: the built-in Cornell box (its
 # ceiling light) and, where ../shared is present, Dabrovic Sponza under sun and sky
 # (scripts/bake-sponza.sh's lights). References are kept in WORK between runs. Writes
 # docs/bench-refine.md and screenshots in docs/refine/. Uses build/; the viewer runs under
@@ -29,7 +31,8 @@ md=docs/bench-refine.md
   echo
   echo "\`bash bench/refine.sh $secs $ref_secs\`, $(date -u +%Y-%m-%d), $(nproc) cores ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), order 2, seed 1."
   echo "Every image is shview's screenshot at 640x360 against a \`shbake render\` of the same camera; image relMSE is"
-  echo "their relative MSE less the reference's own (from its error image), mean ratio the screenshot's brightness over the reference's."
+  echo "their relative MSE less the reference's own (from its error image), mean ratio the screenshot's brightness over the reference's;"
+  echo "pixels brighter than 5 (the light and its edge, averaged over the pixel by the render, drawn whole or not by the viewer) are left out."
   echo
   echo "Each mesh baked by the default local estimate for ${secs} s in all (\`--max-edge auto\` for ${secs} s less its refinement's"
   echo "time), against a ${ref_secs} s render of the same camera."
@@ -38,7 +41,7 @@ md=docs/bench-refine.md
 
 # measure REFERENCE IMAGE: "relMSE | mean ratio" for the table.
 measure() {
-  "$compare" "$1" "$2" --reference-error "${1%.exr}-err.exr" --skip-above 30 |
+  "$compare" "$1" "$2" --reference-error "${1%.exr}-err.exr" --skip-above 5 |
     /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); print("%.4g | %.3f" % (d["rel_mse"] - d["reference_rel_mse"], d["mean_ratio"]))'
 }
 
