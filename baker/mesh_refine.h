@@ -25,6 +25,8 @@ struct RefineParams {
   /// Gathers per side of each test point for the light that arrives after one bounce (0: direct
   /// light alone), the same directions at every point.
   int gathers = 16;
+  /// The samples' scramble. Not the bake's --seed: bakes of other seeds (a --reference, the
+  /// partials of a farm) must refine to the same mesh.
   uint64_t seed = 0;
 };
 
