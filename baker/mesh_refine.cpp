@@ -190,12 +190,7 @@ TriangleTest test_triangle(const TraceContext& ctx, const Scene& scene, uint32_t
 
 double longest_edge2(const Scene& scene, uint32_t t) {
   const auto& tri = scene.triangles[t];
-  double m = 0;
-  for (int j = 0; j < 3; ++j) {
-    const Vec3 d = scene.positions[tri[j]] - scene.positions[tri[(j + 1) % 3]];
-    m = std::max(m, glm::dot(d, d));
-  }
-  return m;
+  return std::max({edge_length2(scene, tri[0], tri[1]), edge_length2(scene, tri[1], tri[2]), edge_length2(scene, tri[2], tri[0])});
 }
 
 }  // namespace
@@ -254,10 +249,7 @@ RefineStats refine_mesh(Scene& scene, const LightSpecs& specs, const RefineParam
     }
     // Halve every edge longer than `fine` of the triangles that failed the test.
     std::unordered_set<uint64_t> marked;
-    auto long_edge = [&](uint32_t a, uint32_t b) {
-      const Vec3 d = scene.positions[a] - scene.positions[b];
-      return glm::dot(d, d) > fine2;
-    };
+    auto long_edge = [&](uint32_t a, uint32_t b) { return edge_length2(scene, a, b) > fine2; };
     size_t split = 0;
     for (size_t i = 0; i < candidates.size(); ++i) {
       const uint32_t t = candidates[i];

@@ -455,10 +455,7 @@ void subdivide_scene(Scene& scene, double max_edge) {
   // An edge of exactly max_edge (a quarter of a wall at max-edge = wall / 4) is not split for the
   // last bit of its length: halving in binary leaves it 1 ulp longer or shorter at random scales.
   const double limit2 = max_edge * max_edge * (1.0 + kEdgeTolerance);
-  auto long_edge = [&](uint32_t a, uint32_t b) {
-    const Vec3 d = scene.positions[a] - scene.positions[b];
-    return glm::dot(d, d) > limit2;
-  };
+  auto long_edge = [&](uint32_t a, uint32_t b) { return edge_length2(scene, a, b) > limit2; };
   // Each round splits every edge longer than max_edge once, at its midpoint.
   for (int round = 0; round < 64; ++round)
     if (split_edges(scene, long_edge).edges == 0) return;

@@ -116,6 +116,12 @@ Scene load_obj_scene(const std::string& path);
 /// The key of the undirected edge (a, b), the same for (b, a).
 inline uint64_t edge_key(uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a); }
 
+/// The squared length of the edge between positions a and b.
+inline double edge_length2(const Scene& scene, uint32_t a, uint32_t b) {
+  const Vec3 d = scene.positions[a] - scene.positions[b];
+  return glm::dot(d, d);
+}
+
 /// Relative slack on edge lengths: an edge of exactly max_edge (a quarter of a wall at max-edge =
 /// wall / 4) is not split for the last bit of its length, since halving in binary leaves it 1 ulp
 /// longer or shorter at random scales (coordinates far from the origin round midpoints by more than 1e-9).
