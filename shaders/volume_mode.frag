@@ -64,36 +64,80 @@ float probe_visibility(ivec3 idx, vec3 probe, vec3 x) {
   return w * w * w;
 }
 
-// The fragment's interpolated incident field (a global, not a parameter: an inout array would be
-// copied at every call).
-vec3 C[SH_COUNT];
+// The fragment's SH weights, per coefficient, set once before the probes are read (globals, not
+// parameters: an array parameter would be copied at every call):
+//   wn[k] = window_l A_l Y_k(n), so that the irradiance E(n) = sum_k wn[k] C_k;
+//   wr[k] = window_l g_l Y_k(r), so that the reflected radiance is ks times sum_k wr[k] C_k, with
+//           g_l = 1 for a mirror (L_i(r) itself) and the Phong lobe's zonal factors otherwise.
+// Each probe's coefficients then go straight into the two sums, weighted: nothing per coefficient
+// is kept across probes (an interpolated field C[k] had cost a read and a write of a vec3 per
+// coefficient per probe, which under llvmpipe is memory traffic: docs/bench-viewer.md).
+float wn[SH_COUNT];
+float wr[SH_COUNT];
+vec3 sum_n;  // sum over probes of weight times sum_k wn[k] C_k
+vec3 sum_r;  // likewise with wr
 
-// C += wt times probe idx's coefficients; with cosine_only, not those of the bands the cosine
-// lobe gives no weight.
+// Adds probe idx, weight wt, to the sums; with cosine_only, only to sum_n, not reading the bands
+// the cosine lobe gives no weight.
 void add_probe(ivec3 idx, float wt, bool cosine_only) {
+  vec3 pn = vec3(0.0), pr = vec3(0.0);
   for (int l = 0; l <= SH_ORDER; ++l) {
     if (cosine_only && SH_COSINE[l] == 0.0) continue;
-    for (int k = l * l; k < (l + 1) * (l + 1); ++k) C[k] += wt * probe_coefficient(idx, k);
+    for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
+      vec3 c = probe_coefficient(idx, k);
+      pn += wn[k] * c;
+      if (!cosine_only) pr += wr[k] * c;
+    }
   }
+  sum_n += wt * pn;
+  sum_r += wt * pr;
 }
+
+// Where a probe stands (its grid point, moved off a surface by the bake), whether it may light the
+// fragment at all (a probe there, and in front of the surface's plane: not through the wall), and
+// its interpolation weight times its visibility of the fragment (0 when occluded).
+struct Candidate {
+  ivec3 idx;
+  float wt;
+};
 
 void main() {
   find_face();
   vec3 w = normalize(eye - world_pos);
   bool front = dot(face_normal, w) > 0.0;
   vec3 n = front ? face_normal : -face_normal;  // reflectors are two-sided
-  Material mat = materials[face_material[face_id]];
+  int m = face_material[face_id];
+  Material mat = materials[m];
+  vec3 r = reflect(-w, n);
 
-  // Interpolate the incident field from the eight probes around the fragment.
-  vec3 g = world_pos / voxel - vec3(grid_min);
-  ivec3 base = ivec3(floor(g));
-  vec3 f = g - vec3(base);
   // The cosine lobe alone (a Lambertian surface, or the irradiance, error and validity displays)
   // reads no band whose factor A_l is zero: every odd l >= 3, exactly (common/sh.h
   // clamped_cosine_factors), so skipping their texels changes no pixel. Mirrors and Phong lobes
   // read every band.
-  bool cosine_only = display != DISPLAY_RADIANCE || (mat.params.y < 0.5 && all(equal(mat.ks.rgb, vec3(0.0))));
-  for (int k = 0; k < SH_COUNT; ++k) C[k] = vec3(0.0);
+  bool mirror = mat.params.y > 0.5;
+  bool cosine_only = display != DISPLAY_RADIANCE || (!mirror && all(equal(mat.ks.rgb, vec3(0.0))));
+  {
+    float Y[SH_COUNT];
+    sh_eval(n, Y);
+    for (int l = 0; l <= SH_ORDER; ++l)
+      for (int k = l * l; k < (l + 1) * (l + 1); ++k) wn[k] = sh_window[l] * SH_COSINE[l] * Y[k];
+    if (!cosine_only) {
+      // Outgoing Phong = Ks (n+2)/(2 pi) integral of L_i cos^n(angle to r) cos(theta_i); cos(theta_i)
+      // is taken at the lobe's axis (a zonal lobe then convolves in closed form) and applied below.
+      sh_eval(r, Y);
+      for (int l = 0; l <= SH_ORDER; ++l) {
+        float g = sh_window[l] * (mirror ? 1.0 : phong_factors[m * (SH_ORDER + 1) + l]);
+        for (int k = l * l; k < (l + 1) * (l + 1); ++k) wr[k] = g * Y[k];
+      }
+    }
+  }
+  sum_n = vec3(0.0);
+  sum_r = vec3(0.0);
+
+  // Interpolate from the eight probes around the fragment.
+  vec3 g = world_pos / voxel - vec3(grid_min);
+  ivec3 base = ivec3(floor(g));
+  vec3 f = g - vec3(base);
   // The point the visibility test is made for: off the surface along its normal and toward the
   // eye (which is always in free space on the visible side), so that neither the surface it lies on
   // nor a wall it touches shadows it wrongly (common/probe_visibility.h).
@@ -102,10 +146,19 @@ void main() {
   // The eight probes around; where none is usable (a corner beside a solid, where probes are left
   // out, or all of them occluded), the 4x4x4 around with a tent of twice the width; where still
   // none, the eight without the visibility test (the plane test alone).
+  //
+  // A pass first finds its usable probes and their weights, then reads the coefficients of those
+  // alone. Under llvmpipe the fragments of a SIMD group run each pass while any of them needs it;
+  // reading coefficients inside the 64-probe loop made a group pay for 64 probes' texels whenever
+  // one of its fragments fell back (at 1/8 scale, half of Sponza's shading time:
+  // docs/bench-viewer.md). A usable probe's weight is the same either way, and so is the sum up to
+  // the order of its terms.
+  Candidate usable[64];
   for (int pass = 0; pass < 3 && weight_sum <= 0.0; ++pass) {
     bool wide = pass == 1;
     bool use_vis = pass < 2;
     int count = wide ? 64 : 8;
+    int found = 0;
     for (int corner = 0; corner < count; ++corner) {
       ivec3 o = wide ? ivec3(corner & 3, (corner >> 2) & 3, corner >> 4) - ivec3(1) : ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
       ivec3 idx = base + o;
@@ -123,33 +176,25 @@ void main() {
         wt *= vis;
       }
       weight_sum += wt;
-      add_probe(idx, wt, cosine_only);
+      usable[found] = Candidate(idx, wt);
+      ++found;
     }
+    for (int i = 0; i < found; ++i) add_probe(usable[i].idx, usable[i].wt, cosine_only);
   }
   if (weight_sum <= 0.0) {
     // No probe sees this point: magenta in the validity view, black otherwise.
     color = display == DISPLAY_VALIDITY ? vec4(1.0, 0.0, 1.0, 1.0) : vec4(0.0, 0.0, 0.0, 1.0);
     return;
   }
-  for (int k = 0; k < SH_COUNT; ++k) C[k] /= weight_sum;
-
-  float Y[SH_COUNT];
-  sh_eval(n, Y);
-  vec3 irradiance = vec3(0.0);  // E(n) = sum A_l C_k Y_k(n)
-  for (int l = 0; l <= SH_ORDER; ++l)
-    for (int k = l * l; k < (l + 1) * (l + 1); ++k) irradiance += sh_window[l] * SH_COSINE[l] * C[k] * Y[k];
+  vec3 irradiance = sum_n / weight_sum;  // E(n) = sum_k A_l C_k Y_k(n), C interpolated
   if (display == DISPLAY_IRRADIANCE || display == DISPLAY_ERROR || display == DISPLAY_VALIDITY) {
     color = vec4(irradiance / PI, 1.0);
     return;
   }
   vec3 L = front ? mat.ke.rgb : vec3(0.0);
-  vec3 r = reflect(-w, n);
-  if (mat.params.y > 0.5) {
-    sh_eval(r, Y);
-    vec3 Li = vec3(0.0);
-    for (int l = 0; l <= SH_ORDER; ++l)
-      for (int k = l * l; k < (l + 1) * (l + 1); ++k) Li += sh_window[l] * C[k] * Y[k];
-    L += mat.ks.rgb * Li;
+  vec3 reflected = sum_r / weight_sum;
+  if (mirror) {
+    L += mat.ks.rgb * reflected;
   } else {
     vec3 kd = mat.kd.rgb;
     if (mat.kd.w >= 0.0) {  // Kd times its texture at the fragment
@@ -158,16 +203,7 @@ void main() {
       kd *= albedo_lookup(int(mat.kd.w), uv);
     }
     L += kd / PI * irradiance;
-    if (any(greaterThan(mat.ks.rgb, vec3(0.0)))) {
-      // Outgoing = Ks (n+2)/(2 pi) integral of L_i cos^n(angle to r) cos(theta_i); cos(theta_i) is
-      // taken at the lobe's axis (a zonal lobe then convolves in closed form).
-      sh_eval(r, Y);
-      int m = face_material[face_id];
-      vec3 Ls = vec3(0.0);
-      for (int l = 0; l <= SH_ORDER; ++l)
-        for (int k = l * l; k < (l + 1) * (l + 1); ++k) Ls += sh_window[l] * phong_factors[m * (SH_ORDER + 1) + l] * C[k] * Y[k];
-      L += mat.ks.rgb * max(dot(n, r), 0.0) * Ls;
-    }
+    if (!cosine_only) L += mat.ks.rgb * max(dot(n, r), 0.0) * reflected;
   }
   color = vec4(L, 1.0);
 }

@@ -224,6 +224,20 @@ void bind_window_framebuffer(int width, int height) {
   glViewport(0, 0, width, height);
 }
 
+BoundFramebuffer bound_framebuffer() {
+  BoundFramebuffer f;
+  GLint id = 0;
+  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &id);
+  f.id = static_cast<uint32_t>(id);
+  glGetIntegerv(GL_VIEWPORT, f.viewport);
+  return f;
+}
+
+void bind_framebuffer(const BoundFramebuffer& f) {
+  glBindFramebuffer(GL_FRAMEBUFFER, f.id);
+  glViewport(f.viewport[0], f.viewport[1], f.viewport[2], f.viewport[3]);
+}
+
 void clear(float r, float g, float b, float a) {
   glClearColor(r, g, b, a);
   glClearDepth(0.0);  // reversed depth: 0 is infinitely far

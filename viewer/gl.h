@@ -147,6 +147,13 @@ class RenderTarget {
 
 /// Draws into the window's back buffer from now on.
 void bind_window_framebuffer(int width, int height);
+/// The framebuffer being drawn into and its viewport, to come back to after drawing elsewhere.
+struct BoundFramebuffer {
+  uint32_t id = 0;
+  int viewport[4] = {0, 0, 0, 0};
+};
+BoundFramebuffer bound_framebuffer();
+void bind_framebuffer(const BoundFramebuffer& f);
 void clear(float r, float g, float b, float a);
 enum class Cull { None, Back };
 /// Off: no depth test, depth left as it is (full-screen passes). Test: the nearest fragment wins.

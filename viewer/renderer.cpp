@@ -33,6 +33,7 @@ Renderer::Renderer(const std::string& shader_dir, const shbake::ShMesh* mesh, co
     extend(scene->hi);
   }
   tone_program_ = load_program(shader_dir, "fullscreen.vert", "tonemap.frag", 0);
+  upscale_program_ = load_program(shader_dir, "fullscreen.vert", "upscale.frag", 0);
   if (mesh || volume) sky_ = SkyBackground::from_metadata(mesh ? mesh->metadata : volume->metadata, shader_dir, sky_warning_);
 }
 
@@ -62,11 +63,22 @@ void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camer
 
 void Renderer::tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale) const {
   gl::set_state(gl::Depth::Off, gl::Cull::None);
+  const gl::BoundFramebuffer destination = gl::bound_framebuffer();
+  if (upscale) {
+    if (!small_bytes_ || small_bytes_->width() != linear.width() || small_bytes_->height() != linear.height())
+      small_bytes_ = std::make_unique<gl::RenderTarget>(linear.width(), linear.height(), gl::RenderTarget::Format::Byte,
+                                                        gl::RenderTarget::Filter::Linear);
+    small_bytes_->bind();
+  }
   tone_program_.use();
   tone_program_.set("exposure", static_cast<float>(std::exp2(settings.exposure_stops)));
   tone_program_.set("tone", static_cast<int>(settings.tone));
-  tone_program_.set("upscale", upscale ? 1 : 0);
   linear.bind_color_texture(0);
+  gl::draw_triangles(3);
+  if (!upscale) return;
+  gl::bind_framebuffer(destination);
+  upscale_program_.use();
+  small_bytes_->bind_color_texture(0);
   gl::draw_triangles(3);
 }
 

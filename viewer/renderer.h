@@ -43,7 +43,10 @@ class Renderer {
   /// Float one (its face-id layer holds the geometry pass).
   void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const;
   /// Exposure, tone map and sRGB from linear into the bound framebuffer: of linear's size, pixel
-  /// for pixel, or with `upscale` of any size, linear sampled bilinearly (a Filter::Linear target).
+  /// for pixel, or with `upscale` of any size: then linear is tone-mapped at its own pixels into a
+  /// byte target of its size and stretched bilinearly over the bound framebuffer's viewport (the
+  /// window's pixels, up to 64 times as many as the frame's, then pay for one filtered byte fetch
+  /// each: Sponza at scale 1/8 under llvmpipe, docs/bench-viewer.md).
   void tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale = false) const;
 
  private:
@@ -51,7 +54,8 @@ class Renderer {
   std::unique_ptr<VolumeMode> volume_;
   std::unique_ptr<SkyBackground> sky_;
   std::string sky_warning_;
-  gl::Program tone_program_;
+  gl::Program tone_program_, upscale_program_;
+  mutable std::unique_ptr<gl::RenderTarget> small_bytes_;  // upscale's tone-mapped frame, remade when the size changes
   std::array<float, 3> lo_{}, hi_{};
 };
 
