@@ -77,16 +77,19 @@ float wr[SH_COUNT];
 vec3 sum_n;  // sum over probes of weight times sum_k wn[k] C_k
 vec3 sum_r;  // likewise with wr
 
-// Adds probe idx, weight wt, to the sums; with cosine_only, only to sum_n, not reading the bands
-// the cosine lobe gives no weight.
+// Adds probe idx, weight wt, to the sums; with cosine_only, only to sum_n, reading only the bands
+// the cosine lobe weights: 0, 1, 2 and the even ones above (A_l is zero for every odd l >= 3,
+// exactly: common/sh.h clamped_cosine_factors, so no pixel changes). The bands are stepped over,
+// not tested: under llvmpipe an `if` or `continue` inside the loop would still run its texel reads
+// for a SIMD group (masked), while a loop runs only as long as some fragment of the group needs it.
 void add_probe(ivec3 idx, float wt, bool cosine_only) {
   vec3 pn = vec3(0.0), pr = vec3(0.0);
-  for (int l = 0; l <= SH_ORDER; ++l) {
-    if (cosine_only && SH_COSINE[l] == 0.0) continue;
+  int step = cosine_only ? 2 : 1;
+  for (int l = 0; l <= SH_ORDER; l += (l < 2 ? 1 : step)) {
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
       vec3 c = probe_coefficient(idx, k);
       pn += wn[k] * c;
-      if (!cosine_only) pr += wr[k] * c;
+      if (!cosine_only) pr += wr[k] * c;  // (wr is not set for a cosine lobe)
     }
   }
   sum_n += wt * pn;
@@ -147,16 +150,17 @@ void main() {
   // out, or all of them occluded), the 4x4x4 around with a tent of twice the width; where still
   // none, the eight without the visibility test (the plane test alone).
   //
-  // A pass first finds its usable probes and their weights, then reads the coefficients of those
-  // alone. Under llvmpipe the fragments of a SIMD group run each pass while any of them needs it;
-  // reading coefficients inside the 64-probe loop made a group pay for 64 probes' texels whenever
-  // one of its fragments fell back (at 1/8 scale, half of Sponza's shading time:
-  // docs/bench-viewer.md). A usable probe's weight is the same either way, and so is the sum up to
-  // the order of its terms.
+  // A pass works in stages, each a loop over what the one before kept: the probes there, in front
+  // of the surface, with a weight; of those, the ones that see the point; then their coefficients.
+  // Under llvmpipe the fragments of a SIMD group run each loop while any of them needs it, and the
+  // two sides of every `if`: tests and texel reads inside the 64-probe loop made a group pay for
+  // 64 probes' visibility and coefficients whenever one of its fragments fell back (at 1/8 scale
+  // they were most of Sponza's shading time: docs/bench-viewer.md). A usable probe's weight is the
+  // same either way, and so is the sum up to the order of its terms.
   Candidate usable[64];
+  vec3 usable_at[64];  // where each stands
   for (int pass = 0; pass < 3 && weight_sum <= 0.0; ++pass) {
     bool wide = pass == 1;
-    bool use_vis = pass < 2;
     int count = wide ? 64 : 8;
     int found = 0;
     for (int corner = 0; corner < count; ++corner) {
@@ -170,16 +174,24 @@ void main() {
       vec3 tw = wide ? max(vec3(0.0), vec3(1.0) - abs(vec3(o) - f) / 2.0) : mix(vec3(1.0) - f, f, vec3(o));
       float wt = tw.x * tw.y * tw.z;
       if (wt <= 0.0) continue;
-      if (use_vis) {
-        float vis = probe_visibility(idx, probe, x_vis);
-        if (vis < VISIBILITY_FLOOR) continue;  // occluded: its light is on the far side of something
-        wt *= vis;
-      }
-      weight_sum += wt;
       usable[found] = Candidate(idx, wt);
+      usable_at[found] = probe;
       ++found;
     }
-    for (int i = 0; i < found; ++i) add_probe(usable[i].idx, usable[i].wt, cosine_only);
+    if (pass < 2) {  // the visibility test, keeping the probes that see the point
+      int seen = 0;
+      for (int i = 0; i < found; ++i) {
+        float vis = probe_visibility(usable[i].idx, usable_at[i], x_vis);
+        if (vis < VISIBILITY_FLOOR) continue;  // occluded: its light is on the far side of something
+        usable[seen] = Candidate(usable[i].idx, usable[i].wt * vis);
+        ++seen;
+      }
+      found = seen;
+    }
+    for (int i = 0; i < found; ++i) {
+      weight_sum += usable[i].wt;
+      add_probe(usable[i].idx, usable[i].wt, cosine_only);
+    }
   }
   if (weight_sum <= 0.0) {
     // No probe sees this point: magenta in the validity view, black otherwise.
