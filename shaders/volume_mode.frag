@@ -157,11 +157,17 @@ void main() {
   // 64 probes' visibility and coefficients whenever one of its fragments fell back (at 1/8 scale
   // they were most of Sponza's shading time: docs/bench-viewer.md). A usable probe's weight is the
   // same either way, and so is the sum up to the order of its terms.
-  Candidate usable[64];
-  vec3 usable_at[64];  // where each stands
-  for (int pass = 0; pass < 3 && weight_sum <= 0.0; ++pass) {
+#if WIDE_FALLBACK
+  const int most = 64;
+#else
+  const int most = 8;  // the lean program for moving frames (volume_mode.h): no wide pass
+#endif
+  Candidate usable[most];
+  vec3 usable_at[most];  // where each stands
+  // (The lean program steps from the eight straight to the eight without the visibility test.)
+  for (int pass = 0; pass < 3 && weight_sum <= 0.0; pass += most < 64 ? 2 : 1) {
     bool wide = pass == 1;
-    int count = wide ? 64 : 8;
+    int count = wide ? most : 8;
     int found = 0;
     for (int corner = 0; corner < count; ++corner) {
       ivec3 o = wide ? ivec3(corner & 3, (corner >> 2) & 3, corner >> 4) - ivec3(1) : ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);

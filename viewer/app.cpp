@@ -87,7 +87,7 @@ const gl::RenderTarget& render_scaled(const Renderer& r, const shbake::Camera& c
   const int lw = std::max(1, int(std::lround(w * scale))), lh = std::max(1, int(std::lround(h * scale)));
   if (!low || low->width() != lw || low->height() != lh)
     low = std::make_unique<gl::RenderTarget>(lw, lh, gl::RenderTarget::Format::Float, gl::RenderTarget::Filter::Linear);
-  r.render_linear(*low, camera, s);
+  r.render_linear(*low, camera, s, /*moving=*/true);
   return *low;
 }
 
@@ -247,6 +247,7 @@ void run_path_benchmark(const AppOptions& o, const Renderer& renderer, const Vie
     gl::finish();
   };
   frame(start, 1.0);  // warm-up: shader compilation and first uploads are not frames
+  renderer.warm_up(start, settings);  // (the moving frames' programs, as the window does before its first frame)
   // A still full-resolution frame, timed (as a user looks before moving: it seeds the scale).
   DynamicResolution dyn(o.frame_target > 0 ? o.frame_target : 1e9);
   dyn.next(false);
@@ -312,6 +313,7 @@ class Interactive {
 
   void run() {
     window_.set_title(hud_line(0, settings_, renderer_.order(settings_.mode)));
+    renderer_.warm_up(fly_.camera(), settings_);
     while (!window_.should_close()) {
       window_.poll_events();
       for (Key k : window_.presses()) press(k);

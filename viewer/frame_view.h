@@ -17,6 +17,9 @@ struct FrameView {
   /// ray_forward + x ray_right + y ray_up (the inverse of view_proj, computed in double).
   std::array<float, 3> ray_forward{}, ray_right{}, ray_up{};
   std::array<float, 2> viewport_size{};  // pixels
+  /// A frame of dynamic resolution while the camera moves (scale < 1): the modes may draw it with
+  /// their lean programs (volume_mode.h).
+  bool moving = false;
   /// Sets the uniforms of mesh_face.glsl's pixel rays (ray_origin ..., viewport_size) in p, in use.
   void set_pixel_rays(const gl::Program& p) const;
 };

@@ -42,10 +42,12 @@ int Renderer::order(Mode m) const {
   return volume_ ? volume_->order() : -1;
 }
 
-void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const {
+void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings,
+                             bool moving) const {
   target.bind();
   gl::clear(0, 0, 0, 1);
-  const FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
+  FrameView view = make_frame_view(camera, target.width(), target.height(), lo_, hi_, settings);
+  view.moving = moving;
   if (sky_ && settings.display == Display::Radiance) sky_->draw(view);
   const bool vertex = settings.mode == Mode::Vertex && vertex_, volume = settings.mode == Mode::Volume && volume_;
   if (vertex || volume) {
@@ -59,6 +61,19 @@ void Renderer::render_linear(const gl::RenderTarget& target, const shbake::Camer
   }
   // The probe spheres, depth tested against the geometry pass's depth (shared by both layers).
   if (settings.probes && volume_) volume_->draw_probes(view);
+}
+
+void Renderer::warm_up(const shbake::Camera& camera, const ViewSettings& settings) const {
+  const gl::BoundFramebuffer destination = gl::bound_framebuffer();
+  // Sizes that are not powers of two: llvmpipe builds separate code for textures of such sizes,
+  // and a reduced frame's rarely are.
+  const gl::RenderTarget small(65, 37, gl::RenderTarget::Format::Float, gl::RenderTarget::Filter::Linear);
+  const gl::RenderTarget bytes(130, 74, gl::RenderTarget::Format::Byte);
+  render_linear(small, camera, settings, /*moving=*/true);
+  bytes.bind();
+  tone_map(small, settings, /*upscale=*/true);
+  gl::finish();
+  gl::bind_framebuffer(destination);
 }
 
 void Renderer::tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale) const {

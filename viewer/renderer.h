@@ -40,8 +40,14 @@ class Renderer {
   const std::array<float, 3>& bounds_lo() const { return lo_; }
   const std::array<float, 3>& bounds_hi() const { return hi_; }
   /// Linear radiance of the settings' mode (and the probe spheres if asked for) into target, a
-  /// Float one (its face-id layer holds the geometry pass).
-  void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings) const;
+  /// Float one (its face-id layer holds the geometry pass). `moving`: a reduced frame of dynamic
+  /// resolution, which the modes may draw with their lean programs (FrameView::moving).
+  void render_linear(const gl::RenderTarget& target, const shbake::Camera& camera, const ViewSettings& settings,
+                     bool moving = false) const;
+  /// Draws one small moving frame offscreen, so that the first move does not stall while the GL
+  /// builds the moving frames' programs (llvmpipe compiles a program's code at its first draw:
+  /// 0.4 s for Sponza's lean volume program, docs/bench-viewer.md).
+  void warm_up(const shbake::Camera& camera, const ViewSettings& settings) const;
   /// Exposure, tone map and sRGB from linear into the bound framebuffer: of linear's size, pixel
   /// for pixel, or with `upscale` of any size: then linear is tone-mapped at its own pixels into a
   /// byte target of its size and stretched bilinearly over the bound framebuffer's viewport (the

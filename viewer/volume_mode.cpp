@@ -27,7 +27,13 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
   // remainder per fetch (Sponza at order 8, 1280x720 under llvmpipe: 0.79 frames per second in
   // place of 0.57).
   const std::vector<GlslDefine> tiling{{"PROBE_TILES_X", tiles_[0]}};
-  surface_program_ = load_program(shader_dir, "fullscreen.vert", "volume_mode.frag", v.order, tiling, {"mesh_face.glsl", "albedo.glsl"});
+  // The surface program, and its lean twin for moving frames: without the wide fallback, whose
+  // code cost every pixel of a 1/8-scale frame though hardly any takes it (volume_mode.h).
+  std::vector<GlslDefine> full = tiling, lean = tiling;
+  full.push_back({"WIDE_FALLBACK", 1});
+  lean.push_back({"WIDE_FALLBACK", 0});
+  surface_program_ = load_program(shader_dir, "fullscreen.vert", "volume_mode.frag", v.order, full, {"mesh_face.glsl", "albedo.glsl"});
+  moving_program_ = load_program(shader_dir, "fullscreen.vert", "volume_mode.frag", v.order, lean, {"mesh_face.glsl", "albedo.glsl"});
   id_program_ = load_program(shader_dir, "mesh.vert", "face_id.frag", 0);
   sphere_program_ = load_program(shader_dir, "probe_sphere.vert", "probe_sphere.frag", v.order,
                                  {{"PROBE_SPHERE_RINGS", kSphereRings}, {"PROBE_SPHERE_SEGMENTS", kSphereSegments}, tiling[0]});
@@ -106,7 +112,7 @@ void VolumeMode::draw_face_ids(const FrameView& view) const {
 
 void VolumeMode::shade(const FrameView& view) const {
   gl::set_state(gl::Depth::Covered, gl::Cull::None);
-  const gl::Program& p = surface_program_;
+  const gl::Program& p = view.moving ? moving_program_ : surface_program_;
   p.use();
   p.set_vec3("eye", view.eye.data());
   view.set_pixel_rays(p);
