@@ -96,9 +96,9 @@ void add_probe(ivec3 idx, float wt, bool cosine_only) {
   sum_r += wt * pr;
 }
 
-// Where a probe stands (its grid point, moved off a surface by the bake), whether it may light the
-// fragment at all (a probe there, and in front of the surface's plane: not through the wall), and
-// its interpolation weight times its visibility of the fragment (0 when occluded).
+// A probe that may light the fragment (there is one at that grid point, in front of the surface's
+// plane): its grid index, and its interpolation weight, times its visibility of the fragment once
+// that is tested.
 struct Candidate {
   ivec3 idx;
   float wt;
