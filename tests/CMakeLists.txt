@@ -67,7 +67,10 @@ endif()
 # nothing. The MPI test is skipped (77) where shbake was built without MPI or mpirun is missing.
 add_test(NAME distributed.KilledBakeResumesToTheSameFiles
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed/kill_and_resume.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/kill_and_resume)
-set_tests_properties(distributed.KilledBakeResumesToTheSameFiles PROPERTIES TIMEOUT 300)
+# Their timeouts catch a hang, not a slow machine: on 2026-12-23, with a second test suite running
+# beside CI on the same two cores, the kill-and-resume test took 207 s and the MPI test (three ranks)
+# passed its comparison but ran past 300 s.
+set_tests_properties(distributed.KilledBakeResumesToTheSameFiles PROPERTIES TIMEOUT 600)
 if(MPI_CXX_FOUND)
   add_test(NAME distributed.MpiRanksBakeTheSameFiles
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/distributed/mpi_same_files.sh $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/mpi)
@@ -76,4 +79,4 @@ else()
     COMMAND ${CMAKE_COMMAND} -E echo "mpi: SKIPPED: shbake was built without MPI (scripts/install-deps.sh installs Open MPI)")
   set_tests_properties(distributed.MpiRanksBakeTheSameFiles PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
 endif()
-set_tests_properties(distributed.MpiRanksBakeTheSameFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(distributed.MpiRanksBakeTheSameFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
