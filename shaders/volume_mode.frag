@@ -97,10 +97,11 @@ void add_probe(ivec3 idx, float wt, bool cosine_only) {
 }
 
 // A probe that may light the fragment (there is one at that grid point, in front of the surface's
-// plane): its grid index, and its interpolation weight, times its visibility of the fragment once
-// that is tested.
+// plane): its grid index, where it stands (moved off a surface by the bake), and its interpolation
+// weight, times its visibility of the fragment once that is tested.
 struct Candidate {
   ivec3 idx;
+  vec3 at;
   float wt;
 };
 
@@ -163,7 +164,6 @@ void main() {
   const int most = 8;  // the lean program for moving frames (volume_mode.h): no wide pass
 #endif
   Candidate usable[most];
-  vec3 usable_at[most];  // where each stands
   // (The lean program steps from the eight straight to the eight without the visibility test.)
   for (int pass = 0; pass < 3 && weight_sum <= 0.0; pass += most < 64 ? 2 : 1) {
     bool wide = pass == 1;
@@ -180,16 +180,15 @@ void main() {
       vec3 tw = wide ? max(vec3(0.0), vec3(1.0) - abs(vec3(o) - f) / 2.0) : mix(vec3(1.0) - f, f, vec3(o));
       float wt = tw.x * tw.y * tw.z;
       if (wt <= 0.0) continue;
-      usable[found] = Candidate(idx, wt);
-      usable_at[found] = probe;
+      usable[found] = Candidate(idx, probe, wt);
       ++found;
     }
     if (pass < 2) {  // the visibility test, keeping the probes that see the point
       int seen = 0;
       for (int i = 0; i < found; ++i) {
-        float vis = probe_visibility(usable[i].idx, usable_at[i], x_vis);
+        float vis = probe_visibility(usable[i].idx, usable[i].at, x_vis);
         if (vis < VISIBILITY_FLOOR) continue;  // occluded: its light is on the far side of something
-        usable[seen] = Candidate(usable[i].idx, usable[i].wt * vis);
+        usable[seen] = Candidate(usable[i].idx, usable[i].at, usable[i].wt * vis);
         ++seen;
       }
       found = seen;

@@ -78,8 +78,9 @@ void Renderer::warm_up(const shbake::Camera& camera, const ViewSettings& setting
 
 void Renderer::tone_map(const gl::RenderTarget& linear, const ViewSettings& settings, bool upscale) const {
   gl::set_state(gl::Depth::Off, gl::Cull::None);
-  const gl::BoundFramebuffer destination = gl::bound_framebuffer();
+  gl::BoundFramebuffer destination;  // where the stretch goes, when there is one
   if (upscale) {
+    destination = gl::bound_framebuffer();
     if (!small_bytes_ || small_bytes_->width() != linear.width() || small_bytes_->height() != linear.height())
       small_bytes_ = std::make_unique<gl::RenderTarget>(linear.width(), linear.height(), gl::RenderTarget::Format::Byte,
                                                         gl::RenderTarget::Filter::Linear);
