@@ -64,6 +64,16 @@ std::vector<double> cosine_power_lobe_factors(double n, int order) {
   return a;
 }
 
+int even_bands_above(const std::vector<double>& a) {
+  const int last = static_cast<int>(a.size()) - 1;
+  for (int d = 2; d < last; d += 2) {
+    bool odd_zero = true;
+    for (int l = d + 1; l <= last && odd_zero; l += 2) odd_zero = a[size_t(l)] == 0.0;
+    if (odd_zero) return d;
+  }
+  return std::max(last, 0);
+}
+
 std::vector<double> clamped_cosine_factors(int order) {
   // max(0, t) = (2 pi / 2) * h(t) with n = 1: 2 pi integral max(0,t) P_l = pi * a_l(1).
   std::vector<double> a = cosine_power_lobe_factors(1.0, order);

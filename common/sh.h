@@ -65,6 +65,14 @@ std::vector<double> sh_eval(int order, double x, double y, double z);
 /// Closed form: a_0 = 1, a_1 = (n + 1) / (n + 2), a_l = a_{l-2} (n - l + 2) / (n + l + 1).
 std::vector<double> cosine_power_lobe_factors(double n, int order);
 
+/// The last band d from which on a lobe with zonal factors a (l = 0..a.size() - 1) weights only
+/// even bands: the smallest even d >= 2 such that a_l is exactly zero for every odd l > d, or the
+/// last band where there is none. A reader of the lobe's bands can then visit 0..d and the even
+/// bands above d and skip nothing it needs. Exact zeros arise for an odd integer exponent n of
+/// cosine_power_lobe_factors: the recurrence's factor n - l + 2 vanishes at l = n + 2, and every
+/// odd band after it carries that zero (n = 1, the clamped cosine, gives d = 2).
+int even_bands_above(const std::vector<double>& a);
+
 /// Zonal factors of the clamped cosine max(0, t) (the irradiance kernel, not normalised):
 /// A_0 = pi, A_1 = 2 pi / 3, A_2 = pi / 4, A_l = 0 for odd l > 1 (Ramamoorthi and Hanrahan 2001).
 std::vector<double> clamped_cosine_factors(int order);

@@ -30,9 +30,21 @@ uniform ivec3 grid_size;
 
 out vec4 color;
 
-vec3 probe_coefficient(ivec3 idx, int k) {
-  ivec3 t = ivec3((k % PROBE_TILES_X) * grid_size.x + idx.x, (k / PROBE_TILES_X) * grid_size.y + idx.y, idx.z);
-  return texelFetch(probe_coeffs, t, 0).rgb;
+// The textures are read by nearest lookups at texel centres (normalised coordinates), not by
+// texelFetch: under llvmpipe, texelFetch finds each fragment's level of detail apart (the per-lane
+// loads of the level's strides were among the hottest instructions of Sponza's frame), and the
+// lookups cut the instructions of a full-resolution order-8 frame by 15% (docs/bench-viewer.md).
+// The textures have one level and nearest filtering (gl::Texture3D), so each lookup returns the
+// texel itself. The reciprocal sizes are set once per fragment in main (from textureSize: as
+// uniforms they cost 12% more instructions under llvmpipe, measured).
+vec3 coeff_texel;  // 1 / the size of probe_coeffs
+vec3 tile_step;    // one coefficient tile of probe_coeffs, in texture coordinates
+vec3 info_texel;   // 1 / the size of probe_info (the grid)
+vec3 depth_texel;  // 1 / the size of probe_depth
+
+// Coefficient k of the probe whose texel in tile 0 has its centre at `at` (texture coordinates).
+vec3 probe_coefficient(vec3 at, int k) {
+  return textureLod(probe_coeffs, at + vec3(float(k % PROBE_TILES_X), float(k / PROBE_TILES_X), 0.0) * tile_step, 0.0).rgb;
 }
 
 // The octahedral map of directions, [-1, 1]^2 (common/probe_visibility.h octahedral_encode).
@@ -43,7 +55,7 @@ vec2 oct_encode(vec3 d) {
   return p;
 }
 
-vec2 depth_moments(ivec3 idx, ivec2 t) { return texelFetch(probe_depth, ivec3(t.x * grid_size.x + idx.x, t.y * grid_size.y + idx.y, idx.z), 0).rg; }
+vec2 depth_moments(ivec3 idx, ivec2 t) { return textureLod(probe_depth, (vec3(t.x * grid_size.x + idx.x, t.y * grid_size.y + idx.y, idx.z) + 0.5) * depth_texel, 0.0).rg; }
 
 // Chebyshev's bound that probe idx (at `probe`) sees the point x, cubed (common/probe_visibility.h
 // chebyshev_visibility, the moments bilinear over the probe's map as visibility_moments does).
@@ -77,17 +89,19 @@ float wr[SH_COUNT];
 vec3 sum_n;  // sum over probes of weight times sum_k wn[k] C_k
 vec3 sum_r;  // likewise with wr
 
-// Adds probe idx, weight wt, to the sums; with cosine_only, only to sum_n, reading only the bands
-// the cosine lobe weights: 0, 1, 2 and the even ones above (A_l is zero for every odd l >= 3,
-// exactly: common/sh.h clamped_cosine_factors, so no pixel changes). The bands are stepped over,
-// not tested: under llvmpipe an `if` or `continue` inside the loop would still run its texel reads
-// for a SIMD group (masked), while a loop runs only as long as some fragment of the group needs it.
-void add_probe(ivec3 idx, float wt, bool cosine_only) {
+// Adds probe idx, weight wt, to the sums; with cosine_only, only to sum_n. It reads the bands
+// 0..dense and, above, only the even ones: the fragment's lobes weight no odd band above `dense`,
+// exactly (the cosine lobe's A_l is zero for every odd l >= 3, and an odd-integer Phong lobe's
+// factor for every odd l above its exponent: common/sh.h clamped_cosine_factors and
+// even_bands_above), so no pixel changes. The bands are stepped over, not tested: under llvmpipe
+// an `if` or `continue` inside the loop would still run its texel reads for a SIMD group (masked),
+// while a loop runs only as long as some fragment of the group needs it.
+void add_probe(ivec3 idx, float wt, bool cosine_only, int dense) {
   vec3 pn = vec3(0.0), pr = vec3(0.0);
-  int step = cosine_only ? 2 : 1;
-  for (int l = 0; l <= SH_ORDER; l += (l < 2 ? 1 : step)) {
+  vec3 at = (vec3(idx) + 0.5) * coeff_texel;  // its coefficient 0
+  for (int l = 0; l <= SH_ORDER; l += (l < dense ? 1 : 2)) {
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
-      vec3 c = probe_coefficient(idx, k);
+      vec3 c = probe_coefficient(at, k);
       pn += wn[k] * c;
       if (!cosine_only) pr += wr[k] * c;  // (wr is not set for a cosine lobe)
     }
@@ -107,6 +121,10 @@ struct Candidate {
 
 void main() {
   find_face();
+  coeff_texel = 1.0 / vec3(textureSize(probe_coeffs, 0));
+  tile_step = vec3(grid_size.xy, 0.0) * coeff_texel;
+  info_texel = 1.0 / vec3(grid_size);
+  depth_texel = 1.0 / vec3(textureSize(probe_depth, 0));
   vec3 w = normalize(eye - world_pos);
   bool front = dot(face_normal, w) > 0.0;
   vec3 n = front ? face_normal : -face_normal;  // reflectors are two-sided
@@ -114,25 +132,24 @@ void main() {
   Material mat = materials[m];
   vec3 r = reflect(-w, n);
 
-  // The cosine lobe alone (a Lambertian surface, or the irradiance, error and validity displays)
-  // reads no band whose factor A_l is zero: every odd l >= 3, exactly (common/sh.h
-  // clamped_cosine_factors), so skipping their texels changes no pixel. Mirrors and Phong lobes
-  // read every band.
+  // The bands add_probe reads densely: the cosine lobe alone (a Lambertian surface, or the
+  // irradiance, error and validity displays) weights no odd band >= 3; a Phong lobe of odd integer
+  // exponent n none above n (the material's params.z, 2 for Sponza's n = 1); a mirror every band.
   bool mirror = mat.params.y > 0.5;
   bool cosine_only = display != DISPLAY_RADIANCE || (!mirror && all(equal(mat.ks.rgb, vec3(0.0))));
+  int dense = cosine_only ? 2 : mirror ? SH_ORDER : int(mat.params.z);
   {
-    float Y[SH_COUNT];
-    sh_eval(n, Y);
-    for (int l = 0; l <= SH_ORDER; ++l)
-      for (int k = l * l; k < (l + 1) * (l + 1); ++k) wn[k] = sh_window[l] * SH_COSINE[l] * Y[k];
+    // Each lobe's band factors, then its weights in one straight-line pass (sh_eval_scaled, every
+    // index a constant): an SH array filled first and weighted in a loop over k had cost a third
+    // of the order-8 frame's instructions under llvmpipe (docs/bench-viewer.md).
+    float g[SH_ORDER + 1];
+    for (int l = 0; l <= SH_ORDER; ++l) g[l] = sh_window[l] * SH_COSINE[l];
+    sh_eval_scaled(n, g, wn);
     if (!cosine_only) {
       // Outgoing Phong = Ks (n+2)/(2 pi) integral of L_i cos^n(angle to r) cos(theta_i); cos(theta_i)
       // is taken at the lobe's axis (a zonal lobe then convolves in closed form) and applied below.
-      sh_eval(r, Y);
-      for (int l = 0; l <= SH_ORDER; ++l) {
-        float g = sh_window[l] * (mirror ? 1.0 : phong_factors[m * (SH_ORDER + 1) + l]);
-        for (int k = l * l; k < (l + 1) * (l + 1); ++k) wr[k] = g * Y[k];
-      }
+      for (int l = 0; l <= SH_ORDER; ++l) g[l] = sh_window[l] * (mirror ? 1.0 : phong_factors[m * (SH_ORDER + 1) + l]);
+      sh_eval_scaled(r, g, wr);
     }
   }
   sum_n = vec3(0.0);
@@ -173,7 +190,7 @@ void main() {
       ivec3 o = wide ? ivec3(corner & 3, (corner >> 2) & 3, corner >> 4) - ivec3(1) : ivec3(corner & 1, (corner >> 1) & 1, corner >> 2);
       ivec3 idx = base + o;
       if (any(lessThan(idx, ivec3(0))) || any(greaterThanEqual(idx, grid_size))) continue;
-      vec4 info = texelFetch(probe_info, idx, 0);
+      vec4 info = textureLod(probe_info, (vec3(idx) + 0.5) * info_texel, 0.0);
       if (info.w < 0.0) continue;  // no valid probe here
       vec3 probe = voxel * vec3(idx + grid_min) + info.xyz;
       if (dot(probe - world_pos, n) <= 0.0) continue;  // behind the surface: do not reach through walls
@@ -195,7 +212,7 @@ void main() {
     }
     for (int i = 0; i < found; ++i) {
       weight_sum += usable[i].wt;
-      add_probe(usable[i].idx, usable[i].wt, cosine_only);
+      add_probe(usable[i].idx, usable[i].wt, cosine_only, dense);
     }
   }
   if (weight_sum <= 0.0) {

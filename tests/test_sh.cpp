@@ -454,6 +454,29 @@ TEST(ShLobe, CosinePowerFactorsMatchFunkHeckeIntegral) {
   }
 }
 
+// The odd bands of an odd-integer Phong lobe vanish above its exponent, exactly (the quadrature
+// above finds |a_l| < 1e-12 for them), so a reader may skip them: even_bands_above says where.
+TEST(ShLobe, EvenBandsAboveFindsExactZeros) {
+  constexpr int kOrder = 8;
+  // n odd: the odd bands above n vanish, so from n + 1 (at least 2) on only even bands count.
+  EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(1, kOrder)), 2);
+  EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(3, kOrder)), 4);
+  EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(5, kOrder)), 6);
+  EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(7, kOrder)), kOrder);
+  EXPECT_EQ(even_bands_above(clamped_cosine_factors(kOrder)), 2);
+  // Even or non-integer exponents keep every odd band: nothing may be skipped.
+  for (double n : {2.0, 20.0, 50.0, 1.5, 0.0}) EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(n, kOrder)), kOrder) << "n " << n;
+  // What it skips is exactly zero, and what it keeps is not (the lobe of n = 3).
+  const std::vector<double> a = cosine_power_lobe_factors(3, 16);
+  const int d = even_bands_above(a);
+  for (int l = d + 1; l <= 16; l += 2) EXPECT_EQ(a[size_t(l)], 0.0) << "l " << l;
+  for (int l = 0; l <= d; ++l) EXPECT_NE(a[size_t(l)], 0.0) << "l " << l;
+  // Low orders: every band is visited.
+  EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(1, 2)), 2);
+  EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(1, 1)), 1);
+  EXPECT_EQ(even_bands_above(cosine_power_lobe_factors(1, 0)), 0);
+}
+
 TEST(ShLobe, ClampedCosineFactors) {
   const std::vector<double> a = clamped_cosine_factors(32);
   ASSERT_EQ(a.size(), 33u);

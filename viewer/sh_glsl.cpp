@@ -29,36 +29,42 @@ std::string generate_sh_glsl(int order) {
   s += "const float SH_COSINE[SH_ORDER + 1] = float[](";
   for (int l = 0; l <= order; ++l) s += (l ? ", " : "") + lit(cosine[l]);
   s += ");\n";
-  s += "void sh_eval(vec3 w, out float Y[SH_COUNT]) {\n";
-  s += "  float x = w.x, y = w.y, z = w.z;\n";
-  s += "  float cm = 1.0, sm = 0.0, c, s, pmm = " + lit(0.5 / std::sqrt(std::numbers::pi)) + ";\n";
-  s += "  float p, p1, p2;\n";
-  // The same loops as shbake::sh_eval, executed here to emit straight-line code.
-  for (int m = 0; m <= order; ++m) {
-    if (m > 0) {
-      s += "  pmm *= " + lit(std::sqrt((2.0 * m + 1.0) / (2.0 * m))) + ";\n";
-      s += "  c = cm * x - sm * y; s = cm * y + sm * x; cm = c; sm = s;\n";
-    }
-    for (int l = m; l <= order; ++l) {
-      if (l == m) {
-        s += "  p = pmm; p2 = 0.0; p1 = p;\n";
-      } else if (l == m + 1) {
-        s += "  p = " + lit(std::sqrt(2.0 * m + 3.0)) + " * z * pmm; p2 = p1; p1 = p;\n";
-      } else {
-        const double l2 = double(l) * l, m2 = double(m) * m, lm1 = double(l - 1);
-        const double a = std::sqrt((4.0 * l2 - 1.0) / (l2 - m2));
-        const double b = std::sqrt((lm1 * lm1 - m2) / (4.0 * lm1 * lm1 - 1.0));
-        s += "  p = " + lit(a) + " * (z * p1 - " + lit(b) + " * p2); p2 = p1; p1 = p;\n";
+  // The same loops as shbake::sh_eval, executed here to emit straight-line code; `scaled` times
+  // each band l by g[l] (every index a constant, so that the compiler keeps g in registers).
+  auto emit = [&](const std::string& signature, bool scaled) {
+    s += signature + " {\n";
+    s += "  float x = w.x, y = w.y, z = w.z;\n";
+    s += "  float cm = 1.0, sm = 0.0, c, s, pmm = " + lit(0.5 / std::sqrt(std::numbers::pi)) + ";\n";
+    s += "  float p, p1, p2;\n";
+    for (int m = 0; m <= order; ++m) {
+      if (m > 0) {
+        s += "  pmm *= " + lit(std::sqrt((2.0 * m + 1.0) / (2.0 * m))) + ";\n";
+        s += "  c = cm * x - sm * y; s = cm * y + sm * x; cm = c; sm = s;\n";
       }
-      if (m == 0) {
-        s += "  Y[" + std::to_string(shbake::sh_index(l, 0)) + "] = p;\n";
-      } else {
-        s += "  Y[" + std::to_string(shbake::sh_index(l, m)) + "] = " + lit(std::numbers::sqrt2) + " * p * cm;\n";
-        s += "  Y[" + std::to_string(shbake::sh_index(l, -m)) + "] = " + lit(std::numbers::sqrt2) + " * p * sm;\n";
+      for (int l = m; l <= order; ++l) {
+        if (l == m) {
+          s += "  p = pmm; p2 = 0.0; p1 = p;\n";
+        } else if (l == m + 1) {
+          s += "  p = " + lit(std::sqrt(2.0 * m + 3.0)) + " * z * pmm; p2 = p1; p1 = p;\n";
+        } else {
+          const double l2 = double(l) * l, m2 = double(m) * m, lm1 = double(l - 1);
+          const double a = std::sqrt((4.0 * l2 - 1.0) / (l2 - m2));
+          const double b = std::sqrt((lm1 * lm1 - m2) / (4.0 * lm1 * lm1 - 1.0));
+          s += "  p = " + lit(a) + " * (z * p1 - " + lit(b) + " * p2); p2 = p1; p1 = p;\n";
+        }
+        const std::string g = scaled ? "g[" + std::to_string(l) + "] * " : "";
+        if (m == 0) {
+          s += "  Y[" + std::to_string(shbake::sh_index(l, 0)) + "] = " + g + "p;\n";
+        } else {
+          s += "  Y[" + std::to_string(shbake::sh_index(l, m)) + "] = " + g + lit(std::numbers::sqrt2) + " * p * cm;\n";
+          s += "  Y[" + std::to_string(shbake::sh_index(l, -m)) + "] = " + g + lit(std::numbers::sqrt2) + " * p * sm;\n";
+        }
       }
     }
-  }
-  s += "}\n";
+    s += "}\n";
+  };
+  emit("void sh_eval(vec3 w, out float Y[SH_COUNT])", false);
+  emit("void sh_eval_scaled(vec3 w, float g[SH_ORDER + 1], out float Y[SH_COUNT])", true);
   return s;
 }
 

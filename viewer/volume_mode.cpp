@@ -88,10 +88,11 @@ VolumeMode::VolumeMode(const shbake::ShVolume& v, const SceneMesh& scene, const 
     // kd's fourth float: the material's texture index (-1 none), as the shader's Material reads it.
     mats.insert(mats.end(), {m.kd[0], m.kd[1], m.kd[2], float(scene.face_uv.empty() ? -1 : m.texture)});
     for (const auto* c : {&m.ks, &m.ke}) mats.insert(mats.end(), {(*c)[0], (*c)[1], (*c)[2], 0.0f});
-    mats.insert(mats.end(), {m.ns, m.mirror ? 1.0f : 0.0f, 0.0f, 0.0f});
     // The normalised lobe (n+1)/(2 pi) cos^n has zonal factors a_l; the modified Phong lobe
-    // (n+2)/(2 pi) cos^n is (n+2)/(n+1) times it.
+    // (n+2)/(2 pi) cos^n is (n+2)/(n+1) times it. Where its odd bands vanish above some band
+    // (an odd integer n), the shader reads only the even bands above it (params.z).
     const std::vector<double> a = shbake::cosine_power_lobe_factors(m.ns, order_);
+    mats.insert(mats.end(), {m.ns, m.mirror ? 1.0f : 0.0f, float(shbake::even_bands_above(a)), 0.0f});
     for (double f : a) phong.push_back(static_cast<float>(f * (m.ns + 2.0) / (m.ns + 1.0)));
   }
   materials_ = gl::StorageBuffer(mats.data(), mats.size() * sizeof(float));
