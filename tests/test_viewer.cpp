@@ -498,6 +498,10 @@ TEST(Viewer, VolumeScreenshotMatchesTheCpuReconstruction) {
   // The same box with glossy white walls (Kd 0.45, Ks 0.25, Ns 20) and a mirror for the green
   // wall (illum 3, Ks 0.8-0.9): the Phong lobe and the mirror lookup against the CPU.
   compare_volume_with_cpu(shbake::test::write_glossy_mirror_box(SHBAKE_SOURCE_DIR, work_dir()), "glossy", "glossy box with a mirror");
+  // Walls of Phong n = 1, whose lobe factors are zero for the odd bands above 1 (order 3 here: the
+  // shader skips band 3, common/sh.h even_bands_above), against the CPU, which sums every band.
+  compare_volume_with_cpu(shbake::test::write_glossy_mirror_box(SHBAKE_SOURCE_DIR, work_dir(), 1), "glossy-n1",
+                          "glossy box of Phong n = 1 with a mirror");
 }
 
 TEST(Viewer, McGuireCornellBoxAgreesWithMitsuba) {
