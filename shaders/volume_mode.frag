@@ -42,9 +42,9 @@ vec3 tile_step;    // one coefficient tile of probe_coeffs, in texture coordinat
 vec3 info_texel;   // 1 / the size of probe_info (the grid)
 vec3 depth_texel;  // 1 / the size of probe_depth
 
-// Coefficient k of the probe whose texel in tile 0 has its centre at `at` (texture coordinates).
-vec3 probe_coefficient(vec3 at, int k) {
-  return textureLod(probe_coeffs, at + vec3(float(k % PROBE_TILES_X), float(k / PROBE_TILES_X), 0.0) * tile_step, 0.0).rgb;
+// Coefficient k of the probe whose texel in tile 0 has its centre at `texel0` (texture coordinates).
+vec3 probe_coefficient(vec3 texel0, int k) {
+  return textureLod(probe_coeffs, texel0 + vec3(float(k % PROBE_TILES_X), float(k / PROBE_TILES_X), 0.0) * tile_step, 0.0).rgb;
 }
 
 // The octahedral map of directions, [-1, 1]^2 (common/probe_visibility.h octahedral_encode).
@@ -98,10 +98,10 @@ vec3 sum_r;  // likewise with wr
 // while a loop runs only as long as some fragment of the group needs it.
 void add_probe(ivec3 idx, float wt, bool cosine_only, int dense) {
   vec3 pn = vec3(0.0), pr = vec3(0.0);
-  vec3 at = (vec3(idx) + 0.5) * coeff_texel;  // its coefficient 0
+  vec3 texel0 = (vec3(idx) + 0.5) * coeff_texel;  // its coefficient 0
   for (int l = 0; l <= SH_ORDER; l += (l < dense ? 1 : 2)) {
     for (int k = l * l; k < (l + 1) * (l + 1); ++k) {
-      vec3 c = probe_coefficient(at, k);
+      vec3 c = probe_coefficient(texel0, k);
       pn += wn[k] * c;
       if (!cosine_only) pr += wr[k] * c;  // (wr is not set for a cosine lobe)
     }
