@@ -26,6 +26,9 @@ nlohmann::json probes_json(const BakeJob& job, const BakeOutcome& o) {
 nlohmann::json pilot_json(const BakeStats& st) {
   return {{"paths", st.pilot.paths},
           {"rays", st.pilot.rays()},
+          {"shadow_rays", st.pilot.shadow_rays},
+          {"gather_rays", st.pilot.gather_rays},
+          {"path_rays", st.pilot.path_rays},
           {"boosted_points", st.adaptation.boosted},
           {"gathers_only_points", st.adaptation.gathers_only},
           {"mean_gather_boost", st.adaptation.mean_boost},

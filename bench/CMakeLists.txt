@@ -10,3 +10,7 @@ if(MPI_CXX_FOUND)
   target_include_directories(shbake_collective_bench PRIVATE ${PROJECT_SOURCE_DIR}/baker)
   target_link_libraries(shbake_collective_bench PRIVATE shbake_lib MPI::MPI_CXX shbake_warnings)
 endif()
+
+# Embree's bare ray rate on a scene, the yardstick for the bake's (bench/efficiency.sh).
+add_executable(shbake_ray_rate ray_rate.cpp)
+target_link_libraries(shbake_ray_rate PRIVATE shbake_lib embree CLI11::CLI11 shbake_warnings)

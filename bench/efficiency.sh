@@ -2,8 +2,11 @@
 # Efficiency of the local estimate against per-point path tracing (--estimator forward), side by
 # side in one run, on the built-in Cornell box and on two real scenes of ../shared (lit by
 # bench/lit_scenes.sh): true relative MSE of vertices and probes against a long reference bake,
-# less the reference's own share; figure of merit; the ratio at equal time. Writes
-# docs/PERFORMANCE.md, and the reports and plots to docs/efficiency/.
+# less the reference's own share; figure of merit; the ratio at equal time. Then the bake's ray rate
+# against Embree's bare rate (bench/ray_rate.cpp), and the cost of a light path against the number
+# of points and of triangles. Writes docs/PERFORMANCE.md from its sections, each kept in
+# docs/efficiency/SECTION.md with its own date and commit (SECTIONS="estimators rays scaling" picks
+# which to run; the others are kept from their last run), and the reports and plots to docs/efficiency/.
 #
 #   bash bench/efficiency.sh [BUDGETS="30 120"] [REFERENCE_SECONDS=600]
 #
@@ -20,7 +23,15 @@ REF_T=${2:-600}
 OUT=docs/efficiency
 WORK=${WORK:-$(mktemp -d)}
 mkdir -p "$OUT"
-[ -x build/baker/shbake ] || bash scripts/build.sh
+[ -x build/baker/shbake ] && [ -x build/bench/shbake_ray_rate ] || bash scripts/build.sh
+SECTIONS=${SECTIONS:-estimators rays scaling}
+RAY_T=${RAY_T:-20}        # seconds of each bake of the ray-rate section
+SCALE_T=${SCALE_T:-20}    # seconds of each bake of the scaling section
+stamp() {  # the line that dates a section
+  echo "Written by \`${SPONZA_POINTS:+SPONZA_POINTS=\"$SPONZA_POINTS\" }SECTIONS=$1 bash bench/efficiency.sh${2:+ $2}\` on $(date -u +%Y-%m-%d) at commit $(git rev-parse --short HEAD),"
+  echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p')."
+}
+has() { [[ " $SECTIONS " == *" $1 "* ]]; }
 B=./build/baker/shbake
 PY=/usr/bin/python3
 ONLY=${ONLY:-cornell sponza conference}
@@ -34,49 +45,49 @@ scene_args() {  # name -> scene file and point settings
   esac
 }
 
-specs=()  # scene:budget:local report:forward report
-for name in $ONLY; do
-  if [ "$name" != cornell ] && [ ! -d "$WORK/lit" ]; then echo "$name: ../shared/scenes absent, skipped"; continue; fi
-  read -r -a args <<<"$(scene_args "$name")"
-  d="$WORK/$name"
-  mkdir -p "$d"
-  if [ -f "$d/ref.ply" ] && [ -f "$d/ref.vdb" ] && [ -f "$OUT/$name-reference.json" ]; then
-    echo "$name: reusing the reference in $d (WORK=$WORK)"
-  else
-    echo "$name: reference, $REF_T s on every core"
-    $B "${args[@]}" --out "$d/ref.ply" --out "$d/ref.vdb" --time "$REF_T" --seed 1000 --report "$OUT/$name-reference.json" --quiet
-  fi
-  for b in $BUDGETS; do
-    echo "$name: local and forward, $b s each, one thread each, side by side"
-    for e in local forward; do
-      $B "${args[@]}" --out "$d/$e-$b.ply" --out "$d/$e-$b.vdb" --estimator $e --time "$b" --threads 1 --seed 7 \
-         --reference "$d/ref.ply" --reference "$d/ref.vdb" --report "$OUT/$name-$e-$b.json" --quiet &
-    done
-    wait
-    specs+=("$name:$b:$OUT/$name-local-$b.json:$OUT/$name-forward-$b.json")
-  done
-done
-
-{
-  echo "# Performance: the local estimate against per-point path tracing"
-  echo
-  echo "Written by \`bash bench/efficiency.sh \"$BUDGETS\" $REF_T\` on $(date -u +%Y-%m-%d) at commit $(git rev-parse --short HEAD),"
-  echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'). Each estimator ran with one thread while the other ran;"
-  echo "relMSE is the true relative MSE against the reference less the reference's own estimated share."
-  echo
-  $PY scripts/efficiency_table.py --plot-dir "$OUT" "${specs[@]}"
-  echo
-  echo "| scene (budget) | estimator | paths | seconds | shadow rays | gather rays | rays/s | light paths | connection roulette | clamp radius |"
-  echo "|---|---|---|---|---|---|---|---|---|---|"
-  for s in "${specs[@]}"; do
-    IFS=: read -r name b lp fp <<<"$s"
-    for f in "$lp" "$fp"; do
-      $PY -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"| {sys.argv[2]} ({sys.argv[3]} s) | {r['estimator']} | {r['paths']:,} | {r['seconds']:.0f} | {r['shadow_rays']:.3g} | {r['gather_rays']:.3g} | {r['rays_per_second']:.3g} | {r.get('light_paths','')} | {r.get('connection_roulette',0)} | {r['clamp_radius']:.3g} |\")" "$f" "$name" "$b"
+estimators() {
+  specs=()  # scene:budget:local report:forward report
+  for name in $ONLY; do
+    if [ "$name" != cornell ] && [ ! -d "$WORK/lit" ]; then echo "$name: ../shared/scenes absent, skipped"; continue; fi
+    read -r -a args <<<"$(scene_args "$name")"
+    d="$WORK/$name"
+    mkdir -p "$d"
+    if [ -f "$d/ref.ply" ] && [ -f "$d/ref.vdb" ] && [ -f "$OUT/$name-reference.json" ]; then
+      echo "$name: reusing the reference in $d (WORK=$WORK)"
+    else
+      echo "$name: reference, $REF_T s on every core"
+      $B "${args[@]}" --out "$d/ref.ply" --out "$d/ref.vdb" --time "$REF_T" --seed 1000 --report "$OUT/$name-reference.json" --quiet
+    fi
+    for b in $BUDGETS; do
+      echo "$name: local and forward, $b s each, one thread each, side by side"
+      for e in local forward; do
+        $B "${args[@]}" --out "$d/$e-$b.ply" --out "$d/$e-$b.vdb" --estimator $e --time "$b" --threads 1 --seed 7 \
+           --reference "$d/ref.ply" --reference "$d/ref.vdb" --report "$OUT/$name-$e-$b.json" --quiet &
+      done
+      wait
+      specs+=("$name:$b:$OUT/$name-local-$b.json:$OUT/$name-forward-$b.json")
     done
   done
-  cat <<'TEXT'
+  {
+    echo "## Error at equal time"
+    echo
+    stamp estimators "\"$BUDGETS\" $REF_T"
+    echo "Each estimator ran with one thread while the other ran;"
+    echo "relMSE is the true relative MSE against the reference less the reference's own estimated share."
+    echo
+    $PY scripts/efficiency_table.py --plot-dir "$OUT" "${specs[@]}"
+    echo
+    echo "| scene (budget) | estimator | paths | seconds | shadow rays | gather rays | rays/s | light paths | connection roulette | clamp radius |"
+    echo "|---|---|---|---|---|---|---|---|---|---|"
+    for s in "${specs[@]}"; do
+      IFS=: read -r name b lp fp <<<"$s"
+      for f in "$lp" "$fp"; do
+        $PY -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"| {sys.argv[2]} ({sys.argv[3]} s) | {r['estimator']} | {r['paths']:,} | {r['seconds']:.0f} | {r['shadow_rays']:.3g} | {r['gather_rays']:.3g} | {r['rays_per_second']:.3g} | {r.get('light_paths','')} | {r.get('connection_roulette',0)} | {r['clamp_radius']:.3g} |\")" "$f" "$name" "$b"
+      done
+    done
+    cat <<'TEXT'
 
-## What the bake chose, and why
+### What the bake chose, and why
 
 Every scene ran with the defaults, with no per-scene setting:
 
@@ -96,7 +107,7 @@ and the ceiling (docs/STABILITY.md, section 8; `scripts/point_errors.py REF.ply 
 them). At the median vertex the local estimate's relative error is 0.72% against forward's 1.16%
 (the 120 s pair above, `scripts/point_errors.py`), 2.6 times lower in MSE.
 
-## Not yet measured here
+### Not measured here
 
 - Sponza above is lit through its roof (`bench/lit_scenes.sh`) and baked as loaded at `--voxel 2`
   (`SPONZA_POINTS="--voxel 2"`: 63,658 vertices, 762 probes; its reference, 600 s on two cores,
@@ -106,11 +117,98 @@ them). At the median vertex the local estimate's relative error is 0.72% against
   (21 s without the pilots), so a reference of useful precision needs hours; the conference room
   (312k vertices) is as slow. The cost per path (the connection loop over every point per node,
   and the gathers) is the lever there (issue 11).
-- The ray rate against a bare Embree loop, and the scaling against points and triangles.
 TEXT
+    echo
+    echo "Error against time, per scene (vertices blue, probes orange; local solid, forward faded):"
+    echo
+    for name in $(printf '%s\n' "${specs[@]}" | cut -d: -f1 | uniq); do echo "![$name](efficiency/$name.png)"; done
+  } > "$OUT/estimators.md"
+}
+
+max_edge_of() {  # the --max-edge value among a scene's arguments (0: as loaded)
+  local prev="" a
+  for a in "$@"; do [ "$prev" = --max-edge ] && { echo "$a"; return; }; prev=$a; done
+  echo 0
+}
+
+rays() {  # the bakes' ray rate against bench/ray_rate.cpp's bare Embree loops, one thread each, alone
+  local specs=() name args d me
+  for name in $ONLY; do
+    if [ "$name" != cornell ] && [ ! -d "$WORK/lit" ]; then echo "$name: ../shared/scenes absent, skipped"; continue; fi
+    read -r -a args <<<"$(scene_args "$name")"
+    d="$WORK/$name"
+    mkdir -p "$d"
+    me=$(max_edge_of "${args[@]}")
+    echo "$name: ray rates, bare Embree, then local and forward ($RAY_T s each, one thread), then bare Embree again"
+    build/bench/shbake_ray_rate "${args[0]}" --max-edge "$me" --threads 1 --seconds 2 > "$OUT/$name-bare-1.json"
+    for e in local forward; do
+      $B "${args[@]}" --out "$d/rays-$e.ply" --out "$d/rays-$e.vdb" --estimator $e --time "$RAY_T" --threads 1 --seed 7 \
+         --report "$OUT/$name-rays-$e.json" --quiet
+    done
+    build/bench/shbake_ray_rate "${args[0]}" --max-edge "$me" --threads 1 --seconds 2 > "$OUT/$name-bare-2.json"
+    specs+=("$name:$OUT/$name-bare-1.json:$OUT/$name-bare-2.json:$OUT/$name-rays-local.json:$OUT/$name-rays-forward.json")
+  done
+  {
+    echo "## Ray rate against a bare Embree loop"
+    echo
+    stamp rays
+    echo "Each program ran alone, on one thread. The bare loops (\`build/bench/shbake_ray_rate SCENE --max-edge E\`,"
+    echo "bench/ray_rate.cpp) trace rays drawn in advance on the bake's own triangles and Embree settings, and do"
+    echo "nothing else; they ran before and after the bakes (both figures shown). Each bake's rays (its pilots'"
+    echo "included) are priced at the bare rate of their kind (scripts/efficiency_rays.py says which), and the share"
+    echo "is that time over the bake's: the issue's goal is 80%."
+    echo
+    $PY scripts/efficiency_rays.py rays "${specs[@]}"
+    echo
+    cat "$OUT/rays-notes.md" 2>/dev/null || true
+  } > "$OUT/rays.md"
+}
+
+scaling() {  # seconds per light path, rays per path and peak memory, against points and triangles
+  local rows=() v name args label f
+  run_one() {  # label, report, bake arguments...: one bake under /usr/bin/time
+    local label=$1 report=$2
+    shift 2
+    echo "scaling: $label"
+    /usr/bin/time -f %M -o "$report.rss" $B "$@" --time "$SCALE_T" --threads 1 --seed 7 --report "$report" --quiet
+    rows+=("$label:$report:$(tail -n 1 "$report.rss")")
+  }
+  for v in 58 25.6 11.7; do
+    run_one "cornell, probes at --voxel $v" "$OUT/scale-cornell-voxel-$v.json" scenes/cornell-box/cornell-box.obj --out "$WORK/scale.vdb" --voxel "$v" --order 2
+  done
+  for name in $ONLY; do
+    if [ "$name" != cornell ] && [ ! -d "$WORK/lit" ]; then continue; fi
+    read -r -a args <<<"$(scene_args "$name")"
+    f=${args[0]}
+    label=$name
+    [ "$name" = cornell ] && label="cornell --max-edge 20"
+    run_one "$label, probes at the default --voxel" "$OUT/scale-$name-probes.json" "$f" $([ "$name" = cornell ] && echo --max-edge 20) --out "$WORK/scale.vdb" --order 2
+    run_one "$label, vertices" "$OUT/scale-$name-vertices.json" "$f" $([ "$name" = cornell ] && echo --max-edge 20) --out "$WORK/scale.ply" --order 2
+  done
+  {
+    echo "## Cost against points and triangles"
+    echo
+    stamp scaling
+    echo "Each bake ran alone, on one thread, for $SCALE_T s, order 2, local estimator with its defaults; Sponza and"
+    echo "the conference room as loaded, lit by bench/lit_scenes.sh. Seconds per path count the pilots' paths and"
+    echo "time; peak memory is the process's peak resident set (\`/usr/bin/time -f %M\`)."
+    echo
+    $PY scripts/efficiency_rays.py scaling "${rows[@]}"
+    echo
+    cat "$OUT/scaling-notes.md" 2>/dev/null || true
+  } > "$OUT/scaling.md"
+}
+
+has estimators && estimators
+has rays && rays
+has scaling && scaling
+{
+  echo "# Performance: the local estimate against per-point path tracing"
   echo
-  echo "Error against time, per scene (vertices blue, probes orange; local solid, forward faded):"
-  echo
-  for name in $(printf '%s\n' "${specs[@]}" | cut -d: -f1 | uniq); do echo "![$name](efficiency/$name.png)"; done
+  echo "Issue 11's measurements, in sections that bench/efficiency.sh writes (each with its own date and commit;"
+  echo "the notes under the tables, docs/efficiency/*-notes.md, are written by hand from the run above them)."
+  for sec in estimators rays scaling; do
+    [ -f "$OUT/$sec.md" ] && { echo; cat "$OUT/$sec.md"; }
+  done
 } > docs/PERFORMANCE.md
-echo "wrote docs/PERFORMANCE.md and the plots in $OUT/"
+echo "wrote docs/PERFORMANCE.md and the reports and plots in $OUT/"
