@@ -5,13 +5,9 @@
 
 namespace shbake {
 
-namespace {
-constexpr double kInvPi = 1.0 / std::numbers::pi;
-}  // namespace
-
 Vec3 bsdf_eval(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo) {
   if (m.mirror || glm::dot(n, wo) <= 0.0) return Vec3(0.0);
-  Vec3 f = m.kd * kInvPi;
+  Vec3 f = diffuse_bsdf(m.kd);
   if (m.has_phong()) {
     const double c = glm::dot(wo, reflect_about(wi, n));
     if (c > 0.0) f += m.ks * ((m.ns + 2.0) / (2.0 * std::numbers::pi) * std::pow(c, m.ns));

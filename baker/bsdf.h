@@ -1,6 +1,8 @@
 // Reflection models of DESIGN.md (Lambertian, normalised modified Phong, perfect mirror): evaluation and sampling.
 #pragma once
 
+#include <numbers>
+
 #include "scene.h"
 
 namespace shbake {
@@ -9,6 +11,9 @@ namespace shbake {
 /// f(wi, wo) = Kd / pi + Ks (Ns + 2) / (2 pi) max(0, wo . reflect(wi, n))^Ns for wo on n's side,
 /// 0 below it. A mirror's f is a delta and evaluates to 0 here.
 Vec3 bsdf_eval(const Reflectance& m, const Vec3& n, const Vec3& wi, const Vec3& wo);
+
+/// What bsdf_eval gives a material without Phong lobe or mirror toward the side of its normal: Kd / pi.
+inline Vec3 diffuse_bsdf(const Vec3& kd) { return kd * (1.0 / std::numbers::pi); }
 
 struct BsdfSample {
   Vec3 wo{0.0};

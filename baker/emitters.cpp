@@ -25,22 +25,48 @@ EmitterSet::EmitterSet(const Scene& scene) : scene_(scene), prob_of_triangle_(sc
   }
   for (double& c : cdf_) c /= total;
   if (!cdf_.empty()) cdf_.back() = 1.0;
+  for (uint32_t t : triangles_) {
+    const auto& tri = scene.triangles[t];
+    const Vec3 cross = scene.triangle_cross(t);
+    emitters_.push_back({{scene.positions[tri[0]], scene.positions[tri[1]], scene.positions[tri[2]]},
+                         glm::normalize(cross),
+                         scene.material_of(t).ke,
+                         prob_of_triangle_[t] / (0.5 * glm::length(cross))});
+  }
 }
 
+namespace {
+
+/// std::upper_bound's answer (the first element above u) without its data-dependent branches
+/// (Khuong and Morin 2017, "Array layouts for comparison-based searching", branch-free binary
+/// search): on a scene with hundreds of emitter triangles the branchy search mispredicted about
+/// half of its steps, and it was 8% of a Cornell box bake's profile (docs/PERFORMANCE.md). The
+/// range [base, base + n] always holds the answer; each step halves it by one comparison that
+/// compiles to a conditional move.
+size_t upper_bound_index(const std::vector<double>& sorted, double u) {
+  if (sorted.empty()) return 0;
+  const double* base = sorted.data();
+  size_t n = sorted.size();
+  while (n > 1) {
+    const size_t half = n / 2;
+    base = base[half] <= u ? base + half : base;
+    n -= half;
+  }
+  return size_t(base - sorted.data()) + (*base <= u ? 1 : 0);
+}
+
+}  // namespace
+
 EmitterSample EmitterSet::sample(double u_pick, double u1, double u2) const {
-  const size_t i = std::min<size_t>(std::upper_bound(cdf_.begin(), cdf_.end(), u_pick) - cdf_.begin(), cdf_.size() - 1);
-  const uint32_t t = triangles_[i];
-  const auto& tri = scene_.triangles[t];
+  const size_t i = std::min<size_t>(upper_bound_index(cdf_, u_pick), cdf_.size() - 1);
+  const Emitter& e = emitters_[i];
   const glm::dvec2 b = sample_triangle(u1, u2);
-  const Vec3 p0 = scene_.positions[tri[0]], p1 = scene_.positions[tri[1]], p2 = scene_.positions[tri[2]];
   EmitterSample s;
-  s.triangle = t;
-  s.position = (1.0 - b.x - b.y) * p0 + b.x * p1 + b.y * p2;
-  const Vec3 cross = scene_.triangle_cross(t);
-  const double area = 0.5 * glm::length(cross);
-  s.normal = glm::normalize(cross);
-  s.radiance = scene_.material_of(t).ke;
-  s.pdf_area = prob_of_triangle_[t] / area;
+  s.triangle = triangles_[i];
+  s.position = (1.0 - b.x - b.y) * e.corners[0] + b.x * e.corners[1] + b.y * e.corners[2];
+  s.normal = e.normal;
+  s.radiance = e.radiance;
+  s.pdf_area = e.pdf_area;
   return s;
 }
 

@@ -1,6 +1,7 @@
 // The emitters of a scene as a distribution: pick a triangle by power, a point uniformly on it.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "scene.h"
@@ -25,8 +26,16 @@ class EmitterSet {
   double pdf_area(uint32_t t) const;
 
  private:
+  /// What sample() needs of emitter i, precomputed (exactly the values it computed from the scene
+  /// on every call before) and kept together: a sample touches one of these and the cdf.
+  struct Emitter {
+    std::array<Vec3, 3> corners;
+    Vec3 normal, radiance;
+    double pdf_area;
+  };
   const Scene& scene_;
   std::vector<uint32_t> triangles_;
+  std::vector<Emitter> emitters_;
   std::vector<double> cdf_, prob_of_triangle_;
   Vec3 total_power_{0.0};
 };

@@ -40,6 +40,39 @@ inline bool node_toward(const TraceContext& ctx, const PathNode& node, const Vec
   return f.x > 0 || f.y > 0 || f.z > 0;
 }
 
+/// node_toward for one node and many directions (a node's connections to every point): what does
+/// not depend on the direction is worked out once. An emitter's point and a Lambertian node have
+/// the same f toward every direction on their front side, so only the cosine is left per
+/// direction; lamps and Phong nodes take node_toward itself. Returns exactly node_toward's values.
+class NodeConnector {
+ public:
+  NodeConnector(const TraceContext& ctx, const PathNode& node) : ctx_(ctx), node_(node) {
+    if (node.lamp >= 0) return;
+    if (node.depth == 0) {
+      constant_ = true;
+      f_ = Vec3(1.0 / std::numbers::pi);
+      return;
+    }
+    const Reflectance m = ctx.scene.material_of(node.triangle).with_kd(node.kd);
+    if (m.mirror || m.has_phong()) return;
+    constant_ = true;
+    f_ = diffuse_bsdf(m.kd);
+  }
+  bool toward(const Vec3& w_out, double& cos_x, Vec3& f) const {
+    if (!constant_) return node_toward(ctx_, node_, w_out, cos_x, f);
+    cos_x = glm::dot(node_.normal, w_out);
+    if (cos_x <= 0) return false;
+    f = f_;
+    return f.x > 0 || f.y > 0 || f.z > 0;
+  }
+
+ private:
+  const TraceContext& ctx_;
+  const PathNode& node_;
+  bool constant_ = false;
+  Vec3 f_{0.0};
+};
+
 /// The first random numbers of a light path, when they come from a randomized quasi-Monte Carlo
 /// point (sobol.h) instead of the path's stream: u[0], u[1] the point on the light (on the emitter
 /// triangle, or on the disk of a sun's or the sky's paths), u[2] the light and triangle, u[3],

@@ -48,6 +48,7 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
   // Every stride-th point from a uniform offset: each point with probability 1/stride, weight stride.
   const uint32_t first = stride_ > 1 ? static_cast<uint32_t>(rng.uniform() * stride_) : 0;
   const double weight = double(stride_);
+  const NodeConnector toward(ctx_, node);
   for (uint32_t i = first; i < pts_.size(); i += stride_) {
     const bool probe = pts_.is_probe(i);
     if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
@@ -59,7 +60,7 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
     w /= std::sqrt(d2);
     double cos_x;
     Vec3 f;
-    if (!node_toward(ctx_, node, -w, cos_x, f)) continue;
+    if (!toward.toward(-w, cos_x, f)) continue;
     const double cos_p = glm::dot(pts_.normal[i], w);
     int side = 0;
     double g;
