@@ -114,6 +114,11 @@ const Collective kOneProcess;
 constexpr double kSyncSeconds = 1.0;
 constexpr long long kMaxSyncWindows = 4096;
 
+/// The most of a bake's time that measuring its estimated error between checkpoints may take.
+/// Measured on the built-in Cornell box (`--max-edge 20 --voxel 50`, one thread, 250 paths in
+/// batches of 12, callgrind): measuring after every window took about 5% of the bake's instructions.
+constexpr double kMeasureShare = 0.02;
+
 /// One bake, in named stages: choose the batch size, run an adaptive estimator's pilots, run the
 /// batches until the stop rule holds, and summarise. Batches run `window` at a time in parallel;
 /// their sums are exact (exact_statistics.h), so the result does not depend on which thread ran
@@ -417,6 +422,7 @@ class BakeRun {
     // includes waiting for the slowest rank, so that waiting is paid once a second, not per window.
     uint64_t sync_windows = 1, until_sync = 1;
     double last_sync = 0;
+    double measure_seconds = 0;  // spent in measure() so far
   };
 
   /// Rank 0's decisions at a meeting, the same on every rank.
@@ -491,8 +497,17 @@ class BakeRun {
       const double now = seconds_since(t0_);
       const Decisions d = decide(now, sums);
       bool last = !sums.more || d.time_up;
-      // One process measures its error after every window; ranks, at the checkpoints.
-      const bool reached = (!distributed_ || d.checkpoint_due || last) && measure(now, sums, d.checkpoint_due, last);
+      // One process measures its error after a window while measuring has taken at most
+      // kMeasureShare of the time so far (every window on a small scene; on a large one the
+      // statistics of every slot cost as much as a window's paths); ranks, at the checkpoints.
+      // Checkpoints and the end are always measured.
+      const bool measure_now = distributed_ ? d.checkpoint_due || last
+                                            : d.checkpoint_due || last || loop_.measure_seconds <= kMeasureShare * now;
+      bool reached = false;
+      if (measure_now) {
+        reached = measure(now, sums, d.checkpoint_due, last);
+        loop_.measure_seconds += seconds_since(t0_) - now;
+      }
       last = last || reached;
       if (d.state_due && !last) save_state(now);
       BakeProgress p;

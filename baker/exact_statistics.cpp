@@ -97,9 +97,14 @@ void ExactStatistics::add_slot(const uint64_t* from, uint64_t* to) {
 void ExactStatistics::add(const std::vector<double>& x) {
   if (x.size() != slots()) throw std::invalid_argument("ExactStatistics::add: " + std::to_string(x.size()) + " values for " + std::to_string(slots()) + " slots");
   const int shift = 64 - scale_exponent_;
+  // x 2^shift by one multiplication where 2^shift is a double (|shift| < 1022): a product with a
+  // power of two rounds exactly as ldexp does (once, and only below the normal range), and it is
+  // not a call into libm for every slot of every batch.
+  const bool exact_power = shift > -1022 && shift < 1023;
+  const double factor = exact_power ? std::ldexp(1.0, shift) : 0.0;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t j = r.begin(); j != r.end(); ++j) {
-      const double v = std::ldexp(x[j], shift);
+      const double v = exact_power ? x[j] * factor : std::ldexp(x[j], shift);
       if (!(std::fabs(v) < 0x1p104))
         throw std::overflow_error("a batch estimate (" + std::to_string(x[j]) + " at slot " + std::to_string(j) +
                                   ") is out of the exact statistics' range: 2^40 times the scale 2^" + std::to_string(scale_exponent_));
