@@ -7,6 +7,7 @@ namespace shbake {
 
 EmitterSet::EmitterSet(const Scene& scene) : scene_(scene), prob_of_triangle_(scene.triangles.size(), 0.0) {
   double total = 0.0;
+  std::vector<double> cdf;
   for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
     const Material& m = scene.material_of(t);
     if (!m.is_emitter()) continue;
@@ -17,14 +18,15 @@ EmitterSet::EmitterSet(const Scene& scene) : scene_(scene), prob_of_triangle_(sc
     total_power_ += power;
     triangles_.push_back(t);
     total += p;
-    cdf_.push_back(total);
+    cdf.push_back(total);
   }
   for (size_t i = 0; i < triangles_.size(); ++i) {
-    const double p = (cdf_[i] - (i ? cdf_[i - 1] : 0.0)) / total;
+    const double p = (cdf[i] - (i ? cdf[i - 1] : 0.0)) / total;
     prob_of_triangle_[triangles_[i]] = p;
   }
-  for (double& c : cdf_) c /= total;
-  if (!cdf_.empty()) cdf_.back() = 1.0;
+  for (double& c : cdf) c /= total;
+  if (!cdf.empty()) cdf.back() = 1.0;
+  search_ = GuidedCdf(std::move(cdf));
   for (uint32_t t : triangles_) {
     const auto& tri = scene.triangles[t];
     const Vec3 cross = scene.triangle_cross(t);
@@ -35,30 +37,11 @@ EmitterSet::EmitterSet(const Scene& scene) : scene_(scene), prob_of_triangle_(sc
   }
 }
 
-namespace {
-
-/// std::upper_bound's answer (the first element above u) without its data-dependent branches
-/// (Khuong and Morin 2017, "Array layouts for comparison-based searching", branch-free binary
-/// search): on a scene with hundreds of emitter triangles the branchy search mispredicted about
-/// half of its steps, and it was 8% of a Cornell box bake's profile (docs/PERFORMANCE.md). The
-/// range [base, base + n] always holds the answer; each step halves it by one comparison that
-/// compiles to a conditional move.
-size_t upper_bound_index(const std::vector<double>& sorted, double u) {
-  if (sorted.empty()) return 0;
-  const double* base = sorted.data();
-  size_t n = sorted.size();
-  while (n > 1) {
-    const size_t half = n / 2;
-    base = base[half] <= u ? base + half : base;
-    n -= half;
-  }
-  return size_t(base - sorted.data()) + (*base <= u ? 1 : 0);
-}
-
-}  // namespace
 
 EmitterSample EmitterSet::sample(double u_pick, double u1, double u2) const {
-  const size_t i = std::min<size_t>(upper_bound_index(cdf_, u_pick), cdf_.size() - 1);
+  // A binary search here was 8.5% of a Cornell box bake's time (5% without branches): its 256
+  // emitter triangles make it a chain of dependent loads (docs/PERFORMANCE.md).
+  const size_t i = search_.index(u_pick);
   const Emitter& e = emitters_[i];
   const glm::dvec2 b = sample_triangle(u1, u2);
   EmitterSample s;

@@ -4,6 +4,7 @@
 #include <array>
 #include <vector>
 
+#include "guided_cdf.h"
 #include "scene.h"
 
 namespace shbake {
@@ -36,7 +37,8 @@ class EmitterSet {
   const Scene& scene_;
   std::vector<uint32_t> triangles_;
   std::vector<Emitter> emitters_;
-  std::vector<double> cdf_, prob_of_triangle_;
+  std::vector<double> prob_of_triangle_;
+  GuidedCdf search_;  // the emitters' cumulative power, normalised
   Vec3 total_power_{0.0};
 };
 

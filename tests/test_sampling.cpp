@@ -1,10 +1,13 @@
-// Tests of common/sampling.h: the power heuristic at every magnitude a pdf can take.
+// Tests of common/sampling.h (the power heuristic at every magnitude a pdf can take) and common/guided_cdf.h.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
+#include "guided_cdf.h"
+#include "rng.h"
 #include "sampling.h"
 
 namespace shbake {
@@ -73,6 +76,55 @@ TEST(Sampling, PowerHeuristicWeightsSumToOneAtEveryScale) {
         EXPECT_NEAR(wa, a2 / (a2 + b2), 1e-15) << "a = " << a << ", b = " << b;
       }
     }
+}
+
+// GuidedCdf::index must be exactly min(upper_bound, n - 1) for every u, since emitter sampling
+// moved to it from std::upper_bound with the promise of bit-identical bakes. The CDFs are the
+// hard cases: uneven steps, runs of zero probability (repeated values), one entry, values that
+// fall exactly on the guide table's cell starts k/n, and u at, just below and just above every
+// CDF value and cell start, plus 0, 1 and beyond. No tolerance: the indices must be equal.
+TEST(GuidedCdf, IndexIsUpperBoundExactly) {
+  Pcg32 rng(42, 7);
+  std::vector<std::vector<double>> cdfs = {{1.0}, {0.5, 1.0}, {0.25, 0.5, 0.75, 1.0}, {0.0, 0.0, 1.0}, {0.3, 0.3, 0.3, 1.0, 1.0}};
+  // Entries on the cell starts themselves, c_i = (i + 1) / n: just below one, u n can round up
+  // into the next cell, whose guide entry then lies past the answer.
+  for (int n : {3, 5, 6, 7, 10, 11, 13, 49, 100, 255, 256, 257}) {
+    std::vector<double> c(n);
+    for (int i = 0; i < n; ++i) c[i] = double(i + 1) / double(n);
+    cdfs.push_back(c);
+  }
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + int(rng.uniform() * 300);
+    std::vector<double> c(n);
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const double r = rng.uniform();
+      sum += r < 0.2 ? 0.0 : r < 0.3 ? 50 * r : r;  // zero steps, large steps, ordinary ones
+      c[i] = sum;
+    }
+    if (!(sum > 0)) continue;
+    for (double& x : c) x /= sum;
+    c.back() = 1.0;
+    cdfs.push_back(c);
+  }
+  size_t checked = 0;
+  for (const auto& c : cdfs) {
+    const GuidedCdf g(c);
+    std::vector<double> us = {0.0, 1.0, 1.5, std::nextafter(1.0, 0.0), -0.0};
+    for (double x : c) us.insert(us.end(), {x, std::nextafter(x, 0.0), std::nextafter(x, 2.0)});
+    for (size_t k = 0; k <= c.size(); ++k) {
+      const double start = double(k) / double(c.size());
+      us.insert(us.end(), {start, std::nextafter(start, 0.0), std::nextafter(start, 2.0)});
+    }
+    for (int r = 0; r < 100; ++r) us.push_back(rng.uniform());
+    for (double u : us) {
+      if (u < 0) continue;
+      const size_t expected = std::min<size_t>(std::upper_bound(c.begin(), c.end(), u) - c.begin(), c.size() - 1);
+      ASSERT_EQ(g.index(u), expected) << "u = " << u << " over " << c.size() << " entries";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100000u);
 }
 
 }  // namespace
