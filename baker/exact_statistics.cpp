@@ -109,7 +109,10 @@ void ExactStatistics::add(const std::vector<double>& x) {
         throw std::overflow_error("a batch estimate (" + std::to_string(x[j]) + " at slot " + std::to_string(j) +
                                   ") is out of the exact statistics' range: 2^40 times the scale 2^" + std::to_string(scale_exponent_));
       // Round to nearest (ties to even): the one rounding of the estimate.
-      const i128 q = i128(std::nearbyint(v));
+      // An integer-valued double below 2^63 converts exactly through int64_t, one instruction;
+      // the 128-bit conversion is a call into libgcc (1% of a Sponza bake's time).
+      const double r = std::nearbyint(v);
+      const i128 q = std::fabs(r) < 0x1p63 ? i128(static_cast<int64_t>(r)) : i128(r);
       uint64_t* s = &limbs_[j * kLimbs];
       const Limbs<3> sq{uint64_t(q), uint64_t(u128(q) >> 64), q < 0 ? ~uint64_t(0) : 0};
       add_limbs(s, sq.data(), 3);
