@@ -131,28 +131,31 @@ max_edge_of() {  # the --max-edge value among a scene's arguments (0: as loaded)
   echo 0
 }
 
-rays() {  # the bakes' ray rate against bench/ray_rate.cpp's bare Embree loops, one thread each, alone
-  local specs=() name args d me
+rays() {  # the bakes' ray rate against bench/ray_rate.cpp's bare Embree loops, on one thread and on all, alone
+  local specs=() name args d me th
   for name in $ONLY; do
     if [ "$name" != cornell ] && [ ! -d "$WORK/lit" ]; then echo "$name: ../shared/scenes absent, skipped"; continue; fi
     read -r -a args <<<"$(scene_args "$name")"
     d="$WORK/$name"
     mkdir -p "$d"
     me=$(max_edge_of "${args[@]}")
-    echo "$name: ray rates, bare Embree, then local and forward ($RAY_T s each, one thread), then bare Embree again"
-    build/bench/shbake_ray_rate "${args[0]}" --max-edge "$me" --threads 1 --seconds 2 > "$OUT/$name-bare-1.json"
-    for e in local forward; do
-      $B "${args[@]}" --out "$d/rays-$e.ply" --out "$d/rays-$e.vdb" --estimator $e --time "$RAY_T" --threads 1 --seed 7 \
-         --report "$OUT/$name-rays-$e.json" --quiet
+    for th in 1 "$(nproc)"; do
+      echo "$name: ray rates on $th threads: bare Embree, then local and forward ($RAY_T s each), then bare Embree again"
+      build/bench/shbake_ray_rate "${args[0]}" --max-edge "$me" --threads "$th" --seconds 2 > "$OUT/$name-bare-1-t$th.json"
+      for e in local forward; do
+        $B "${args[@]}" --out "$d/rays-$e.ply" --out "$d/rays-$e.vdb" --estimator $e --time "$RAY_T" --threads "$th" --seed 7 \
+           --report "$OUT/$name-rays-$e-t$th.json" --quiet
+      done
+      build/bench/shbake_ray_rate "${args[0]}" --max-edge "$me" --threads "$th" --seconds 2 > "$OUT/$name-bare-2-t$th.json"
+      specs+=("$name, $th thread$([ "$th" = 1 ] || echo s):$OUT/$name-bare-1-t$th.json:$OUT/$name-bare-2-t$th.json:$OUT/$name-rays-local-t$th.json:$OUT/$name-rays-forward-t$th.json")
+      [ "$(nproc)" = 1 ] && break
     done
-    build/bench/shbake_ray_rate "${args[0]}" --max-edge "$me" --threads 1 --seconds 2 > "$OUT/$name-bare-2.json"
-    specs+=("$name:$OUT/$name-bare-1.json:$OUT/$name-bare-2.json:$OUT/$name-rays-local.json:$OUT/$name-rays-forward.json")
   done
   {
     echo "## Ray rate against a bare Embree loop"
     echo
     stamp rays
-    echo "Each program ran alone, on one thread. The bare loops (\`build/bench/shbake_ray_rate SCENE --max-edge E\`,"
+    echo "Each program ran alone, on one thread and then on every core. The bare loops (\`build/bench/shbake_ray_rate SCENE --max-edge E --threads T\`,"
     echo "bench/ray_rate.cpp) trace rays drawn in advance on the bake's own triangles and Embree settings, and do"
     echo "nothing else; they ran before and after the bakes (both figures shown). Each bake's rays (its pilots'"
     echo "included) are priced at the bare rate of their kind (scripts/efficiency_rays.py says which), and the share"
