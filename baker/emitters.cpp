@@ -37,7 +37,6 @@ EmitterSet::EmitterSet(const Scene& scene) : scene_(scene), prob_of_triangle_(sc
   }
 }
 
-
 EmitterSample EmitterSet::sample(double u_pick, double u1, double u2) const {
   // A binary search here was 8.5% of a Cornell box bake's time (5% without branches): its 256
   // emitter triangles make it a chain of dependent loads (docs/PERFORMANCE.md).

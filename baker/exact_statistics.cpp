@@ -97,9 +97,9 @@ void ExactStatistics::add_slot(const uint64_t* from, uint64_t* to) {
 void ExactStatistics::add(const std::vector<double>& x) {
   if (x.size() != slots()) throw std::invalid_argument("ExactStatistics::add: " + std::to_string(x.size()) + " values for " + std::to_string(slots()) + " slots");
   const int shift = 64 - scale_exponent_;
-  // x 2^shift by one multiplication where 2^shift is a double (|shift| < 1022): a product with a
-  // power of two rounds exactly as ldexp does (once, and only below the normal range), and it is
-  // not a call into libm for every slot of every batch.
+  // x 2^shift by one multiplication where 2^shift is a normal double (-1022 < shift < 1023): a
+  // product with a power of two rounds exactly as ldexp does (once, and only below the normal
+  // range), and it is not a call into libm for every slot of every batch.
   const bool exact_power = shift > -1022 && shift < 1023;
   const double factor = exact_power ? std::ldexp(1.0, shift) : 0.0;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, x.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
