@@ -252,23 +252,9 @@ int main(int argc, char** argv) {
         return kChunk;
       });
     };
-    auto bare_gather = [&]() {
-      return timed(threads, seconds, [&](int t, uint64_t step) -> uint64_t {
-        const size_t at = (step * kChunk) % kRaysPerThread;
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        for (size_t j = 0; j < kChunk; ++j) {
-          const ShadowRay& g = fan[t].gather[at + j];
-          RTCRayHit rh{};
-          rh.ray = bare.to_embree(g);
-          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          rtcIntersect1(bare.scene, &ctx, &rh);
-          blocked[t] += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-        }
-        return kChunk;
-      });
-    };
-    auto bare_path = [&]() {
+    // Closest hits from the gather rays' origins and directions: bounded at the gather length, or
+    // unbounded as a path's rays are.
+    auto bare_intersect = [&](bool unbounded) {
       return timed(threads, seconds, [&](int t, uint64_t step) -> uint64_t {
         const size_t at = (step * kChunk) % kRaysPerThread;
         RTCIntersectContext ctx;
@@ -276,7 +262,7 @@ int main(int argc, char** argv) {
         for (size_t j = 0; j < kChunk; ++j) {
           RTCRayHit rh{};
           rh.ray = bare.to_embree(fan[t].gather[at + j]);
-          rh.ray.tfar = std::numeric_limits<float>::infinity();
+          if (unbounded) rh.ray.tfar = std::numeric_limits<float>::infinity();
           rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
           rtcIntersect1(bare.scene, &ctx, &rh);
           blocked[t] += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
@@ -321,9 +307,9 @@ int main(int argc, char** argv) {
     const double r_bare_fan = bare_occluded(fan_e);
     const double r_bare_pairs = bare_occluded(pairs_e);
     const double r_tracer_fan = tracer_occluded(fan);
-    const double r_bare_gather = bare_gather();
+    const double r_bare_gather = bare_intersect(false);
     const double r_tracer_gather = tracer_gather();
-    const double r_bare_path = bare_path();
+    const double r_bare_path = bare_intersect(true);
     const double r_bare_single = bare_single();
     uint64_t sink = 0;
     for (auto b : blocked) sink += b;
