@@ -139,7 +139,6 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
 
   // Light strategy: for the Le part of the near field, and all of the sun's and the sky's.
   {
-    ++counts.gather_rays;
     const Pcg32::Draw3 u = rng.uniform3();
     const LightSample e = ctx_.lights.sample(p, u.u1, u.u2, u.u3);
     if (e.valid) {
@@ -147,6 +146,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
       const double c = point_factor(w);
       const double share = e.infinite ? 1.0 : clamped_share(e.cos_light * c / e.d2, b);
       if (c > 0 && share > 0) {
+        ++counts.gather_rays;  // the light strategy's shadow ray, traced only where it can add something
         if (light_visible(ctx_, origin_toward(w), e)) {
           const double weight = e.delta ? 1.0 : power_heuristic(e.pdf, dir_pdf(w));
           counts.compensated_c0 += lobes_.deposit(i, side, e.li * (scale * c / e.pdf * weight * share), w, accum, sh);

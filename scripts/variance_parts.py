@@ -1,0 +1,67 @@
+#!/usr/bin/python3
+"""One table row per setting of bench/variance_parts.sh, from its bakes in WORK.
+
+    /usr/bin/python3 scripts/variance_parts.py WORK LABEL [LABEL ...]
+
+For each LABEL, the bakes WORK/LABEL-K-S.{ply,json} (pair K, seed S = 1, 2): their mean paths,
+seconds and shadow rays, the means of their own estimated errors (RMS, median and 95th percentile
+over lit point sides), and from each pair the true error of one bake: per vertex, half the squared
+difference of the two bakes over the squared brightness (sum over coefficients and channels, with
+docs/ERROR.md's floor of 1% of the median), the mean over lit vertices (relative MSE) and the
+square root of the median. The brightness is the mean of the first LABEL's bakes, so every row is
+judged against the same radiance. Vertices are the front copies (the report's sample_vertices).
+"""
+import glob
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from shply import read_sh_arrays  # noqa: E402
+
+
+def front(path, n=None):
+    _, _, rec, coeffs = read_sh_arrays(path)
+    c = coeffs.reshape(len(rec), -1).astype(np.float64)
+    return c if n is None else c[:n]
+
+
+def pairs(work, label):
+    ks = sorted({int(os.path.basename(f).rsplit("-", 2)[1]) for f in glob.glob(f"{work}/{label}-*-1.ply")})
+    return [(f"{work}/{label}-{k}-1", f"{work}/{label}-{k}-2") for k in ks]
+
+
+def main():
+    work, labels = sys.argv[1], sys.argv[2:]
+    first = pairs(work, labels[0])
+    if not first:
+        sys.exit(f"variance_parts: no bakes of {labels[0]} in {work}")
+    # Front copies: the mesh's vertices, the report's sample_vertices (back copies follow them and
+    # depend on the run).
+    n = json.load(open(first[0][0] + ".json"))["sample_vertices"]
+    ref = np.mean([front(p + ".ply", n) for pr in first for p in pr], axis=0)
+    den = (ref**2).sum(1)
+    lit = den > 1e-14 * den.max()
+    eps = 1e-4 * np.median(den[lit])
+    print("| setting | bakes | paths | seconds | shadow rays | estimated RMS | estimated median | estimated p95 "
+          "| true relMSE (per pair) | true median |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for label in labels:
+        prs = pairs(work, label)
+        js = [json.load(open(p + ".json")) for pr in prs for p in pr]
+        rel, med = [], []
+        for a, b in prs:
+            e2 = ((front(a + ".ply", n) - front(b + ".ply", n)) ** 2).sum(1) / 2 / (den + eps)
+            rel.append(e2[lit].mean())
+            med.append(np.sqrt(np.median(e2[lit])))
+        mean = lambda key: np.mean([j[key] for j in js])  # noqa: E731
+        print(f"| {label} | {len(js)} | {mean('paths'):,.0f} | {mean('seconds'):.1f} | {mean('shadow_rays'):.3g} "
+              f"| {100 * mean('estimated_relative_error'):.2f}% | {100 * mean('point_relative_error_median'):.2f}% "
+              f"| {100 * mean('point_relative_error_p95'):.2f}% | {np.mean(rel):.2e} ({' '.join(f'{r:.1e}' for r in rel)}) "
+              f"| {100 * np.mean(med):.2f}% |")
+
+
+if __name__ == "__main__":
+    main()
