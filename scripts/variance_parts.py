@@ -8,7 +8,8 @@ seconds and shadow rays, the means of their own estimated errors (RMS, median an
 over lit point sides), and from each pair the true error of one bake: per vertex, half the squared
 difference of the two bakes over the squared brightness (sum over coefficients and channels, with
 docs/ERROR.md's floor of 1% of the median), the mean over lit vertices (relative MSE) and the
-square root of the median. The brightness is the mean of the first LABEL's bakes, so every row is
+square root of the median; and the bakes' estimated RMS error over the true RMS error, the square
+root of that relative MSE (docs/ERROR.md's figure is that RMS over lit point sides). The brightness is the mean of the first LABEL's bakes, so every row is
 judged against the same radiance. Vertices are the front copies (the report's sample_vertices).
 """
 import glob
@@ -46,8 +47,8 @@ def main():
     lit = den > 1e-14 * den.max()
     eps = 1e-4 * np.median(den[lit])
     print("| setting | bakes | paths | seconds | shadow rays | estimated RMS | estimated median | estimated p95 "
-          "| true relMSE (per pair) | true median |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| true relMSE (per pair) | true median | estimated RMS over true RMS |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label in labels:
         prs = pairs(work, label)
         js = [json.load(open(p + ".json")) for pr in prs for p in pr]
@@ -60,7 +61,7 @@ def main():
         print(f"| {label} | {len(js)} | {mean('paths'):,.0f} | {mean('seconds'):.1f} | {mean('shadow_rays'):.3g} "
               f"| {100 * mean('estimated_relative_error'):.2f}% | {100 * mean('point_relative_error_median'):.2f}% "
               f"| {100 * mean('point_relative_error_p95'):.2f}% | {np.mean(rel):.2e} ({' '.join(f'{r:.1e}' for r in rel)}) "
-              f"| {100 * np.mean(med):.2f}% |")
+              f"| {100 * np.mean(med):.2f}% | {mean('estimated_relative_error') / np.sqrt(np.mean(rel)):.2f} |")
 
 
 if __name__ == "__main__":
