@@ -54,7 +54,7 @@ bake_pairs gathers-0.5 --time "$SECS" --gathers 0.5
   echo "# Where the local estimate's variance is (issue 11)"
   echo
   echo "Written by \`bash bench/variance_parts.sh $ROUNDS $SECS\` on $(date -u +%Y-%m-%d) at commit $(git rev-parse --short HEAD),"
-  echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'). The built-in Cornell box's 15,712 vertices (\`--max-edge 20\`, order 2),"
+  echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'). The built-in Cornell box's vertices (\`--max-edge 20\`, order 2),"
   echo "one thread per bake, two bakes at once, $ROUNDS pairs of seeds per setting (the script's header says how each figure is made)."
   echo
   echo "## At equal paths (2048, in batches of 32)"

@@ -9,8 +9,9 @@ over lit point sides), and from each pair the true error of one bake: per vertex
 difference of the two bakes over the squared brightness (sum over coefficients and channels, with
 docs/ERROR.md's floor of 1% of the median), the mean over lit vertices (relative MSE) and the
 square root of the median; and the bakes' estimated RMS error over the true RMS error, the square
-root of that relative MSE (docs/ERROR.md's figure is that RMS over lit point sides). The brightness is the mean of the first LABEL's bakes, so every row is
-judged against the same radiance. Vertices are the front copies (the report's sample_vertices).
+root of that relative MSE (docs/ERROR.md's figure is that RMS over lit point sides). The
+brightness is the mean of the first LABEL's bakes, so every row is judged against the same
+radiance. Vertices are the front copies (the report's sample_vertices).
 """
 import glob
 import json
@@ -51,6 +52,8 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label in labels:
         prs = pairs(work, label)
+        if not prs:
+            sys.exit(f"variance_parts: no bakes of {label} in {work}")
         js = [json.load(open(p + ".json")) for pr in prs for p in pr]
         rel, med = [], []
         for a, b in prs:
