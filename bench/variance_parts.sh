@@ -21,6 +21,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROUNDS=${1:-4}
 SECS=${2:-20}
+[[ "$ROUNDS" =~ ^[1-9][0-9]*$ ]] || { echo "variance_parts.sh: ROUNDS must be a whole number of at least 1, not '$ROUNDS'" >&2; exit 2; }
+[[ "$SECS" =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "variance_parts.sh: SECONDS must be a number, not '$SECS'" >&2; exit 2; }
 WORK=${WORK:-$(mktemp -d)}
 mkdir -p "$WORK"
 [ -x build/baker/shbake ] || bash scripts/build.sh
@@ -50,6 +52,9 @@ bake_pairs rr-0.5 --time "$SECS" --rr-threshold 0.5
 bake_pairs rr-0.25 --time "$SECS" --rr-threshold 0.25
 bake_pairs gathers-0.125 --time "$SECS" --gathers 0.125
 bake_pairs gathers-0.5 --time "$SECS" --gathers 0.5
+page=docs/bench-variance-parts.md
+tmp="$page.tmp-$$"
+trap 'rm -f "$tmp"' EXIT
 {
   echo "# Where the local estimate's variance is (issue 11)"
   echo
@@ -65,5 +70,6 @@ bake_pairs gathers-0.5 --time "$SECS" --gathers 0.5
   echo
   /usr/bin/python3 scripts/variance_parts.py "$WORK" defaults rr-0.5 rr-0.25 gathers-0.125 gathers-0.5
   if [ -f docs/bench-variance-parts-notes.md ]; then echo; cat docs/bench-variance-parts-notes.md; fi
-} > docs/bench-variance-parts.md
-echo "wrote docs/bench-variance-parts.md"
+} > "$tmp"
+mv "$tmp" "$page"  # a table that fails leaves the old page whole
+echo "wrote $page"

@@ -27,6 +27,17 @@ def read_ply(path):
     return rec, coeffs.reshape(len(rec), -1)
 
 
+def relative_squared_errors(num, ref):
+    """Per vertex sum_kc err^2 / (sum_kc r^2 + eps) for squared errors `num` (N,) against the
+    coefficients `ref` (N, K): eps is 1e-4 of the median over lit vertices (docs/ERROR.md's floor),
+    and a vertex is lit when its squared norm exceeds 1e-14 of the largest. Returns (e2, lit, den,
+    median): e2 is 0 where unlit; den the squared norms and median their median over lit vertices."""
+    den = (ref**2).sum(1)
+    lit = den > 1e-14 * den.max()
+    med = np.median(den[lit])
+    return np.where(lit, num / (den + 1e-4 * med), 0.0), lit, den, med
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("reference")
@@ -49,10 +60,7 @@ def main():
     pos = np.stack([ref[c][:n] for c in "xyz"], 1)
     r = ref_sh[:n].astype(np.float64)
     x = bake_sh[:n].astype(np.float64)
-    num, den = ((x - r) ** 2).sum(1), (r**2).sum(1)
-    lit = den > 1e-14 * den.max()
-    med = np.median(den[lit])
-    e2 = np.where(lit, num / (den + 1e-4 * med), 0.0)
+    e2, lit, den, med = relative_squared_errors(((x - r) ** 2).sum(1), r)
     s = np.sort(e2[lit])[::-1]
     if a.json:
         print(json.dumps({"vertices": int(lit.sum()), "rel_mse": float(s.mean()), "median": float(np.sqrt(np.median(s))),

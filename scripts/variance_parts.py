@@ -7,8 +7,8 @@ For each LABEL, the bakes WORK/LABEL-K-S.{ply,json} (pair K, seed S = 1, 2): the
 seconds and shadow rays, the means of their own estimated errors (RMS, median and 95th percentile
 over lit point sides), and from each pair the true error of one bake: per vertex, half the squared
 difference of the two bakes over the squared brightness (sum over coefficients and channels, with
-docs/ERROR.md's floor of 1% of the median), the mean over lit vertices (relative MSE) and the
-square root of the median; and the bakes' estimated RMS error over the true RMS error, the square
+docs/ERROR.md's floor of 1% of the median: point_errors.relative_squared_errors), the mean over
+lit vertices (relative MSE) and the square root of the median; and the bakes' estimated RMS error over the true RMS error, the square
 root of that relative MSE (docs/ERROR.md's figure is that RMS over lit point sides). The
 brightness is the mean of the first LABEL's bakes, so every row is judged against the same
 radiance. Vertices are the front copies (the report's sample_vertices).
@@ -21,13 +21,12 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from shply import read_sh_arrays  # noqa: E402
+from point_errors import read_ply, relative_squared_errors  # noqa: E402
 
 
-def front(path, n=None):
-    _, _, rec, coeffs = read_sh_arrays(path)
-    c = coeffs.reshape(len(rec), -1).astype(np.float64)
-    return c if n is None else c[:n]
+def front(path, n):
+    """The first n vertices' coefficients (N, K), in double precision."""
+    return read_ply(path)[1][:n].astype(np.float64)
 
 
 def pairs(work, label):
@@ -44,9 +43,6 @@ def main():
     # depend on the run).
     n = json.load(open(first[0][0] + ".json"))["sample_vertices"]
     ref = np.mean([front(p + ".ply", n) for pr in first for p in pr], axis=0)
-    den = (ref**2).sum(1)
-    lit = den > 1e-14 * den.max()
-    eps = 1e-4 * np.median(den[lit])
     print("| setting | bakes | paths | seconds | shadow rays | estimated RMS | estimated median | estimated p95 "
           "| true relMSE (per pair) | true median | estimated RMS over true RMS |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -57,7 +53,7 @@ def main():
         js = [json.load(open(p + ".json")) for pr in prs for p in pr]
         rel, med = [], []
         for a, b in prs:
-            e2 = ((front(a + ".ply", n) - front(b + ".ply", n)) ** 2).sum(1) / 2 / (den + eps)
+            e2, lit, _, _ = relative_squared_errors(((front(a + ".ply", n) - front(b + ".ply", n)) ** 2).sum(1) / 2, ref)
             rel.append(e2[lit].mean())
             med.append(np.sqrt(np.median(e2[lit])))
         mean = lambda key: np.mean([j[key] for j in js])  # noqa: E731
