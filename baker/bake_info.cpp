@@ -96,6 +96,7 @@ void describe_vdb(const std::string& path, BakeFileInfo& info) {
   describe_metadata(path, volume.order, volume.metadata, info);
   info.probes = volume.probe_count();
   info.moved_probes = size_t(std::count(volume.moved.begin(), volume.moved.end(), uint8_t(1)));
+  for (size_t p = 0; p < volume.probe_count(); ++p) info.interpolated_probes += volume.is_interpolated(p);
   info.voxel_size = volume.voxel;
   info.points_by_max_band.assign(size_t(volume.order) + 1, 0);
   for (size_t p = 0; p < volume.probe_count(); ++p) ++info.points_by_max_band[size_t(probe_max_band(volume, p))];
@@ -151,7 +152,8 @@ std::string format_bake_info_text(const BakeFileInfo& info) {
                                     std::to_string(info.mirror_vertices) + " mirror)"});
     rows.push_back({"faces", std::to_string(info.faces)});
   } else {
-    rows.push_back({"probes", std::to_string(info.probes) + " active voxels (" + std::to_string(info.moved_probes) + " moved off a surface)"});
+    rows.push_back({"probes", std::to_string(info.probes) + " active voxels (" + std::to_string(info.moved_probes) + " moved off a surface, " +
+                                  std::to_string(info.interpolated_probes) + " interpolated from a coarser lattice)"});
     rows.push_back({"voxel size", format_double(info.voxel_size)});
   }
   std::string bands;
@@ -184,6 +186,7 @@ nlohmann::json bake_info_json(const BakeFileInfo& info) {
   } else {
     j["probes"] = info.probes;
     j["moved_probes"] = info.moved_probes;
+    j["interpolated_probes"] = info.interpolated_probes;
     j["voxel_size"] = info.voxel_size;
   }
   j["points_by_max_band"] = info.points_by_max_band;

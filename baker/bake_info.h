@@ -39,6 +39,7 @@ struct BakeFileInfo {
   /// Probes (VDB): the active voxels, how many of them were moved off a surface, and the voxel
   /// size of the grids' transform.
   size_t probes = 0, moved_probes = 0;
+  size_t interpolated_probes = 0;  // voxels filled from a coarser lattice (--probe-levels)
   double voxel_size = 0;
   /// Points (vertices or probes) by the highest band they store, l = 0 .. sh_order (band_rule.h).
   std::vector<uint64_t> points_by_max_band;

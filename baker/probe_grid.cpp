@@ -1,8 +1,10 @@
 // Probe placement by test rays. See probe_grid.h.
 #include "probe_grid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <tbb/parallel_for.h>
 
@@ -92,10 +94,36 @@ Probe test_probe(const Scene& scene, const RayTracer& tracer, const std::vector<
   return {Verdict::Moved, p};
 }
 
+/// x mod s in [0, s) for negative x too.
+int32_t floor_mod(int32_t x, int32_t s) { return ((x % s) + s) % s; }
+
+/// Whether every corner of voxel c's cell at stride s that its trilinear weights read (one corner
+/// per axis where c lies on the lattice, two elsewhere) is a valid voxel.
+template <typename IsValid>
+bool corners_valid(const std::array<int32_t, 3>& c, int32_t s, const IsValid& valid) {
+  for (int corner = 0; corner < 8; ++corner) {
+    std::array<int32_t, 3> q{};
+    bool used = true;
+    for (int a = 0; a < 3; ++a) {
+      const int32_t r = floor_mod(c[a], s), base = c[a] - r;
+      const bool upper = (corner >> a) & 1;
+      if (upper && r == 0) used = false;
+      q[a] = base + (upper ? s : 0);
+    }
+    if (used && !valid(q)) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+double level_distance(int stride, double voxel, double clearance) {
+  return double(stride - 1) * std::sqrt(3.0) * voxel + clearance;
+}
 
 ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbeParams& params) {
   if (!(params.voxel > 0)) throw std::invalid_argument("voxel size must be positive");
+  if (params.levels < 1 || params.levels > 4) throw std::invalid_argument("probe levels must be 1 to 4");
   ProbeSet set;
   set.voxel = params.voxel;
   set.clearance = params.clearance_fraction * params.voxel;
@@ -156,6 +184,46 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
     probes[n] = test_probe(scene, tracer, dirs, params, set.clearance, centre(candidates[n]));
   });
   set.candidates = candidates.size();
+  set.levels = params.levels;
+  set.level_margin = set.clearance;
+  // The stride each valid voxel is interpolated at (1: baked), from its distance to the surfaces.
+  std::vector<int32_t> stride(candidates.size(), 1);
+  if (params.levels > 1) {
+    const int32_t max_stride = int32_t(1) << (params.levels - 1);
+    const double reach = level_distance(max_stride, params.voxel, set.clearance);
+    tbb::parallel_for(size_t(0), candidates.size(), [&](size_t n) {
+      if (probes[n].verdict != Verdict::Valid) return;  // a moved probe is near a surface
+      const double d = tracer.distance_to_surface(probes[n].position, reach);
+      for (int32_t s = max_stride; s > 1; s /= 2)
+        if (d >= level_distance(s, params.voxel, set.clearance)) {
+          stride[n] = s;
+          break;
+        }
+    });
+    // The valid voxels by index, for the corners' test.
+    std::unordered_map<int64_t, size_t> valid;
+    auto key = [&](const std::array<int32_t, 3>& c) { return (int64_t(c[2]) - lo[2]) * nx * ny + (int64_t(c[1]) - lo[1]) * nx + (int64_t(c[0]) - lo[0]); };
+    auto coord_of = [&](size_t n) {
+      const auto c = index_of(candidates[n]);
+      return std::array<int32_t, 3>{int32_t(c[0]), int32_t(c[1]), int32_t(c[2])};
+    };
+    for (size_t n = 0; n < candidates.size(); ++n)
+      if (probes[n].verdict == Verdict::Valid || probes[n].verdict == Verdict::Moved) valid.emplace(int64_t(candidates[n]), n);
+    auto is_valid = [&](const std::array<int32_t, 3>& q) {
+      for (int a = 0; a < 3; ++a)
+        if (q[a] < lo[a] || q[a] > hi[a]) return false;
+      return valid.count(key(q)) > 0;
+    };
+    // A voxel on the lattice of its stride is baked; one whose corners are not all valid (the
+    // scene's bounds, a solid's inside) drops to the next finer stride, down to being baked.
+    for (size_t n = 0; n < candidates.size(); ++n) {
+      const auto c = coord_of(n);
+      int32_t& s = stride[n];
+      while (s > 1 && (floor_mod(c[0], s) || floor_mod(c[1], s) || floor_mod(c[2], s)) && !corners_valid(c, s, is_valid)) s /= 2;
+      if (s > 1 && !floor_mod(c[0], s) && !floor_mod(c[1], s) && !floor_mod(c[2], s)) s = 1;
+    }
+  }
+  std::vector<size_t> filled;
   for (size_t n = 0; n < candidates.size(); ++n) {
     const size_t idx = candidates[n];
     const Probe& p = probes[n];
@@ -166,9 +234,20 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
       case Verdict::Moved: ++set.moved_count; break;
       case Verdict::Valid: break;
     }
-    set.coord.push_back({int32_t(lo[0] + int64_t(idx) % nx), int32_t(lo[1] + (int64_t(idx) / nx) % ny), int32_t(lo[2] + int64_t(idx) / (nx * ny))});
+    const std::array<int32_t, 3> c{int32_t(lo[0] + int64_t(idx) % nx), int32_t(lo[1] + (int64_t(idx) / nx) % ny), int32_t(lo[2] + int64_t(idx) / (nx * ny))};
+    if (stride[n] > 1) {
+      filled.push_back(n);
+      continue;
+    }
+    set.coord.push_back(c);
     set.position.push_back(p.position);
     set.moved.push_back(p.verdict == Verdict::Moved ? 1 : 0);
+  }
+  std::stable_sort(filled.begin(), filled.end(), [&](size_t a, size_t b) { return stride[a] > stride[b]; });
+  for (size_t n : filled) {
+    const size_t idx = candidates[n];
+    set.filled_coord.push_back({int32_t(lo[0] + int64_t(idx) % nx), int32_t(lo[1] + (int64_t(idx) / nx) % ny), int32_t(lo[2] + int64_t(idx) / (nx * ny))});
+    set.filled_stride.push_back(stride[n]);
   }
   return set;
 }

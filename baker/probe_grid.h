@@ -25,6 +25,10 @@ struct ProbeParams {
   /// Keep a probe whose test rays all leave the scene (it sees the sun or the sky); without
   /// lights at infinity it would see nothing and is left out.
   bool keep_open = false;
+  /// Probe levels (1: every voxel is baked). With L > 1, a voxel far enough from every surface is
+  /// not baked but interpolated from the probes of a coarser lattice, stride s = 2 .. 2^(L-1)
+  /// voxels (place_probes says where); the viewer and the file see one grid at `voxel` either way.
+  int levels = 1;
   /// Boxes (world units) to place probes in: only voxel centres inside one of them (bounds
   /// included, to within 1e-5 voxel), and inside the scene's bounds, are candidates (e.g. the
   /// playable part of a level). Empty: the whole scene.
@@ -36,11 +40,29 @@ struct ProbeSet {
   std::vector<std::array<int32_t, 3>> coord;  // index coordinates of the valid probes
   std::vector<Vec3> position;                 // where each was baked (the voxel centre, or moved)
   std::vector<uint8_t> moved;                 // 1 where position differs from the voxel centre
+  /// Valid voxels that are not baked (levels > 1): each is interpolated trilinearly from the 8
+  /// corners of its cell of the lattice of stride filled_stride (the corners' indices multiples of
+  /// it), the corners baked or themselves filled at a larger stride. Sorted by stride, largest first,
+  /// so that filling them in this order finds every corner's value already there.
+  std::vector<std::array<int32_t, 3>> filled_coord;
+  std::vector<int32_t> filled_stride;
+  int levels = 1;
+  double level_margin = 0;  // the clearance added to the distance rule (world units)
   // Why candidates were left out.
   uint64_t candidates = 0, no_geometry = 0, inside_solid = 0, too_close = 0, moved_count = 0;
 };
 
+/// The distance from every surface beyond which a voxel may be interpolated at stride s: the
+/// farthest corner of its cell that it reads lies (s - 1) sqrt(3) voxels away, so no surface lies
+/// between them (no light through walls) and none within sqrt(3) voxels of the voxel itself (so a
+/// shaded surface point, which reads the 8 voxels around it, never reads an interpolated one);
+/// plus the clearance, so the corners are probes in free space too.
+double level_distance(int stride, double voxel, double clearance);
+
 /// Tests every voxel centre within the scene's bounds with test rays and keeps the valid ones.
+/// With params.levels > 1, a valid voxel whose distance to every surface (an exact point query) is
+/// at least level_distance(s) for some stride s > 1 and whose cell corners at that stride are all
+/// valid is filled rather than baked (the largest such s; one on the lattice of s is baked).
 /// Throws std::invalid_argument on a non-positive voxel size or one that gives over 2^27 candidates.
 ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbeParams& params);
 

@@ -1,6 +1,7 @@
 // Embree 3 implementation of RayTracer. Nothing else in shbake includes an Embree header.
 #include "ray_tracer.h"
 
+#include <algorithm>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -27,12 +28,48 @@ const char* error_name(RTCError code) {
   return "unrecognised error code";
 }
 
+/// The point of triangle (a, b, c) nearest to p, by the triangle's Voronoi regions: the vertex,
+/// edge or face region holding p is found from the signs of dot products of p - a (etc.) with the
+/// edges, and the nearest point is that vertex, the foot on that edge, or the projection on the
+/// face (written from the derivation in Ericson, Real-Time Collision Detection, sec. 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;  // signed area against edge ab
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Vec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;  // against edge ac
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;  // against edge bc
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double sum = va + vb + vc;
+  if (sum > 0) return a + ab * (vb / sum) + ac * (vc / sum);
+  // A degenerate (zero-area) triangle is its longest edge: the nearest point of its three edges.
+  auto on_segment = [&](const Vec3& s, const Vec3& e) {
+    const Vec3 d = e - s;
+    const double len2 = glm::dot(d, d);
+    return len2 > 0 ? s + d * std::clamp(glm::dot(p - s, d) / len2, 0.0, 1.0) : s;
+  };
+  Vec3 best = a;
+  for (const Vec3& q : {on_segment(a, b), on_segment(b, c), on_segment(c, a)})
+    if (glm::length(q - p) < glm::length(best - p)) best = q;
+  return best;
+}
+
 }  // namespace
 
 struct RayTracer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   Vec3 centre{0.0};  // Embree works in coordinates relative to the scene's centre
+  const float* vertices = nullptr;    // the geometry's buffers (relative to centre), for point queries
+  const uint32_t* indices = nullptr;
   // The first error Embree reported through the device's error function, with its message, until
   // check() takes it. Embree reports an error only by this callback and a per-thread error code:
   // a failed call returns as if it had worked (a scene whose build failed is left uncommitted and
@@ -98,6 +135,8 @@ RayTracer::RayTracer(const Scene& scene, const std::string& device_config) : imp
   impl_->check("allocating the index buffer", !ib && !scene.triangles.empty());
   for (size_t t = 0; t < scene.triangles.size(); ++t)
     for (int c = 0; c < 3; ++c) ib[3 * t + c] = scene.triangles[t][c];
+  impl_->vertices = vb;
+  impl_->indices = ib;
   rtcCommitGeometry(geom);
   rtcAttachGeometry(impl_->scene, geom);
   impl_->check("committing the triangle geometry");
@@ -158,6 +197,48 @@ void RayTracer::occluded(std::span<ShadowRay> rays) const {
   rtcOccluded1M(impl_->scene, &context, buffer.data(), static_cast<unsigned>(buffer.size()), sizeof(RTCRay));
   // Embree sets tfar to -inf for an occluded ray.
   for (size_t i = 0; i < rays.size(); ++i) rays[i].blocked = buffer[i].tfar < 0;
+}
+
+namespace {
+
+struct PointQueryData {
+  const float* vertices;
+  const uint32_t* indices;
+  Vec3 p;          // the query point, relative to the scene's centre
+  double nearest;  // the nearest distance found so far
+};
+
+/// Embree's callback for each triangle whose bounds meet the query sphere: its exact distance,
+/// and the sphere shrunk to it (returning true tells Embree the radius changed).
+bool nearest_triangle(RTCPointQueryFunctionArguments* args) {
+  auto* d = static_cast<PointQueryData*>(args->userPtr);
+  const uint32_t* tri = d->indices + 3 * size_t(args->primID);
+  auto vertex = [&](int i) {
+    const float* v = d->vertices + 3 * size_t(tri[i]);
+    return Vec3(v[0], v[1], v[2]);
+  };
+  const double dist = glm::length(closest_on_triangle(d->p, vertex(0), vertex(1), vertex(2)) - d->p);
+  if (dist >= d->nearest) return false;
+  d->nearest = dist;
+  args->query->radius = static_cast<float>(dist);
+  return true;
+}
+
+}  // namespace
+
+double RayTracer::distance_to_surface(const Vec3& p, double max_distance) const {
+  PointQueryData data{impl_->vertices, impl_->indices, p - impl_->centre, max_distance};
+  if (!impl_->indices || !(max_distance > 0)) return max_distance;
+  RTCPointQuery query;
+  query.x = static_cast<float>(data.p.x);
+  query.y = static_cast<float>(data.p.y);
+  query.z = static_cast<float>(data.p.z);
+  query.time = 0.0f;
+  query.radius = static_cast<float>(max_distance);
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(impl_->scene, &query, &context, &nearest_triangle, &data);
+  return data.nearest;
 }
 
 }  // namespace shbake

@@ -40,6 +40,10 @@ class RayTracer {
   /// Answers many shadow rays at once through Embree's ray-stream interface.
   void occluded(std::span<ShadowRay> rays) const;
 
+  /// The distance from p to the nearest point of any triangle, if that is below max_distance;
+  /// max_distance otherwise (Embree's point query over the same BVH, rtcPointQuery).
+  double distance_to_surface(const Vec3& p, double max_distance) const;
+
   /// A length below which distances are numerical noise for this scene (ray offsets).
   double epsilon() const { return epsilon_; }
 

@@ -14,6 +14,8 @@ nlohmann::json probes_json(const BakeJob& job, const BakeOutcome& o) {
           {"candidates", o.probes.candidates},
           {"valid", o.probes.position.size()},
           {"moved", o.probes.moved_count},
+          {"levels", o.probes.levels},
+          {"interpolated", o.probes.filled_coord.size()},
           {"left_out", {{"inside_solid_or_outside_scene", o.probes.inside_solid},
                         {"no_geometry_around", o.probes.no_geometry},
                         {"too_close_to_a_surface", o.probes.too_close}}},

@@ -13,6 +13,7 @@
 #include "image_file.h"
 #include "number_format.h"
 #include "partial_file.h"
+#include "probe_levels.h"
 #include "sh.h"
 
 namespace shbake {
@@ -146,6 +147,7 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
     volume.metadata.push_back({"probe_clearance", format_double(out.probes.clearance)});
     volume.visibility_resolution = job.depth.resolution;
     volume.visibility = bake_probe_depth(*out.tracer, out.probes, job.depth);
+    if (out.probes.levels > 1) volume.metadata.push_back({"probe_levels", probe_levels_sentence(out.probes)});
     if (job.depth.resolution > 0)
       volume.metadata.push_back({"visibility", "per probe, an octahedral map of " + std::to_string(job.depth.resolution) + "x" +
                                                    std::to_string(job.depth.resolution) +
@@ -153,6 +155,10 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
                                                    "square distance to the first surface, capped at " +
                                                    format_double(job.depth.max_distance_voxels) + " voxels (docs/VOLUMES.md)"});
     if (job.dering) dering_output(volume.order, volume.coeffs, volume.probe_count(), volume.metadata);
+    // After deringing: a trilinear blend of non-negative corners is non-negative.
+    const std::vector<float> filled_depth =
+        out.probes.filled_coord.empty() ? std::vector<float>{} : bake_probe_depth(*out.tracer, filled_probe_centres(out.probes), job.depth);
+    fill_interpolated_probes(volume, out.probes, filled_depth);
     out.probe_bands = count_bands(volume.order, volume.probe_count(), [&](size_t p) { return probe_max_band(volume, p); });
   }
   if (job.vertices) {

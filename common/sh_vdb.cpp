@@ -56,7 +56,7 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
   const auto t0 = std::chrono::steady_clock::now();
   const size_t np = v.probe_count(), nk = v.coeff_count();
   if (v.coeffs.size() != np * nk * 3 || v.rel_errors.size() != np || v.offsets.size() != np || v.moved.size() != np ||
-      v.visibility.size() != np * size_t(v.visibility_texels()) * 2)
+      v.visibility.size() != np * size_t(v.visibility_texels()) * 2 || (!v.interpolated.empty() && v.interpolated.size() != np))
     throw std::logic_error("write_sh_vdb: inconsistent array sizes");
   for (float d : v.visibility)
     if (!std::isfinite(d) || d < 0) throw InputError(path, "refusing to write a negative or non-finite visibility moment");
@@ -117,6 +117,16 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
       if (v.moved[p])
         acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]),
                      openvdb::Vec3s(v.offsets[p][0], v.offsets[p][1], v.offsets[p][2]));
+    put_metadata(*grid, v);
+    grids.push_back(grid);
+  }
+  if (std::any_of(v.interpolated.begin(), v.interpolated.end(), [](uint8_t s) { return s != 0; })) {
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("probe_interpolated");
+    grid->setTransform(transform->copy());
+    auto acc = grid->getAccessor();
+    for (size_t p = 0; p < np; ++p)
+      if (v.interpolated[p]) acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]), float(v.interpolated[p]));
     put_metadata(*grid, v);
     grids.push_back(grid);
   }
@@ -282,6 +292,24 @@ void read_offsets(const std::string& path, const GridsByName& by_name, ShVolume&
     }
 }
 
+/// The interpolated probes' strides from the probe_interpolated grid, where there is one.
+void read_interpolated(const std::string& path, const GridsByName& by_name, ShVolume& v) {
+  if (auto it = by_name.find("probe_interpolated"); it != by_name.end())
+    if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(it->second)) {
+      auto acc = g->getConstAccessor();
+      v.interpolated.assign(v.coords.size(), 0);
+      for (size_t p = 0; p < v.coords.size(); ++p) {
+        const openvdb::Coord c(v.coords[p][0], v.coords[p][1], v.coords[p][2]);
+        if (!acc.isValueOn(c)) continue;
+        const float s = acc.getValue(c);
+        if (!(s >= 2 && s <= 255) || s != std::floor(s))
+          throw InputError(path, "grid probe_interpolated: stride " + format_double(s) + " at voxel " + voxel_text(v.coords[p]) +
+                                     " (expected a whole number from 2 to 255)");
+        v.interpolated[p] = static_cast<uint8_t>(s);
+      }
+    }
+}
+
 /// The depth moments, where the file's visibility_resolution says there are (every grid then needed).
 void read_visibility(const std::string& path, const openvdb::MetaMap& file_meta, const GridsByName& by_name, ShVolume& v) {
   const auto res = file_meta.getMetadata<openvdb::Int32Metadata>("visibility_resolution");
@@ -321,6 +349,7 @@ ShVolume read_sh_vdb(const std::string& path) {
   read_coefficients(path, sh, v);
   read_rel_errors(path, by_name, v);
   read_offsets(path, by_name, v);
+  read_interpolated(path, by_name, v);
   read_visibility(path, *contents.file_meta, by_name, v);
   return v;
 }

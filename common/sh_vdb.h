@@ -8,6 +8,9 @@
 //          rel_error                  FloatGrid, each probe's estimated relative standard error
 //          probe_offset               Vec3SGrid, active only where a probe was moved off a surface:
 //                                     baked position minus voxel centre (world units)
+//          probe_interpolated         FloatGrid, active only at voxels that were not baked but
+//                                     interpolated trilinearly from a coarser lattice of probes
+//                                     (--probe-levels): the lattice's stride in voxels (2, 4, 8)
 //          visibility_mean_<t>,       FloatGrids, t = 0 .. N^2 - 1 (with visibility_resolution N > 0):
 //          visibility_mean2_<t>       the mean and the mean square of the distance from the probe to
 //                                     the first surface over the directions of texel t = ty N + tx of
@@ -40,6 +43,9 @@ struct ShVolume {
   std::vector<float> rel_errors;
   std::vector<std::array<float, 3>> offsets;  // zero unless moved
   std::vector<uint8_t> moved;
+  /// Per probe: 0 where baked, else the stride of the lattice it was interpolated from
+  /// (probe_levels.h). Empty: every probe baked.
+  std::vector<uint8_t> interpolated;
   /// Depth moments (probe_visibility.h): N x N texels per probe, N = visibility_resolution (0:
   /// none), visibility[((p * N * N) + t) * 2 + i], i = 0 the mean distance, 1 its mean square.
   int visibility_resolution = 0;
@@ -55,6 +61,7 @@ struct ShVolume {
     return visibility[((p * visibility_texels()) + size_t(ty) * visibility_resolution + tx) * 2 + i];
   }
   std::string meta(const std::string& key, const std::string& fallback = "") const;
+  bool is_interpolated(size_t p) const { return !interpolated.empty() && interpolated[p] != 0; }
 };
 
 /// The highest band of probe p holding a nonzero coefficient (0 if none): what the file stores.

@@ -8,7 +8,9 @@ by voxel, over those active in both files' sh_0. Per probe, the relative squared
 sum_kc (x - r)^2 / (sum_kc r^2 + eps), eps 1e-4 of the median of sum_kc r^2 over lit probes
 (docs/ERROR.md's floor), over the bands of the lower of the two orders, a coefficient that a probe
 does not store (inactive in its sh_k) counting as 0. Prints, over lit probes, the relative MSE, the
-median, 95th and 99th percentile relative error; --json prints them as one JSON object. Needs
+median, 95th and 99th percentile relative error; --json prints them as one JSON object. Where the
+bake has interpolated voxels (--probe-levels, its probe_interpolated grid), the same figures follow
+for its baked and its interpolated voxels apart ("baked", "interpolated"). Needs
 Debian's python3-openvdb (importable by /usr/bin/python3 only).
 """
 import argparse
@@ -36,7 +38,21 @@ def read(path):
         for p, ijk in enumerate(coords):
             if acc.isValueOn(ijk):
                 c[p, kk] = acc.getValue(ijk)
-    return order, dict(zip(coords, range(len(coords)))), c
+    interpolated = set()
+    if "probe_interpolated" in g:
+        acc = g["probe_interpolated"].getConstAccessor()
+        interpolated = {ijk for ijk in coords if acc.isValueOn(ijk)}
+    return order, dict(zip(coords, range(len(coords)))), c, interpolated
+
+
+def summary(e2):
+    return {"probes": int(e2.size), "rel_mse": float(e2.mean()), "median": float(np.sqrt(np.median(e2))),
+            "p95": float(np.sqrt(np.quantile(e2, 0.95))), "p99": float(np.sqrt(np.quantile(e2, 0.99)))}
+
+
+def line(name, out):
+    return (f"{out['probes']} lit {name}: relMSE {out['rel_mse']:.3g}, median relative error {100 * out['median']:.2f}%, "
+            f"95th percentile {100 * out['p95']:.2f}%, 99th {100 * out['p99']:.2f}%")
 
 
 def main():
@@ -45,8 +61,8 @@ def main():
     ap.add_argument("bake")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
-    ro, rindex, rc = read(a.reference)
-    bo, bindex, bc = read(a.bake)
+    ro, rindex, rc, _ = read(a.reference)
+    bo, bindex, bc, interpolated = read(a.bake)
     nk = (min(ro, bo) + 1) ** 2
     both = [ijk for ijk in bindex if ijk in rindex]
     r = np.array([rc[rindex[ijk], :nk] for ijk in both]).reshape(len(both), -1)
@@ -54,14 +70,19 @@ def main():
     num, den = ((x - r) ** 2).sum(1), (r ** 2).sum(1)
     lit = den > 1e-14 * den.max()
     e2 = num[lit] / (den[lit] + 1e-4 * np.median(den[lit]))
-    out = {"probes": int(lit.sum()), "rel_mse": float(e2.mean()), "median": float(np.sqrt(np.median(e2))),
-           "p95": float(np.sqrt(np.quantile(e2, 0.95))), "p99": float(np.sqrt(np.quantile(e2, 0.99)))}
+    out = summary(e2)
+    if interpolated:
+        filled = np.array([ijk in interpolated for ijk in both])[lit]
+        out["baked"] = summary(e2[~filled])
+        out["interpolated"] = summary(e2[filled]) if filled.any() else None
     if a.json:
         print(json.dumps(out))
     else:
-        print(f"{out['probes']} lit probes: relMSE {out['rel_mse']:.3g}, median relative error {100 * out['median']:.2f}%, "
-              f"95th percentile {100 * out['p95']:.2f}%, 99th {100 * out['p99']:.2f}%")
-
+        print(line("probes", out))
+        if interpolated:
+            print("  " + line("baked", out["baked"]))
+            if out["interpolated"]:
+                print("  " + line("interpolated", out["interpolated"]))
 
 if __name__ == "__main__":
     main()

@@ -66,6 +66,7 @@ struct BakeSpec {
   double max_gather_boost = KernelParams{}.max_gather_boost;
   /// Boxes to place probes in (ProbeParams::regions; empty: the whole scene).
   std::vector<Bounds> probe_regions;
+  int probe_levels = 1;  // ProbeParams::levels
   /// References to measure the true error against (reference.h), e.g. "uniform:2".
   std::vector<std::string> references;
 };
@@ -80,6 +81,7 @@ inline BakedScene bake_file(const std::string& path, const BakeSpec& spec, const
   job.probe.voxel = spec.voxel;
   job.probe.clearance_fraction = spec.clearance_fraction;
   job.probe.regions = spec.probe_regions;
+  job.probe.levels = spec.probe_levels;
   job.params = params;
   job.params.kernel.max_gather_boost = spec.max_gather_boost;
   job.references = spec.references;
