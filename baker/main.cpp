@@ -82,6 +82,11 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
                  "every 2^(N-1)-th) voxel's probe, which the shaded surfaces never read (docs/LEAVE-OUT.md; 1: bake every voxel)")
       ->check(cli::between(1, 4))
       ->capture_default_str();
+  app.add_option("--probe-level-tolerance", o.job.probe.level_tolerance,
+                 "With --probe-levels: a far voxel is interpolated only where the direct light's field departs from the blend of its "
+                 "cell's corners by at most this share of its own (0: by the distance to the surfaces alone)")
+      ->check(cli::between(0, 1))
+      ->capture_default_str();
   app.add_option("--probe-region", o.probe_regions,
                  "Place probes only inside this box, X0,Y0,Z0,X1,Y1,Z1 in scene units (repeatable: the union; default: the whole scene)");
   app.add_option("--visibility-resolution", o.job.depth.resolution,
@@ -344,9 +349,11 @@ void print_setup(const BakeJob& job, const BakeSetup& s) {
                  p->position.size(), s.voxel, (unsigned long long)p->candidates, (unsigned long long)p->inside_solid,
                  (unsigned long long)p->no_geometry, (unsigned long long)p->too_close, (unsigned long long)p->moved_count);
   if (const ProbeSet* p = s.probes; p && p->levels > 1)
-    std::fprintf(stderr, "shbake: probe levels %d: %zu voxels far from the surfaces are interpolated, not baked (%.0f%% of the %zu valid)\n",
+    std::fprintf(stderr,
+                 "shbake: probe levels %d: %zu voxels far from the surfaces are interpolated, not baked (%.0f%% of the %zu valid; %llu "
+                 "kept finer where the direct light varies)\n",
                  p->levels, p->filled_coord.size(), 100.0 * double(p->filled_coord.size()) / double(p->filled_coord.size() + p->position.size()),
-                 p->filled_coord.size() + p->position.size());
+                 p->filled_coord.size() + p->position.size(), (unsigned long long)p->kept_for_light);
   if (s.resumed_batches > 0)
     std::fprintf(stderr, "shbake: resuming from %s: %llu batches (%llu paths) already done\n", job.resume_path.c_str(),
                  (unsigned long long)s.resumed_batches, (unsigned long long)s.resumed_paths);

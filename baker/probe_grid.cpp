@@ -8,7 +8,10 @@
 
 #include <tbb/parallel_for.h>
 
+#include "sh.h"
+#include "sobol.h"
 #include "sphere_lattice.h"
+#include "trace_context.h"
 
 namespace shbake {
 
@@ -115,13 +118,51 @@ bool corners_valid(const std::array<int32_t, 3>& c, int32_t s, const IsValid& va
   return true;
 }
 
+/// Bands 0-2 of the direct light's incident field at each point (channel mean), from the same K
+/// light samples at every point (common random numbers: the estimate varies smoothly where the
+/// light does, and a shadow edge is a step at all samples at once): C_k = (1/K) sum_j Li_j Y_k(w_j)
+/// V_j / p_j, p_j the sample's solid-angle density (for a delta light its pick's probability,
+/// Li_j then its irradiance). 9 floats per point; `rays` counts the shadow rays.
+constexpr int kLightTestCoeffs = 9;
+std::vector<float> direct_fields(const TraceContext& ctx, const std::vector<Vec3>& points, int samples, uint64_t& rays) {
+  const ScrambledSobol sobol(0x9b0e'1e7e'15ull);
+  std::vector<std::array<double, 3>> u(size_t(std::max(1, samples)));
+  for (size_t j = 0; j < u.size(); ++j) u[j] = {sobol.sample(j, 0), sobol.sample(j, 1), sobol.sample(j, 2)};
+  std::vector<float> out(points.size() * kLightTestCoeffs, 0.0f);
+  std::vector<uint64_t> traced(points.size(), 0);
+  tbb::parallel_for(size_t(0), points.size(), [&](size_t n) {
+    std::vector<ShadowRay> batch;
+    std::vector<std::array<double, kLightTestCoeffs>> carried;
+    for (const auto& s3 : u) {
+      const LightSample s = ctx.lights.sample(points[n], s3[0], s3[1], s3[2]);
+      if (!s.valid || !(s.pdf > 0)) continue;
+      const double f = channel_mean(s.li) / s.pdf;
+      if (!(f > 0) || !std::isfinite(f)) continue;
+      std::array<double, kLightTestCoeffs> y{};
+      sh_eval(2, s.wi.x, s.wi.y, s.wi.z, y);
+      for (double& c : y) c *= f;
+      batch.push_back(light_shadow_ray(ctx, points[n], s));
+      carried.push_back(y);
+    }
+    ctx.tracer.occluded(batch);
+    std::array<double, kLightTestCoeffs> sum{};
+    for (size_t r = 0; r < batch.size(); ++r)
+      if (!batch[r].blocked)
+        for (int k = 0; k < kLightTestCoeffs; ++k) sum[size_t(k)] += carried[r][size_t(k)];
+    for (int k = 0; k < kLightTestCoeffs; ++k) out[n * kLightTestCoeffs + size_t(k)] = static_cast<float>(sum[size_t(k)] / double(u.size()));
+    traced[n] = batch.size();
+  });
+  for (uint64_t t : traced) rays += t;
+  return out;
+}
+
 }  // namespace
 
 double level_distance(int stride, double voxel, double clearance) {
   return double(stride - 1) * std::sqrt(3.0) * voxel + clearance;
 }
 
-ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbeParams& params) {
+ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbeParams& params, const LightSet* lights) {
   if (!(params.voxel > 0)) throw std::invalid_argument("voxel size must be positive");
   if (params.levels < 1 || params.levels > 4) throw std::invalid_argument("probe levels must be 1 to 4");
   ProbeSet set;
@@ -221,6 +262,70 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
       int32_t& s = stride[n];
       while (s > 1 && (floor_mod(c[0], s) || floor_mod(c[1], s) || floor_mod(c[2], s)) && !corners_valid(c, s, is_valid)) s /= 2;
       if (s > 1 && !floor_mod(c[0], s) && !floor_mod(c[1], s) && !floor_mod(c[2], s)) s = 1;
+    }
+    if (lights && params.level_tolerance > 0) {
+      // The light test, stride by stride from the largest: a voxel is compared with the
+      // interpolation of its corners' final values (baked: their own direct field; filled: what
+      // their fill gives), so it judges the very blend the file will hold. One that departs goes
+      // to the next finer stride (or is baked); a corner's value is settled before it is read,
+      // since corners at stride s lie on the lattice of s and are filled, if at all, at a larger one.
+      const TraceContext ctx{scene, tracer, *lights};
+      std::vector<size_t> valid_n;
+      std::vector<Vec3> points;
+      for (size_t n = 0; n < candidates.size(); ++n)
+        if (probes[n].verdict == Verdict::Valid || probes[n].verdict == Verdict::Moved) {
+          valid_n.push_back(n);
+          points.push_back(probes[n].position);
+        }
+      const std::vector<float> direct = direct_fields(ctx, points, params.level_light_samples, set.light_test_rays);
+      std::unordered_map<size_t, size_t> slot;  // candidate -> row of direct
+      for (size_t r = 0; r < valid_n.size(); ++r) slot.emplace(valid_n[r], r);
+      auto norm = [](const float* c) {
+        double s2 = 0;
+        for (int k = 0; k < kLightTestCoeffs; ++k) s2 += double(c[k]) * c[k];
+        return std::sqrt(s2);
+      };
+      std::vector<double> norms(valid_n.size());
+      for (size_t r = 0; r < valid_n.size(); ++r) norms[r] = norm(&direct[r * kLightTestCoeffs]);
+      std::vector<double> sorted = norms;
+      std::sort(sorted.begin(), sorted.end());
+      const double floor = sorted.empty() ? 0.0 : 1e-3 * sorted[std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())))];
+      std::vector<float> value = direct;  // final values: filled rows are overwritten by their blend
+      for (int32_t level = max_stride; level > 1; level /= 2)
+        for (size_t n = 0; n < candidates.size(); ++n) {
+          if (stride[n] != level) continue;
+          const auto c = coord_of(n);
+          const size_t row = slot.at(n);
+          const int32_t s = level;
+          std::array<double, kLightTestCoeffs> blend{};
+          for (int corner = 0; corner < 8; ++corner) {
+            double w = 1;
+            std::array<int32_t, 3> q{};
+            for (int a = 0; a < 3; ++a) {
+              const int32_t r = floor_mod(c[a], s);
+              const bool upper = (corner >> a) & 1;
+              w *= upper ? double(r) / s : 1.0 - double(r) / s;
+              q[a] = c[a] - r + (upper ? s : 0);
+            }
+            if (w == 0) continue;
+            const size_t qrow = slot.at(valid.at(key(q)));
+            for (int k = 0; k < kLightTestCoeffs; ++k) blend[size_t(k)] += w * value[qrow * kLightTestCoeffs + size_t(k)];
+          }
+          double d2 = 0;
+          for (int k = 0; k < kLightTestCoeffs; ++k) {
+            const double d = blend[size_t(k)] - direct[row * kLightTestCoeffs + size_t(k)];
+            d2 += d * d;
+          }
+          if (std::sqrt(d2) <= params.level_tolerance * norms[row] + floor) {
+            for (int k = 0; k < kLightTestCoeffs; ++k) value[row * kLightTestCoeffs + size_t(k)] = static_cast<float>(blend[size_t(k)]);
+            continue;
+          }
+          ++set.kept_for_light;
+          int32_t finer = s / 2;
+          while (finer > 1 && (floor_mod(c[0], finer) || floor_mod(c[1], finer) || floor_mod(c[2], finer)) && !corners_valid(c, finer, is_valid)) finer /= 2;
+          if (finer > 1 && !floor_mod(c[0], finer) && !floor_mod(c[1], finer) && !floor_mod(c[2], finer)) finer = 1;
+          stride[n] = finer;  // tested again at its finer stride, further down this loop
+        }
     }
   }
   std::vector<size_t> filled;

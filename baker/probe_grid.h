@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "lights.h"
 #include "ray_tracer.h"
 #include "scene.h"
 
@@ -29,6 +30,13 @@ struct ProbeParams {
   /// not baked but interpolated from the probes of a coarser lattice, stride s = 2 .. 2^(L-1)
   /// voxels (place_probes says where); the viewer and the file see one grid at `voxel` either way.
   int levels = 1;
+  /// With lights given to place_probes, a voxel is filled only where the direct light's incident
+  /// field (bands 0-2, from level_light_samples samples shared by every voxel) departs from the
+  /// interpolation of its corners' by at most this share of its own (plus a floor of 1e-3 of the
+  /// 99th percentile, for the dark): so the voxels near an emitter or across a sun's shadow in
+  /// open space are baked. 0: distance alone.
+  double level_tolerance = 0.02;
+  int level_light_samples = 64;
   /// Boxes (world units) to place probes in: only voxel centres inside one of them (bounds
   /// included, to within 1e-5 voxel), and inside the scene's bounds, are candidates (e.g. the
   /// playable part of a level). Empty: the whole scene.
@@ -48,6 +56,9 @@ struct ProbeSet {
   std::vector<int32_t> filled_stride;
   int levels = 1;
   double level_margin = 0;  // the clearance added to the distance rule (world units)
+  /// Voxels far enough from the surfaces to be filled that the light test kept finer (at a
+  /// smaller stride, or baked), and the shadow rays it traced.
+  uint64_t kept_for_light = 0, light_test_rays = 0;
   // Why candidates were left out.
   uint64_t candidates = 0, no_geometry = 0, inside_solid = 0, too_close = 0, moved_count = 0;
 };
@@ -62,8 +73,11 @@ double level_distance(int stride, double voxel, double clearance);
 /// Tests every voxel centre within the scene's bounds with test rays and keeps the valid ones.
 /// With params.levels > 1, a valid voxel whose distance to every surface (an exact point query) is
 /// at least level_distance(s) for some stride s > 1 and whose cell corners at that stride are all
-/// valid is filled rather than baked (the largest such s; one on the lattice of s is baked).
-/// Throws std::invalid_argument on a non-positive voxel size or one that gives over 2^27 candidates.
-ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbeParams& params);
+/// valid is filled rather than baked (the largest such s; one on the lattice of s is baked), and,
+/// with `lights`, only where the direct light varies across its cell no more than
+/// params.level_tolerance allows (else at a finer stride, or baked). Deterministic for any thread
+/// count. Throws std::invalid_argument on a non-positive voxel size or one that gives over 2^27
+/// candidates.
+ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbeParams& params, const LightSet* lights = nullptr);
 
 }  // namespace shbake

@@ -16,6 +16,8 @@ nlohmann::json probes_json(const BakeJob& job, const BakeOutcome& o) {
           {"moved", o.probes.moved_count},
           {"levels", o.probes.levels},
           {"interpolated", o.probes.filled_coord.size()},
+          {"kept_for_light", o.probes.kept_for_light},
+          {"light_test_rays", o.probes.light_test_rays},
           {"left_out", {{"inside_solid_or_outside_scene", o.probes.inside_solid},
                         {"no_geometry_around", o.probes.no_geometry},
                         {"too_close_to_a_surface", o.probes.too_close}}},

@@ -52,7 +52,7 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
       const Vec3 extent = scene.bounds.hi - scene.bounds.lo;
       pp.voxel = std::max({extent.x, extent.y, extent.z}) / 32.0;
     }
-    out.probes = place_probes(scene, *out.tracer, pp);
+    out.probes = place_probes(scene, *out.tracer, pp, out.lights.get());
     append_probes(*out.points, out.probes.position);
     if (out.probes.position.empty())
       throw InputError(job.scene, "no valid probe at voxel size " + format_double(pp.voxel) +

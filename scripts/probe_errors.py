@@ -60,9 +60,16 @@ def main():
     ap.add_argument("reference")
     ap.add_argument("bake")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--split-by", metavar="LEVELS.vdb",
+                    help="split the figures by the voxels this bake (of --probe-levels) baked and interpolated, to compare a "
+                         "uniform bake with it on the same voxels")
     a = ap.parse_args()
     ro, rindex, rc, _ = read(a.reference)
     bo, bindex, bc, interpolated = read(a.bake)
+    if a.split_by:
+        _, split_index, _, interpolated = read(a.split_by)
+        if set(split_index) != set(bindex):
+            raise SystemExit(f"probe_errors.py: {a.split_by} does not hold the same voxels as {a.bake}")
     nk = (min(ro, bo) + 1) ** 2
     both = [ijk for ijk in bindex if ijk in rindex]
     r = np.array([rc[rindex[ijk], :nk] for ijk in both]).reshape(len(both), -1)

@@ -13,7 +13,10 @@
 #include "error.h"
 #include "gltf_scene.h"
 #include "probe_grid.h"
+#include "lights.h"
 #include "probe_levels.h"
+#include "quadrature.h"
+#include "sh.h"
 #include "ray_tracer.h"
 #include "sh_vdb.h"
 #include "test_util.h"
@@ -144,6 +147,93 @@ TEST(ProbeLevels, FarVoxelsAreFilledAndEveryOtherBaked) {
   EXPECT_EQ(again.filled_stride, p.levels3.filled_stride);
   pp.levels = 5;
   EXPECT_THROW(place_probes(p.scene, *p.tracer, pp), std::invalid_argument);
+}
+
+// The light test keeps baked the voxels where the direct light varies too fast to interpolate. Above
+// the lone emitter quad (scenes/furnace: Ke 1 on [-0.5, 0.5]^2, z = 0, in empty space), the exact
+// direct field of every voxel is the quad's solid angle projected onto SH, by 32 x 32 Gauss-Legendre
+// quadrature (as in Probes.LoneEmitterMatchesQuadrature). At each filled voxel, the blend of its
+// corners' exact fields (filled corners blended too, in the fill's order) must stay within
+// kBound = 3 x the 2% tolerance of the voxel's exact field, plus the rule's floor: the rule judges
+// 64-sample estimates, whose difference from the blend of estimates shares their samples (measured
+// worst on this scene 1.11 times the tolerance, printed below). By the distance alone, voxels near
+// the quad break that bound (8.5 times).
+TEST(ProbeLevels, TheLightTestBakesWhereTheDirectLightVaries) {
+  const Scene scene = load_scene_file(test::source_dir() + "/scenes/furnace/lone-emitter.obj").scene;
+  const RayTracer tracer(scene);
+  const LightSet lights(scene, LightSpecs{});
+  ProbeParams pp;
+  pp.voxel = 0.125;
+  pp.levels = 2;
+  pp.regions = {Bounds{Vec3(-1.5, -1.5, 0.0), Vec3(1.5, 1.5, 2.0)}};
+  const ProbeSet tested = place_probes(scene, tracer, pp, &lights);
+  const ProbeSet by_distance = place_probes(scene, tracer, pp);
+  const test::Rule rule = test::gauss_legendre(32);
+  std::map<Coord, std::vector<double>> exact;
+  auto field = [&](const Coord& c) -> const std::vector<double>& {
+    auto it = exact.find(c);
+    if (it != exact.end()) return it->second;
+    const Vec3 x = pp.voxel * Vec3(c[0], c[1], c[2]);
+    std::vector<double> f(9, 0.0), y(9);
+    for (size_t a = 0; a < rule.x.size(); ++a)
+      for (size_t b = 0; b < rule.x.size(); ++b) {
+        const Vec3 d = Vec3(0.5 * rule.x[a], 0.5 * rule.x[b], 0.0) - x;
+        const double dist = glm::length(d);
+        const Vec3 w = d / dist;
+        if (-w.z <= 0) continue;
+        sh_eval(2, w.x, w.y, w.z, y);
+        for (int k = 0; k < 9; ++k) f[size_t(k)] += 0.25 * rule.w[a] * rule.w[b] * -w.z / (dist * dist) * y[size_t(k)];
+      }
+    return exact.emplace(c, f).first->second;
+  };
+  // The worst departure of the blend, over its bound's tolerance part, among the filled voxels.
+  auto worst_ratio = [&](const ProbeSet& set) {
+    std::map<Coord, std::vector<double>> blended;
+    // The rule's floor, 1e-3 of the 99th percentile of the fields' norms over every valid voxel.
+    std::vector<double> norms;
+    for (const auto* list : {&set.coord, &set.filled_coord})
+      for (const Coord& c : *list) {
+        double n2 = 0;
+        for (double v : field(c)) n2 += v * v;
+        norms.push_back(std::sqrt(n2));
+      }
+    std::sort(norms.begin(), norms.end());
+    const double floor = 1e-3 * norms[size_t(0.99 * double(norms.size() - 1))];
+    double worst = 0;
+    for (size_t f = 0; f < set.filled_coord.size(); ++f) {
+      const Coord& c = set.filled_coord[f];
+      const int32_t s = set.filled_stride[f];
+      std::vector<double> blend(9, 0.0);
+      for (const Coord& q : used_corners(c, s)) {
+        double w = 1;
+        for (int a = 0; a < 3; ++a) {
+          const double t = double(mod(c[a], s)) / s;
+          w *= q[a] > c[a] ? t : 1 - t;
+        }
+        const auto it = blended.find(q);
+        const std::vector<double>& v = it != blended.end() ? it->second : field(q);
+        for (int k = 0; k < 9; ++k) blend[size_t(k)] += w * v[size_t(k)];
+      }
+      double d2 = 0, n2 = 0;
+      for (int k = 0; k < 9; ++k) {
+        d2 += (blend[size_t(k)] - field(c)[size_t(k)]) * (blend[size_t(k)] - field(c)[size_t(k)]);
+        n2 += field(c)[size_t(k)] * field(c)[size_t(k)];
+      }
+      worst = std::max(worst, (std::sqrt(d2) - floor) / (pp.level_tolerance * std::sqrt(n2)));
+      blended.emplace(c, blend);
+    }
+    return worst;
+  };
+  constexpr double kBound = 3;
+  ASSERT_GT(tested.filled_coord.size(), 200u);
+  EXPECT_GT(tested.kept_for_light, 0u);
+  EXPECT_GT(tested.light_test_rays, 0u);
+  const double with_test = worst_ratio(tested), without = worst_ratio(by_distance);
+  EXPECT_LT(with_test, kBound);
+  EXPECT_GT(without, kBound) << "the scene does not exercise the light test";
+  std::printf("  %zu filled with the light test (%llu kept finer), %zu by distance alone; worst departure %.2f and %.2f times the "
+              "tolerance\n",
+              tested.filled_coord.size(), (unsigned long long)tested.kept_for_light, by_distance.filled_coord.size(), with_test, without);
 }
 
 // Trilinear interpolation reproduces every multilinear function a + b x + c y + d z + e xy + f yz +
