@@ -50,6 +50,8 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"probe test rays", std::to_string(job.probe.test_rays)},
       {"probe back-face share", format_double(job.probe.back_face_share)},
       {"--probe-region", region_text(job.probe.regions)},
+      {"--probe-levels", std::to_string(job.probe.levels)},
+      {"--probe-level-tolerance", job.probe.levels > 1 ? format_double(job.probe.level_tolerance) : "-"},
       {"--clamp-radius", format_double(k.clamp_fraction)},
       {"--probe-clamp-radius", format_double(k.probe_clamp_fraction)},
       {"--gathers", format_double(k.gathers_per_path)},

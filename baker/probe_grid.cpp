@@ -100,21 +100,13 @@ Probe test_probe(const Scene& scene, const RayTracer& tracer, const std::vector<
 /// x mod s in [0, s) for negative x too.
 int32_t floor_mod(int32_t x, int32_t s) { return ((x % s) + s) % s; }
 
-/// Whether every corner of voxel c's cell at stride s that its trilinear weights read (one corner
-/// per axis where c lies on the lattice, two elsewhere) is a valid voxel.
+/// Whether every corner of voxel c's cell at stride s that its trilinear weights read is a valid voxel.
 template <typename IsValid>
 bool corners_valid(const std::array<int32_t, 3>& c, int32_t s, const IsValid& valid) {
-  for (int corner = 0; corner < 8; ++corner) {
-    std::array<int32_t, 3> q{};
-    bool used = true;
-    for (int a = 0; a < 3; ++a) {
-      const int32_t r = floor_mod(c[a], s), base = c[a] - r;
-      const bool upper = (corner >> a) & 1;
-      if (upper && r == 0) used = false;
-      q[a] = base + (upper ? s : 0);
-    }
-    if (used && !valid(q)) return false;
-  }
+  std::array<CellCorner, 8> corners;
+  const int n = cell_corners(c, s, corners);
+  for (int i = 0; i < n; ++i)
+    if (!valid(corners[size_t(i)].coord)) return false;
   return true;
 }
 
@@ -157,6 +149,22 @@ std::vector<float> direct_fields(const TraceContext& ctx, const std::vector<Vec3
 }
 
 }  // namespace
+
+int cell_corners(const std::array<int32_t, 3>& c, int32_t s, std::array<CellCorner, 8>& out) {
+  int n = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    CellCorner k{{}, 1.0};
+    for (int a = 0; a < 3; ++a) {
+      const int32_t r = floor_mod(c[a], s);
+      const bool upper = (corner >> a) & 1;
+      const double t = double(r) / s;  // the upper corner's weight along this axis
+      k.weight *= upper ? t : 1.0 - t;
+      k.coord[size_t(a)] = c[a] - r + (upper ? s : 0);
+    }
+    if (k.weight > 0) out[size_t(n++)] = k;
+  }
+  return n;
+}
 
 double level_distance(int stride, double voxel, double clearance) {
   return double(stride - 1) * std::sqrt(3.0) * voxel + clearance;
@@ -226,7 +234,6 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   });
   set.candidates = candidates.size();
   set.levels = params.levels;
-  set.level_margin = set.clearance;
   // The stride each valid voxel is interpolated at (1: baked), from its distance to the surfaces.
   std::vector<int32_t> stride(candidates.size(), 1);
   if (params.levels > 1) {
@@ -257,12 +264,12 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
     };
     // A voxel on the lattice of its stride is baked; one whose corners are not all valid (the
     // scene's bounds, a solid's inside) drops to the next finer stride, down to being baked.
-    for (size_t n = 0; n < candidates.size(); ++n) {
-      const auto c = coord_of(n);
-      int32_t& s = stride[n];
-      while (s > 1 && (floor_mod(c[0], s) || floor_mod(c[1], s) || floor_mod(c[2], s)) && !corners_valid(c, s, is_valid)) s /= 2;
-      if (s > 1 && !floor_mod(c[0], s) && !floor_mod(c[1], s) && !floor_mod(c[2], s)) s = 1;
-    }
+    auto settle = [&](const std::array<int32_t, 3>& c, int32_t s) {
+      auto on_lattice = [&](int32_t t) { return !floor_mod(c[0], t) && !floor_mod(c[1], t) && !floor_mod(c[2], t); };
+      while (s > 1 && !on_lattice(s) && !corners_valid(c, s, is_valid)) s /= 2;
+      return s > 1 && on_lattice(s) ? 1 : s;
+    };
+    for (size_t n = 0; n < candidates.size(); ++n) stride[n] = settle(coord_of(n), stride[n]);
     if (lights && params.level_tolerance > 0) {
       // The light test, stride by stride from the largest: a voxel is compared with the
       // interpolation of its corners' final values (baked: their own direct field; filled: what
@@ -291,6 +298,7 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
       std::sort(sorted.begin(), sorted.end());
       const double floor = sorted.empty() ? 0.0 : 1e-3 * sorted[std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())))];
       std::vector<float> value = direct;  // final values: filled rows are overwritten by their blend
+      std::vector<uint8_t> kept(candidates.size(), 0);
       for (int32_t level = max_stride; level > 1; level /= 2)
         for (size_t n = 0; n < candidates.size(); ++n) {
           if (stride[n] != level) continue;
@@ -298,18 +306,11 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
           const size_t row = slot.at(n);
           const int32_t s = level;
           std::array<double, kLightTestCoeffs> blend{};
-          for (int corner = 0; corner < 8; ++corner) {
-            double w = 1;
-            std::array<int32_t, 3> q{};
-            for (int a = 0; a < 3; ++a) {
-              const int32_t r = floor_mod(c[a], s);
-              const bool upper = (corner >> a) & 1;
-              w *= upper ? double(r) / s : 1.0 - double(r) / s;
-              q[a] = c[a] - r + (upper ? s : 0);
-            }
-            if (w == 0) continue;
-            const size_t qrow = slot.at(valid.at(key(q)));
-            for (int k = 0; k < kLightTestCoeffs; ++k) blend[size_t(k)] += w * value[qrow * kLightTestCoeffs + size_t(k)];
+          std::array<CellCorner, 8> corners;
+          const int used = cell_corners(c, s, corners);
+          for (int i = 0; i < used; ++i) {
+            const size_t qrow = slot.at(valid.at(key(corners[size_t(i)].coord)));
+            for (int k = 0; k < kLightTestCoeffs; ++k) blend[size_t(k)] += corners[size_t(i)].weight * value[qrow * kLightTestCoeffs + size_t(k)];
           }
           double d2 = 0;
           for (int k = 0; k < kLightTestCoeffs; ++k) {
@@ -320,12 +321,10 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
             for (int k = 0; k < kLightTestCoeffs; ++k) value[row * kLightTestCoeffs + size_t(k)] = static_cast<float>(blend[size_t(k)]);
             continue;
           }
-          ++set.kept_for_light;
-          int32_t finer = s / 2;
-          while (finer > 1 && (floor_mod(c[0], finer) || floor_mod(c[1], finer) || floor_mod(c[2], finer)) && !corners_valid(c, finer, is_valid)) finer /= 2;
-          if (finer > 1 && !floor_mod(c[0], finer) && !floor_mod(c[1], finer) && !floor_mod(c[2], finer)) finer = 1;
-          stride[n] = finer;  // tested again at its finer stride, further down this loop
+          kept[n] = 1;
+          stride[n] = settle(c, s / 2);  // tested again at its finer stride, further down this loop
         }
+      set.kept_for_light = uint64_t(std::count(kept.begin(), kept.end(), uint8_t(1)));
     }
   }
   std::vector<size_t> filled;

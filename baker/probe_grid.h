@@ -55,13 +55,23 @@ struct ProbeSet {
   std::vector<std::array<int32_t, 3>> filled_coord;
   std::vector<int32_t> filled_stride;
   int levels = 1;
-  double level_margin = 0;  // the clearance added to the distance rule (world units)
   /// Voxels far enough from the surfaces to be filled that the light test kept finer (at a
-  /// smaller stride, or baked), and the shadow rays it traced.
+  /// smaller stride, or baked; each counted once), and the shadow rays it traced.
   uint64_t kept_for_light = 0, light_test_rays = 0;
   // Why candidates were left out.
   uint64_t candidates = 0, no_geometry = 0, inside_solid = 0, too_close = 0, moved_count = 0;
 };
+
+/// One corner of a voxel's cell at some stride, and its trilinear weight in that voxel.
+struct CellCorner {
+  std::array<int32_t, 3> coord;
+  double weight;
+};
+
+/// The corners of voxel c's cell on the lattice of stride s (indices multiples of s) that its
+/// trilinear weights read, those of nonzero weight (1 where c is on the lattice, 2 per axis where
+/// it is off it: up to 8); returns their number. Weights sum to 1.
+int cell_corners(const std::array<int32_t, 3>& c, int32_t s, std::array<CellCorner, 8>& out);
 
 /// The distance from every surface beyond which a voxel may be interpolated at stride s: the
 /// farthest corner of its cell that it reads lies (s - 1) sqrt(3) voxels away, so no surface lies

@@ -41,28 +41,15 @@ void fill_interpolated_probes(ShVolume& v, const ProbeSet& probes, const std::ve
   for (size_t f = 0; f < nf; ++f) {
     const auto& c = probes.filled_coord[f];
     const int32_t s = probes.filled_stride[f];
-    // Per axis: the cell's lower corner and the weight of its upper one, t = (c - base) / s.
-    std::array<int32_t, 3> base{};
-    std::array<double, 3> t{};
-    for (int a = 0; a < 3; ++a) {
-      const int32_t r = ((c[a] % s) + s) % s;
-      base[a] = c[a] - r;
-      t[a] = double(r) / s;
-    }
     std::vector<double> coeff(nk * 3, 0.0);
     double rel_error = 0;
-    for (int corner = 0; corner < 8; ++corner) {
-      double w = 1;
-      std::array<int32_t, 3> q{};
-      for (int a = 0; a < 3; ++a) {
-        const bool upper = (corner >> a) & 1;
-        w *= upper ? t[a] : 1.0 - t[a];
-        q[a] = base[a] + (upper ? s : 0);
-      }
-      if (w == 0) continue;
-      const auto it = index.find(q);
+    std::array<CellCorner, 8> corners;
+    const int used = cell_corners(c, s, corners);
+    for (int i = 0; i < used; ++i) {
+      const auto it = index.find(corners[size_t(i)].coord);
       if (it == index.end()) throw std::logic_error("fill_interpolated_probes: a corner of a filled voxel has no probe");
       const size_t p = it->second;
+      const double w = corners[size_t(i)].weight;
       for (size_t j = 0; j < nk * 3; ++j) coeff[j] += w * v.coeffs[p * nk * 3 + j];
       // The error of a weighted sum is at most the weighted sum of the errors (they are each
       // relative to a similar brightness, the corners being within one cell of free space).
