@@ -234,6 +234,10 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   });
   set.candidates = candidates.size();
   set.levels = params.levels;
+  auto coord_of = [&](size_t n) {
+    const auto c = index_of(candidates[n]);
+    return std::array<int32_t, 3>{int32_t(c[0]), int32_t(c[1]), int32_t(c[2])};
+  };
   // The stride each valid voxel is interpolated at (1: baked), from its distance to the surfaces.
   std::vector<int32_t> stride(candidates.size(), 1);
   if (params.levels > 1) {
@@ -251,10 +255,6 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
     // The valid voxels by index, for the corners' test.
     std::unordered_map<int64_t, size_t> valid;
     auto key = [&](const std::array<int32_t, 3>& c) { return (int64_t(c[2]) - lo[2]) * nx * ny + (int64_t(c[1]) - lo[1]) * nx + (int64_t(c[0]) - lo[0]); };
-    auto coord_of = [&](size_t n) {
-      const auto c = index_of(candidates[n]);
-      return std::array<int32_t, 3>{int32_t(c[0]), int32_t(c[1]), int32_t(c[2])};
-    };
     for (size_t n = 0; n < candidates.size(); ++n)
       if (probes[n].verdict == Verdict::Valid || probes[n].verdict == Verdict::Moved) valid.emplace(int64_t(candidates[n]), n);
     auto is_valid = [&](const std::array<int32_t, 3>& q) {
@@ -285,8 +285,8 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
           points.push_back(probes[n].position);
         }
       const std::vector<float> direct = direct_fields(ctx, points, params.level_light_samples, set.light_test_rays);
-      std::unordered_map<size_t, size_t> slot;  // candidate -> row of direct
-      for (size_t r = 0; r < valid_n.size(); ++r) slot.emplace(valid_n[r], r);
+      std::vector<size_t> slot(candidates.size(), 0);  // candidate -> its row of direct
+      for (size_t r = 0; r < valid_n.size(); ++r) slot[valid_n[r]] = r;
       auto norm = [](const float* c) {
         double s2 = 0;
         for (int k = 0; k < kLightTestCoeffs; ++k) s2 += double(c[k]) * c[k];
@@ -303,13 +303,13 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
         for (size_t n = 0; n < candidates.size(); ++n) {
           if (stride[n] != level) continue;
           const auto c = coord_of(n);
-          const size_t row = slot.at(n);
+          const size_t row = slot[n];
           const int32_t s = level;
           std::array<double, kLightTestCoeffs> blend{};
           std::array<CellCorner, 8> corners;
           const int used = cell_corners(c, s, corners);
           for (int i = 0; i < used; ++i) {
-            const size_t qrow = slot.at(valid.at(key(corners[size_t(i)].coord)));
+            const size_t qrow = slot[valid.at(key(corners[size_t(i)].coord))];
             for (int k = 0; k < kLightTestCoeffs; ++k) blend[size_t(k)] += corners[size_t(i)].weight * value[qrow * kLightTestCoeffs + size_t(k)];
           }
           double d2 = 0;
@@ -329,7 +329,6 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
   }
   std::vector<size_t> filled;
   for (size_t n = 0; n < candidates.size(); ++n) {
-    const size_t idx = candidates[n];
     const Probe& p = probes[n];
     switch (p.verdict) {
       case Verdict::NoGeometry: ++set.no_geometry; continue;
@@ -338,19 +337,17 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
       case Verdict::Moved: ++set.moved_count; break;
       case Verdict::Valid: break;
     }
-    const std::array<int32_t, 3> c{int32_t(lo[0] + int64_t(idx) % nx), int32_t(lo[1] + (int64_t(idx) / nx) % ny), int32_t(lo[2] + int64_t(idx) / (nx * ny))};
     if (stride[n] > 1) {
       filled.push_back(n);
       continue;
     }
-    set.coord.push_back(c);
+    set.coord.push_back(coord_of(n));
     set.position.push_back(p.position);
     set.moved.push_back(p.verdict == Verdict::Moved ? 1 : 0);
   }
   std::stable_sort(filled.begin(), filled.end(), [&](size_t a, size_t b) { return stride[a] > stride[b]; });
   for (size_t n : filled) {
-    const size_t idx = candidates[n];
-    set.filled_coord.push_back({int32_t(lo[0] + int64_t(idx) % nx), int32_t(lo[1] + (int64_t(idx) / nx) % ny), int32_t(lo[2] + int64_t(idx) / (nx * ny))});
+    set.filled_coord.push_back(coord_of(n));
     set.filled_stride.push_back(stride[n]);
   }
   return set;

@@ -1,22 +1,12 @@
 // Filling the unbaked voxels of probe levels. See probe_levels.h.
 #include "probe_levels.h"
 
+#include <map>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "number_format.h"
 
 namespace shbake {
-
-namespace {
-
-struct CoordHash {
-  size_t operator()(const std::array<int32_t, 3>& c) const {
-    return (size_t(uint32_t(c[0])) * 73856093u) ^ (size_t(uint32_t(c[1])) * 19349663u) ^ (size_t(uint32_t(c[2])) * 83492791u);
-  }
-};
-
-}  // namespace
 
 ProbeSet filled_probe_centres(const ProbeSet& probes) {
   ProbeSet f;
@@ -34,8 +24,7 @@ void fill_interpolated_probes(ShVolume& v, const ProbeSet& probes, const std::ve
     throw std::logic_error("fill_interpolated_probes: inconsistent sizes");
   if (nf == 0) return;
   const size_t nk = size_t(v.coeff_count());
-  std::unordered_map<std::array<int32_t, 3>, size_t, CoordHash> index;
-  index.reserve(v.probe_count() + nf);
+  std::map<std::array<int32_t, 3>, size_t> index;  // probes by voxel, as reference.cpp matches them
   for (size_t p = 0; p < v.probe_count(); ++p) index.emplace(v.coords[p], p);
   v.interpolated.resize(v.probe_count(), 0);
   for (size_t f = 0; f < nf; ++f) {
