@@ -15,9 +15,14 @@ Debian's python3-openvdb (importable by /usr/bin/python3 only).
 """
 import argparse
 import json
+import os
+import sys
 
 import numpy as np
 import pyopenvdb as vdb
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from point_errors import relative_squared_errors  # noqa: E402  (the same error and floor as the vertices')
 
 
 def read(path):
@@ -74,9 +79,8 @@ def main():
     both = [ijk for ijk in bindex if ijk in rindex]
     r = np.array([rc[rindex[ijk], :nk] for ijk in both]).reshape(len(both), -1)
     x = np.array([bc[bindex[ijk], :nk] for ijk in both]).reshape(len(both), -1)
-    num, den = ((x - r) ** 2).sum(1), (r ** 2).sum(1)
-    lit = den > 1e-14 * den.max()
-    e2 = num[lit] / (den[lit] + 1e-4 * np.median(den[lit]))
+    e2, lit, _, _ = relative_squared_errors(((x - r) ** 2).sum(1), r)
+    e2 = e2[lit]
     out = summary(e2)
     if interpolated:
         filled = np.array([ijk in interpolated for ijk in both])[lit]
