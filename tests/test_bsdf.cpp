@@ -15,11 +15,12 @@
 
 #include "bsdf.h"
 #include "rng.h"
+#include "test_constants.h"
 
 namespace shbake {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 
 // ---------------------------------------------------------------------------------------------
 // Deterministic quadrature, independent of the sampler.

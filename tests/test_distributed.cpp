@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 using test::source_dir;
 
 /// A fresh directory for one test's files.
-fs::path work_dir(const std::string& name) {
+fs::path distributed_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("shbake-distributed-" + name);
   fs::remove_all(d);
   fs::create_directories(d);
@@ -72,7 +72,7 @@ std::string make_partial_file(const fs::path& dir, const std::string& name, uint
 // counts), give the files of the one bake: the sums are exact integers (exact_statistics.h), so
 // there is no tolerance.
 TEST(Distributed, PartialsMergeIntoTheFilesOfOneBake) {
-  const fs::path dir = work_dir("merge");
+  const fs::path dir = distributed_dir("merge");
   const BakeJob whole = box_job(dir, "whole");
   const BakeOutcome one = run_bake(whole);
   ASSERT_EQ(one.result.stats.batches, 64u);
@@ -91,7 +91,7 @@ TEST(Distributed, PartialsMergeIntoTheFilesOfOneBake) {
 // seed), a truncated or damaged file, and missing batches unless --allow-gaps says so. Each is
 // refused with the file's name and what is wrong.
 TEST(Distributed, MergeRefusesWhatDoesNotAddUp) {
-  const fs::path dir = work_dir("refuse");
+  const fs::path dir = distributed_dir("refuse");
   const std::string a = make_partial_file(dir, "a", 0, 40), b = make_partial_file(dir, "b", 30, 63), c = make_partial_file(dir, "c", 41, 63);
   const std::string order3 = make_partial_file(dir, "order3", 41, 63, 3);
   BakeJob job = box_job(dir, "merged");
@@ -146,7 +146,7 @@ TEST(Distributed, MergeRefusesWhatDoesNotAddUp) {
 // from it gives the files of an uninterrupted bake, bit for bit. tests/distributed/ does the same
 // with kill -9 through the command line.
 TEST(Distributed, InterruptedAndResumedBakeEqualsAnUninterruptedOne) {
-  const fs::path dir = work_dir("resume");
+  const fs::path dir = distributed_dir("resume");
   const BakeJob whole = box_job(dir, "whole");
   const BakeOutcome one = run_bake(whole);
   BakeJob job = box_job(dir, "resumed");

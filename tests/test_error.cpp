@@ -15,7 +15,7 @@ namespace {
 const std::string kFurnace090 = "/scenes/furnace/furnace-090.obj";
 constexpr const char* kFurnace090Radiance = "uniform:10";
 // Max edge 0.25: 246 vertices, corners and creases included; voxel 0.2: 64 probes in the box.
-constexpr double kMaxEdge = 0.25, kVoxel = 0.2;
+constexpr double kErrorMaxEdge = 0.25, kErrorVoxel = 0.2;
 
 // The estimated error is the RMS over point sides of each side's standard error over its norm; the
 // true error the RMS of the actual deviation over the same norm. Over ~550 sides the two agree to a
@@ -30,8 +30,8 @@ void check_estimated_against_true(EstimatorKind kind, uint64_t paths, double max
   params.paths = paths;
   params.seed = 11;
   test::BakeSpec spec;
-  spec.max_edge = kMaxEdge;
-  spec.voxel = kVoxel;
+  spec.max_edge = kErrorMaxEdge;
+  spec.voxel = kErrorVoxel;
   spec.references = {kFurnace090Radiance};
   spec.max_gather_boost = max_gather_boost;
   const test::BakedScene b = test::bake_file(test::source_dir() + kFurnace090, spec, params);
@@ -119,7 +119,7 @@ TEST(ErrorReport, LargeErrorsReadAtTheirSize) {
   params.seed = 3;
   test::BakeSpec spec;
   spec.vertices = false;
-  spec.voxel = kVoxel;
+  spec.voxel = kErrorVoxel;
   spec.references = {"uniform:2"};
   const test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-050.obj", spec, params);
   const SideErrors e = side_errors(b);
@@ -156,8 +156,8 @@ TEST(ErrorReport, TargetErrorStopsAtOrBelowTrueTarget) {
   params.seconds = 120;  // a bound that must not be the one that stops it
   params.seed = 5;
   test::BakeSpec spec;
-  spec.max_edge = kMaxEdge;
-  spec.voxel = kVoxel;
+  spec.max_edge = kErrorMaxEdge;
+  spec.voxel = kErrorVoxel;
   spec.references = {kFurnace090Radiance};
   const test::BakedScene b = test::bake_file(test::source_dir() + kFurnace090, spec, params);
   const BakeStats& st = b.result.stats;

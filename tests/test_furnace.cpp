@@ -21,8 +21,7 @@ namespace {
 constexpr double kFurnaceMaxEdge = 0.25;
 // Probe spacing where a case bakes probes too: 216 probes in the unit cube.
 constexpr double kFurnaceVoxel = 0.2;
-// Overall false-alarm rate of the per-coefficient z-tests (Sidak-corrected over all of them).
-constexpr double kFamilyAlpha = 1e-3;
+using test::kFamilyAlpha;
 // The estimator and roulette threshold of a bake that sets neither.
 const EstimatorKind kDefaultEstimator = BakeParams{}.estimator;
 const double kDefaultRoulette = BakeParams{}.rr_threshold;

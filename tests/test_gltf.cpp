@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-fs::path work_dir(const std::string& name) { return test::fresh_dir("gltf", name); }
+fs::path gltf_dir(const std::string& name) { return test::fresh_dir("gltf", name); }
 
 std::string base64(const std::string& in) {
   static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -127,7 +127,7 @@ Vec3 face_normal(const Scene& s, size_t t) { return glm::normalize(s.triangle_cr
 // its local one (to 1e-12), the rotation turns the front side from +y to +z, and a mirroring
 // matrix (scale -1 in x) keeps the front side as the transform maps it (the winding is flipped).
 TEST(Gltf, NodeTransformsComposeToWorldSpace) {
-  const fs::path dir = work_dir("nodes");
+  const fs::path dir = gltf_dir("nodes");
   Doc d;
   const int mesh = quad_mesh(d, -1);
   const double s = std::sqrt(0.5);
@@ -157,7 +157,7 @@ TEST(Gltf, NodeTransformsComposeToWorldSpace) {
 // The metallic-roughness rule of docs/GLTF.md, one material per row, and the emission with
 // KHR_materials_emissive_strength.
 TEST(Gltf, MaterialsFollowTheDocumentedRule) {
-  const fs::path dir = work_dir("materials");
+  const fs::path dir = gltf_dir("materials");
   Doc d;
   const json base = {0.8, 0.6, 0.4, 1.0};
   const int dielectric = d.add_material({{"pbrMetallicRoughness", {{"baseColorFactor", base}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}}});
@@ -197,7 +197,7 @@ TEST(Gltf, MaterialsFollowTheDocumentedRule) {
 // matches I cos(theta) / d^2 at every vertex to 1e-5 (exact given one shadow ray, as in
 // Lights.PointLampOverAPlaneGivesICosOverDSquared).
 TEST(Gltf, PunctualLightsLightTheBake) {
-  const fs::path dir = work_dir("lights");
+  const fs::path dir = gltf_dir("lights");
   Doc d;
   const int grey = d.add_material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}});
   // The plane: the unit quad scaled to 10 x 10 about the origin; 0.96 * 0.5 + 0.04 = 0.52 albedo.
@@ -262,7 +262,7 @@ TEST(Gltf, PunctualLightsLightTheBake) {
 // give the triangles they encode (2, 2 and 2 of the quad), with the strip's odd triangle turned to
 // keep the winding.
 TEST(Gltf, GlbNonIndexedStripsAndFans) {
-  const fs::path dir = work_dir("glb");
+  const fs::path dir = gltf_dir("glb");
   Doc d;
   const int mesh = quad_mesh(d, -1);
   const int plain = d.add_floats({0, 0, 0, 0, 0, 1, 1, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0}, "VEC3");  // two triangles, no indices

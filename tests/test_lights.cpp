@@ -21,11 +21,11 @@ namespace shbake {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 /// False-alarm rate of each test's family of comparisons (Sidak-corrected over the family).
-constexpr double kFamilyAlpha = 1e-3;
+using test::kFamilyAlpha;
 
-fs::path work_dir(const std::string& name) { return test::fresh_dir("lights", name); }
+fs::path lights_dir(const std::string& name) { return test::fresh_dir("lights", name); }
 
 /// A 10 x 10 Lambertian plane at y = 0 (Kd 0.5), no emitter; reflectors are two-sided.
 constexpr double kAlbedo = 0.5;
@@ -35,14 +35,14 @@ std::string write_plane(const fs::path& dir) {
   return (dir / "plane.obj").string();
 }
 
-BakeParams params(uint64_t paths, EstimatorKind kind) { return test::bake_params(paths, kind, 7); }
+BakeParams light_params(uint64_t paths, EstimatorKind kind) { return test::bake_params(paths, kind, 7); }
 
 test::BakedScene bake_plane(const std::string& obj, const LightSpecs& lights, uint64_t paths, EstimatorKind kind, double max_edge = 2.0) {
   BakeJob job;
   job.scene = obj;
   job.max_edge = max_edge;
   job.lights = lights;
-  job.params = params(paths, kind);
+  job.params = light_params(paths, kind);
   // 8 paths per batch: each point gets exactly 2 gathers per batch (0.25 per path), so the share of
   // a lamp's or a delta sun's light that the clamp left to the gathers is deterministic too (a
   // count rounded at random would add noise of its own).
@@ -83,7 +83,7 @@ size_t check_vertices(const test::BakedScene& b, Exact&& exact, double floor) {
 // weight 1, two gathers per point and batch): every vertex within 1e-5 relative (float storage
 // and the batch mean's sums).
 TEST(Lights, PointLampOverAPlaneGivesICosOverDSquared) {
-  const fs::path dir = work_dir("lamp");
+  const fs::path dir = lights_dir("lamp");
   const std::string obj = write_plane(dir);
   LightSpecs lights;
   lights.points.push_back({Vec3(0.3, 2.0, -0.4), Vec3(3.0)});
@@ -105,7 +105,7 @@ TEST(Lights, PointLampOverAPlaneGivesICosOverDSquared) {
 // A spot: I t^2 with t = (cos a - cos outer) / (cos inner - cos outer) clamped, nothing outside
 // the outer cone: the same exact check, vertices inside, across and outside the cones.
 TEST(Lights, SpotFollowsItsConeFalloff) {
-  const fs::path dir = work_dir("spot");
+  const fs::path dir = lights_dir("spot");
   const std::string obj = write_plane(dir);
   LightSpecs lights;
   SpotLight spot;
@@ -143,7 +143,7 @@ TEST(Lights, SpotFollowsItsConeFalloff) {
 // of n . w is n . axis pi sin^2 a); its samples differ in cos by about a tan(theta) = 0.5%, so it
 // is tested within the family's z of the standard error.
 TEST(Lights, SunGivesECosThetaForADeltaAndADisk) {
-  const fs::path dir = work_dir("sun");
+  const fs::path dir = lights_dir("sun");
   const std::string obj = write_plane(dir);
   const Vec3 toward = glm::normalize(Vec3(1.0, 2.0, 0.5));
   for (const double angle : {0.0, 0.53})
@@ -166,7 +166,7 @@ TEST(Lights, SunGivesECosThetaForADeltaAndADisk) {
 // and nothing else (the plane cannot see itself), irradiance pi L, so C_0 = 2 sqrt(pi) rho L on
 // both sides, within the family's z of each vertex's standard error (1e-5 floor for storage).
 TEST(Lights, ConstantSkyOverAPlaneGivesRhoL) {
-  const fs::path dir = work_dir("sky");
+  const fs::path dir = lights_dir("sky");
   const std::string obj = write_plane(dir);
   LightSpecs lights;
   lights.sky = SkyLight{Vec3(0.8), "", 0.0, 1.5};  // radiance 0.8 scaled by 1.5
@@ -188,7 +188,7 @@ TEST(Lights, ConstantSkyOverAPlaneGivesRhoL) {
 // estimators, probes at least 2 from the square's edges, bands 0-2, each within the family's z of
 // its standard error (1e-5 of C_0 for the quadrature).
 TEST(Lights, ProbeOverAGroundUnderASkyMatchesItsClosedForm) {
-  const fs::path dir = work_dir("ground");
+  const fs::path dir = lights_dir("ground");
   std::ofstream(dir / "ground.mtl") << "newmtl grey\nKd 0.5 0.5 0.5\nnewmtl black\nKd 0 0 0\n";
   std::ofstream(dir / "ground.obj") << "mtllib ground.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\nv 4.98 3 4.98\nv 4.99 3 4.98\nv 4.98 3 4.99\n"
                                        "usemtl grey\nf 1 3 2\nf 1 4 3\nusemtl black\nf 5 6 7\n";
@@ -202,7 +202,7 @@ TEST(Lights, ProbeOverAGroundUnderASkyMatchesItsClosedForm) {
     job.probes = true;
     job.probe.voxel = 1.0;
     job.lights = lights;
-    job.params = params(kind == EstimatorKind::Local ? 4000 : 1024, kind);
+    job.params = light_params(kind == EstimatorKind::Local ? 4000 : 1024, kind);
     const test::BakedScene b = run_bake(job);
     const SamplePoints& pts = *b.points;
     const std::vector<uint32_t> use = test::probes_over_ground_middle(pts);
@@ -312,7 +312,7 @@ TEST(Lights, SkyMapSamplesInProportionToItsRadiance) {
 // horizon): at 512 forward samples per vertex the low tail of the batch means gave |z| up to 4.9
 // against a bound of 4.8, so the forward bake takes 4096 (0.3 s) and the local one 8000 paths.
 TEST(Lights, SkyMapOverAPlaneMatchesQuadrature) {
-  const fs::path dir = work_dir("skymap");
+  const fs::path dir = lights_dir("skymap");
   const std::string obj = write_plane(dir);
   write_exr((dir / "sky.exr").string(), test_map());
   const EnvironmentMap map((dir / "sky.exr").string(), Vec3(0, 1, 0), 30.0, 0.5);
@@ -346,7 +346,7 @@ TEST(Lights, SkyMapOverAPlaneMatchesQuadrature) {
 // 1.005 of the texel's irradiance, the square's solid angle being 0.6% below the texel's and the
 // corners' parallax moving their distances and angles; the mean of the four, 0.992.)
 TEST(Lights, OneBrightTexelIsASmallLightInItsDirection) {
-  const fs::path dir = work_dir("texel");
+  const fs::path dir = lights_dir("texel");
   const std::string obj = write_plane(dir);
   constexpr int kW = 32, kH = 16, kX = 5, kY = 3;
   constexpr double kL = 50.0;
@@ -385,7 +385,7 @@ TEST(Lights, OneBrightTexelIsASmallLightInItsDirection) {
   }
   BakeJob job;
   job.scene = (dir / "lamp.obj").string();
-  job.params = params(4096, EstimatorKind::Forward);
+  job.params = light_params(4096, EstimatorKind::Forward);
   const test::BakedScene lamp = run_bake(job);
   const test::BakedScene texel = bake_plane(obj, lights, 4096, EstimatorKind::Forward, 0.0);
   // The plane's own 4 vertices in both bakes (no --max-edge), upper side: their mean.
@@ -409,7 +409,7 @@ TEST(Lights, OneBrightTexelIsASmallLightInItsDirection) {
 // (A flux 30% too high on the disks' paths fails it, worst |z| 5.73 against the bound 5.53; in an
 // open corner, where the interreflection is small, it did not.)
 TEST(Lights, LocalAgreesWithForwardInARoomUnderSunSkyAndSpot) {
-  const fs::path dir = work_dir("room");
+  const fs::path dir = lights_dir("room");
   std::ofstream(dir / "room.mtl") << "newmtl white\nKd 0.7 0.7 0.7\nnewmtl back\nKd 0.4 0.4 0.4\nKs 0.3 0.3 0.3\nNs 10\n"
                                      "newmtl red\nKd 0.7 0.1 0.1\nnewmtl panel\nKd 0 0 0\nKe 2 2 2\n";
   std::ofstream(dir / "room.obj") << "mtllib room.mtl\n"
@@ -441,7 +441,7 @@ TEST(Lights, LocalAgreesWithForwardInARoomUnderSunSkyAndSpot) {
     job.probes = true;
     job.probe.voxel = 0.25;
     job.lights = lights;
-    job.params = params(paths, kind);
+    job.params = light_params(paths, kind);
     return run_bake(job);
   };
   const test::BakedScene local = bake(EstimatorKind::Local, 80000);
@@ -489,7 +489,7 @@ TEST(Lights, LocalAgreesWithForwardInARoomUnderSunSkyAndSpot) {
 // sky (exact given the ray: radiance 0.7 in every channel, to float storage), with both of the
 // render's estimators.
 TEST(Lights, RenderSeesTheSkyDirectly) {
-  const fs::path dir = work_dir("render");
+  const fs::path dir = lights_dir("render");
   const std::string obj = write_plane(dir);
   for (const EstimatorKind kind : {EstimatorKind::Local, EstimatorKind::Forward}) {
     RenderJob job;

@@ -18,8 +18,7 @@
 namespace shbake {
 
 namespace {
-// Overall false-alarm rate of each family of z-tests (Sidak-corrected over its comparisons).
-constexpr double kFamilyAlpha = 1e-3;
+using test::kFamilyAlpha;
 // The probe at (0.6, 0.5, 0.6) sits 0.0251 from the short block's side, just outside the default
 // clearance (0.025), in its shadow: C_0 is 6% of the other probes'. Under the plain allocation its
 // estimated error was 12% at 20k paths and 5.6% at 40k (finite variance, as 1/sqrt(paths)), and its

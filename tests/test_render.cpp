@@ -19,9 +19,9 @@ namespace {
 namespace fs = std::filesystem;
 
 /// False-alarm rate of each test's family of per-pixel comparisons (Sidak-corrected over the family).
-constexpr double kFamilyAlpha = 1e-3;
+using test::kFamilyAlpha;
 
-fs::path work_dir(const std::string& name) {
+fs::path render_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("shbake-render-" + name);
   fs::remove_all(d);
   fs::create_directories(d);
@@ -111,7 +111,7 @@ TEST(Render, MultiplicityImagesSumToTheFullImage) {
 // correlation inside the block. Every pixel and channel agrees within the Sidak z of the two
 // standard errors combined.
 TEST(Render, DoubleLocalAgreesWithPathTracingOnMirrorAndPhong) {
-  const fs::path dir = work_dir("glossy");
+  const fs::path dir = render_dir("glossy");
   const std::string scene = test::write_glossy_mirror_box(test::source_dir(), dir);
   RenderJob local = job_for(scene, kCornellCamera, 8, 8, 64 * 48, 48);
   RenderJob forward = job_for(scene, kCornellCamera, 8, 8, 64 * 64, 64);
@@ -196,7 +196,7 @@ TEST(Render, CornellBoxAgreesWithMitsuba) {
 // checkpoints; a bad argument says what was expected, exits 2 and writes nothing; Ctrl-C exits 130
 // and writes nothing.
 TEST(Render, CommandWritesTheImagesAndRefusesBadArguments) {
-  const fs::path dir = work_dir("cli");
+  const fs::path dir = render_dir("cli");
   const std::string bin = SHBAKE_BINARY;
   const std::string scene = source("scenes/cornell-box/cornell-box.obj");
   const std::string base = bin + " render " + scene + " --camera " + kCornellCamera + " --size 24x16 --paths 64 --quiet";

@@ -18,11 +18,12 @@
 
 #include "rng.h"
 #include "sh.h"
+#include "test_constants.h"
 
 namespace shbake {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 
 // ---------------------------------------------------------------------------------------------
 // Quadrature helpers, written here so that nothing in the test relies on the code under test.

@@ -22,11 +22,11 @@ namespace shbake {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 /// False-alarm rate of each Monte Carlo test's family of comparisons (Sidak-corrected).
-constexpr double kFamilyAlpha = 1e-3;
+using test::kFamilyAlpha;
 
-fs::path work_dir(const std::string& name) { return test::fresh_dir("textures", name); }
+fs::path textures_dir(const std::string& name) { return test::fresh_dir("textures", name); }
 
 /// IEC 61966-2-1's decoding, written out here independently of texture.cpp's table.
 double srgb_decode(int code) {
@@ -120,7 +120,7 @@ double checker_albedo(double u, double v) {
 // the checker there (its definition above), and a subdivided ground has the same albedo
 // everywhere (its corners' coordinates interpolated like its positions).
 TEST(Textures, ObjMapKdGivesKdTimesTheTextureAtEveryPoint) {
-  const fs::path dir = work_dir("obj");
+  const fs::path dir = textures_dir("obj");
   write_grey_png(dir / "checker.png", kTexels, kTexels, checker_code);
   Scene scene = load_obj_scene(write_ground(dir, "checker.png", "0.5 0.8 1"));
   ASSERT_EQ(scene.textures.size(), 1u);
@@ -152,7 +152,7 @@ TEST(Textures, ObjMapKdGivesKdTimesTheTextureAtEveryPoint) {
 // image is an error naming the MTL's line and the file; MTL's -s and -o scale and shift the
 // coordinates, -clamp holds the edge.
 TEST(Textures, MissingImagesWarnBrokenOnesAreErrorsAndOptionsApply) {
-  const fs::path dir = work_dir("bad");
+  const fs::path dir = textures_dir("bad");
   {
     const Scene s = load_obj_scene(write_ground(dir, "SP_LUK.JPG", "0.7 0.7 0.7"));
     EXPECT_TRUE(s.textures.empty());
@@ -254,7 +254,7 @@ std::string write_gltf_ground(const fs::path& dir, const std::string& image_uri,
 // field as the OBJ, times the material rule's diffuse factor (docs/GLTF.md: roughness 1 folds the
 // lobe in, Kd = 0.96 b + 0.04); a missing image is a warning and the factor.
 TEST(Textures, GltfBaseColorTextureGivesTheSameField) {
-  const fs::path dir = work_dir("gltf");
+  const fs::path dir = textures_dir("gltf");
   write_grey_png(dir / "checker.png", kTexels, kTexels, checker_code);
   const Scene s = load_gltf_scene(write_gltf_ground(dir, "checker.png")).scene;
   ASSERT_EQ(s.textures.size(), 1u);
@@ -287,7 +287,7 @@ TEST(Textures, GltfBaseColorTextureGivesTheSameField) {
 // ground of the texture's mean albedo (what the bake gave before textures) must be rejected by many
 // of the same probes (the test can tell a textured answer from an untextured one).
 TEST(Textures, CheckerAlbedoAtTheNodesIsWhatProbesSee) {
-  const fs::path dir = work_dir("checker");
+  const fs::path dir = textures_dir("checker");
   write_grey_png(dir / "checker.png", kTexels, kTexels, checker_code);
   const std::string obj = write_ground(dir, "checker.png");
   constexpr double kE = 2.0;
@@ -359,7 +359,7 @@ TEST(Textures, CheckerAlbedoAtTheNodesIsWhatProbesSee) {
 // corners' texture coordinates (the OBJ's, u = (x + 5) / 10, v = (z + 5) / 10) and texnumber 0,
 // and the header names the image beside the PLY; read back, it is the same.
 TEST(Textures, VertexFileHoldsTheTextureFreeDiffuseAndTheFacesCoordinates) {
-  const fs::path dir = work_dir("ply");
+  const fs::path dir = textures_dir("ply");
   write_grey_png(dir / "checker.png", kTexels, kTexels, checker_code);
   BakeJob job;
   job.scene = write_ground(dir, "checker.png", "0.5 0.6 0.7");

@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 
 BakeParams params(uint64_t paths, EstimatorKind kind, uint64_t seed = 23) { return test::bake_params(paths, kind, seed); }
 
+using test::kFamilyAlpha;
+
 /// Local against forward, coefficient by coefficient (green channel, bands 0 to `max_band`), at
 /// every lit point side that `use` accepts: the two estimators reach light off a mirror by
 /// different means (gathers continued through the mirror; per-point paths), so their means must
@@ -29,7 +31,6 @@ BakeParams params(uint64_t paths, EstimatorKind kind, uint64_t seed = 23) { retu
 /// false-alarm rate kFamilyAlpha and widened to Student's t for the batches' degrees of freedom.
 /// Coefficients below kFloorShare of the point's C_0 are not compared: there both means are noise
 /// about zero and the test would only restate the standard errors. Returns the worst |z|.
-constexpr double kFamilyAlpha = 1e-3;
 constexpr double kFloorShare = 0.05;
 
 template <class Use>

@@ -15,8 +15,7 @@ namespace shbake {
 
 namespace {
 
-// Overall false-alarm rate of each test's z-tests (Sidak over all of them).
-constexpr double kFamilyAlpha = 1e-3;
+using test::kFamilyAlpha;
 // Independent bakes per configuration: their spread gives the standard error of their mean
 // (Student's t at kBakes - 1 degrees of freedom), independent of the bake's own error estimate.
 constexpr int kBakes = 24;

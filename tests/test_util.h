@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run_bake.h"
+#include "test_constants.h"
 
 namespace shbake::test {
 

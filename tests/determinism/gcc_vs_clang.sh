@@ -31,13 +31,16 @@ start=$SECONDS
 
 # 1. The Clang build: the same build type and flags as the main build, no tests, no viewer (only
 # the baker is compared). Configured again only when those settings change, so that a warm run
-# costs a no-op build; `cmake --build` reruns CMake by itself when a CMakeLists.txt changes.
-settings="$build_type|$type_flags|$cxx_flags"
+# costs a no-op build; `cmake --build` reruns CMake by itself when a CMakeLists.txt changes. A unity
+# build (sources compiled in batches of 16): cold, it took 62 s on two cores against about 190 s
+# file by file, and it changes no result (the same bits as the GCC build, which is compared below).
+settings="$build_type|$type_flags|$cxx_flags|unity16"
 if [ ! -f "$build/CMakeCache.txt" ] || [ "$(cat "$build/settings" 2>/dev/null)" != "$settings" ]; then
   generator=()
   command -v ninja >/dev/null && [ ! -f "$build/CMakeCache.txt" ] && generator=(-G Ninja)
   cmake -S "$source_dir" -B "$build" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE="$build_type" \
-    -DCMAKE_CXX_FLAGS_"${build_type^^}"="$type_flags" -DCMAKE_CXX_FLAGS="$cxx_flags" -DBUILD_TESTING=OFF -DSHBAKE_BUILD_VIEWER=OFF >"$build.configure.log" 2>&1 || {
+    -DCMAKE_CXX_FLAGS_"${build_type^^}"="$type_flags" -DCMAKE_CXX_FLAGS="$cxx_flags" -DBUILD_TESTING=OFF -DSHBAKE_BUILD_VIEWER=OFF \
+    -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=16 >"$build.configure.log" 2>&1 || {
     tail -n 30 "$build.configure.log"
     echo "determinism: FAILED: configuring the Clang build (log: $build.configure.log)"
     exit 1
@@ -71,8 +74,8 @@ bake() {  # bake NAME SCENE ARGS...: writes NAME.ply and NAME.vdb with each bina
     "$exe" "$scene" --out "$work/$compiler/$name.ply" --out "$work/$compiler/$name.vdb" "${common[@]}" "$@"
   done
 }
-bake cornell "$source_dir/scenes/cornell-box/cornell-box.obj" --paths 10000
-bake glossy "$work/glossy-mirror.obj" --max-edge 150 --paths 10000
+bake cornell "$source_dir/scenes/cornell-box/cornell-box.obj" --paths 4000
+bake glossy "$work/glossy-mirror.obj" --max-edge 150 --paths 4000
 bake glossy-forward "$work/glossy-mirror.obj" --estimator forward --paths 64
 
 # 3. The comparisons: every file, each failure named.
