@@ -276,11 +276,26 @@ ProbeSet place_probes(const Scene& scene, const RayTracer& tracer, const ProbePa
       // their fill gives), so it judges the very blend the file will hold. One that departs goes
       // to the next finer stride (or is baked); a corner's value is settled before it is read,
       // since corners at stride s lie on the lattice of s and are filled, if at all, at a larger one.
+      // Only the voxels the test can read get a direct field: each voxel that may be filled, and
+      // the valid corners of its cell at its stride and every finer one (where a failed test sends
+      // it). A voxel near a surface that is no such corner is baked whatever the test finds.
       const TraceContext ctx{scene, tracer, *lights};
+      std::vector<uint8_t> read(candidates.size(), 0);
+      for (size_t n = 0; n < candidates.size(); ++n) {
+        if (stride[n] == 1) continue;
+        read[n] = 1;
+        const auto c = coord_of(n);
+        for (int32_t s = stride[n]; s > 1; s /= 2) {
+          std::array<CellCorner, 8> corners;
+          const int used = cell_corners(c, s, corners);
+          for (int i = 0; i < used; ++i)
+            if (is_valid(corners[size_t(i)].coord)) read[valid.at(key(corners[size_t(i)].coord))] = 1;
+        }
+      }
       std::vector<size_t> valid_n;
       std::vector<Vec3> points;
       for (size_t n = 0; n < candidates.size(); ++n)
-        if (probes[n].verdict == Verdict::Valid || probes[n].verdict == Verdict::Moved) {
+        if (read[n]) {
           valid_n.push_back(n);
           points.push_back(probes[n].position);
         }

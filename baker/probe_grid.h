@@ -33,8 +33,9 @@ struct ProbeParams {
   /// With lights given to place_probes, a voxel is filled only where the direct light's incident
   /// field (bands 0-2, from level_light_samples samples shared by every voxel) departs from the
   /// interpolation of its corners' by at most this share of its own (plus a floor of 1e-3 of the
-  /// 99th percentile, for the dark): so the voxels near an emitter or across a sun's shadow in
-  /// open space are baked. 0: distance alone.
+  /// 99th percentile over the voxels the test reads, for the dark): so the voxels near an emitter
+  /// or across a sun's shadow in open space are baked. The direct field is computed only at the
+  /// voxels that may be filled and their cells' corners. 0: distance alone.
   double level_tolerance = 0.02;
   int level_light_samples = 64;
   /// Boxes (world units) to place probes in: only voxel centres inside one of them (bounds
