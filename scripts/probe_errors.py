@@ -25,18 +25,30 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from point_errors import relative_squared_errors  # noqa: E402  (the same error and floor as the vertices')
 
 
+def active_voxels(grid):
+    """The coordinates of a grid's active voxels, tiles expanded, in index order."""
+    coords = []
+    for v in grid.iterOnValues():
+        (i0, j0, k0), (i1, j1, k1) = v["min"], v["max"]
+        coords += [(i, j, k) for i in range(i0, i1 + 1) for j in range(j0, j1 + 1) for k in range(k0, k1 + 1)]
+    return sorted(coords)
+
+
+def read_levels(path):
+    """Only what --split-by needs of a bake: its active voxels, and those it interpolated."""
+    coords = active_voxels(vdb.read(path, "sh_0"))
+    try:
+        acc = vdb.read(path, "probe_interpolated").getConstAccessor()
+    except (KeyError, RuntimeError, ValueError):
+        return coords, set()
+    return coords, {ijk for ijk in coords if acc.isValueOn(ijk)}
+
+
 def read(path):
     grids, meta = vdb.readAll(path)
     g = {x.name: x for x in grids}
     order = int(meta["sh_order"])
-    coords = []
-    acc0 = g["sh_0"].getConstAccessor()
-    lo, hi = g["sh_0"].evalActiveVoxelBoundingBox()
-    for i in range(lo[0], hi[0] + 1):
-        for j in range(lo[1], hi[1] + 1):
-            for k in range(lo[2], hi[2] + 1):
-                if acc0.isValueOn((i, j, k)):
-                    coords.append((i, j, k))
+    coords = active_voxels(g["sh_0"])
     c = np.zeros((len(coords), (order + 1) ** 2, 3))
     for kk in range((order + 1) ** 2):
         acc = g[f"sh_{kk}"].getConstAccessor()
@@ -72,8 +84,8 @@ def main():
     ro, rindex, rc, _ = read(a.reference)
     bo, bindex, bc, interpolated = read(a.bake)
     if a.split_by:
-        _, split_index, _, interpolated = read(a.split_by)
-        if set(split_index) != set(bindex):
+        split_voxels, interpolated = read_levels(a.split_by)
+        if set(split_voxels) != set(bindex):
             raise SystemExit(f"probe_errors.py: {a.split_by} does not hold the same voxels as {a.bake}")
     nk = (min(ro, bo) + 1) ** 2
     both = [ijk for ijk in bindex if ijk in rindex]
