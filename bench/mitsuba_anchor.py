@@ -27,8 +27,10 @@ bake's time per baked probe (its `seconds` over its `probes.valid`).
 
 For both, the error of a probe is the relative L2 difference of bands 0-2 (nine coefficients, three
 channels) from the reference, squared (relMSE), averaged over the six probes (and Mitsuba's sets).
-The reference's own relMSE, about 1e-5 (its README: 0.3% in band 0, 0.6% in bands 1-2), is left in
-both. The ratio is of the figures of merit 1 / (relMSE x seconds per probe), which corrects for
+The reference: by default a finer one made here by the same Mitsuba method at the six points
+(ANCHOR_REF_SETS, 8, sets of 1024 x 1024 directions, averaged), printed with its distance from
+../shared's, which it then replaces; ANCHOR_REF_SETS=0 keeps ../shared's (its README gives about
+0.3% in band 0, 0.6% in bands 1-2). The ratio is of the figures of merit 1 / (relMSE x seconds per probe), which corrects for
 Mitsuba's directions being rounded to a square; the issue's goal is shbake at least 10x Mitsuba.
 
 Scene reading (the reference's, matching DESIGN.md): every reflector is two-sided diffuse with its
@@ -50,6 +52,10 @@ import drjit as dr  # noqa: E402  (after the variant)
 
 ORDER = 2
 COEFFS = (ORDER + 1) ** 2
+# The finer reference (main): sets of 1024 x 1024 directions per probe, averaged; 0 sets keeps
+# ../shared's reference alone.
+REF_DIRECTIONS = 1024 * 1024
+REF_SETS = int(os.environ.get("ANCHOR_REF_SETS", "8"))
 
 
 def read_obj(path):
@@ -185,6 +191,19 @@ def main():
         per_direction = per_probe / used
         print(f"Mitsuba {mi.__version__} (llvm_ad_rgb): {1 / per_direction / 1e3:.0f}k directions (paths) per second, "
               f"from 6 probes x {used:,} directions in one wavefront")
+        if REF_SETS:
+            # A finer reference at the same six points: REF_SETS independent stratified sets of
+            # REF_DIRECTIONS each, averaged. Checked against ../shared's (its relMSE from it is about
+            # that reference's own, 1e-5), then used for both sides in its place.
+            fine = []
+            for item in ref:
+                sets = [mitsuba_probes(scene, integrator, [item["position"]], REF_DIRECTIONS, 5000 + r)[0][0] for r in range(REF_SETS)]
+                fine.append(np.mean(sets, axis=0))
+            spread = [rel_mse(f, item["sh_rgb"]) for f, item in zip(fine, ref)]
+            print(f"Reference: Mitsuba, {REF_SETS} x {REF_DIRECTIONS:,} stratified directions per probe; its relMSE from "
+                  f"../shared's reference: mean {np.mean(spread):.2g}, largest {np.max(spread):.2g}")
+            for f, item in zip(fine, ref):
+                item["sh_rgb"] = f.tolist()
         print()
         print("| bake | seconds per probe | shbake relMSE (mean, median of the six) | Mitsuba directions per probe | Mitsuba seconds per probe "
               "| Mitsuba relMSE (mean, median) | FOM ratio, shbake over Mitsuba |")
