@@ -7,6 +7,9 @@
 # of points and of triangles. Writes docs/PERFORMANCE.md from its sections, each kept in
 # docs/efficiency/SECTION.md with its own date and commit (SECTIONS="estimators rays scaling" picks
 # which to run; the others are kept from their last run), and the reports and plots to docs/efficiency/.
+# SECTIONS=anchor (not run by default: it makes a venv with Mitsuba 3 from PyPI) writes the outside
+# anchor, the probes against per-probe path tracing in Mitsuba 3 (bench/mitsuba_anchor.sh), for
+# ANCHOR_BUDGETS (default "30 120 480") seconds.
 #
 #   bash bench/efficiency.sh [BUDGETS="30 120"] [REFERENCE_SECONDS=600]
 #
@@ -202,15 +205,43 @@ scaling() {  # seconds per light path, rays per path and peak memory, against po
   } > "$OUT/scaling.md"
 }
 
+anchor() {  # issue 11's outside anchor: the probes of McGuire's box against Mitsuba 3 per probe (bench/mitsuba_anchor.sh)
+  local shared=${SHBAKE_SHARED:-../shared}
+  if [ ! -f "$shared/reference/cornell-box/reference.json" ]; then
+    echo "efficiency.sh: the anchor needs $shared/reference/cornell-box; skipped" >&2
+    return
+  fi
+  local budgets=${ANCHOR_BUDGETS:-30 120 480}
+  # shellcheck disable=SC2086  # the budgets are words
+  bash bench/mitsuba_anchor.sh "$WORK/anchor" $budgets > "$WORK/anchor.out"
+  {
+    echo "## Against Mitsuba 3, per probe (the outside anchor)"
+    echo
+    stamp anchor
+    echo "McGuire's Cornell box from \`../shared\` at \`--voxel 0.1 --order 2\`, each bake on every core for"
+    echo "ANCHOR_BUDGETS=\"$budgets\" seconds. Per-probe path tracing in Mitsuba 3.5.2 (llvm_ad_rgb, every core) gets, at"
+    echo "each of the six probes of \`../shared/reference/cornell-box\`, as many paths as its own rate buys in the"
+    echo "bake's seconds per probe: one path per direction, stratified in equal-area cells as a cube map's pixels"
+    echo "are, projected onto SH; both sides against a finer Mitsuba reference at those points (bench/mitsuba_anchor.py"
+    echo "gives the method). relMSE: bands 0-2, the mean over the six probes (and 16 sets for Mitsuba); the ratio is"
+    echo "of the figures of merit 1 / (relMSE x seconds per probe)."
+    echo
+    grep -v '^machine:' "$WORK/anchor.out"
+    echo
+    cat "$OUT/anchor-notes.md" 2>/dev/null || true
+  } > "$OUT/anchor.md"
+}
+
 has estimators && estimators
 has rays && rays
 has scaling && scaling
+has anchor && anchor
 {
   echo "# Performance: the local estimate against per-point path tracing"
   echo
   echo "Issue 11's measurements, in sections that bench/efficiency.sh writes (each with its own date and commit;"
   echo "the notes under the tables, docs/efficiency/*-notes.md, are written by hand from the run above them)."
-  for sec in estimators rays scaling; do
+  for sec in estimators anchor rays scaling; do
     [ -f "$OUT/$sec.md" ] && { echo; cat "$OUT/$sec.md"; }
   done
 } > docs/PERFORMANCE.md
