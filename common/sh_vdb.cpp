@@ -2,6 +2,7 @@
 #include "sh_vdb.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "atomic_file.h"
 #include "error.h"
 #include "number_format.h"
+#include "probe_visibility.h"
 #include "sh.h"
 #include "sh_ply.h"
 
@@ -130,14 +132,24 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
     put_metadata(*grid, v);
     grids.push_back(grid);
   }
+  // Depth moments. Most texels of most probes see no surface within the cap (80% of them on the
+  // built-in box at --voxel 25, 78% on McGuire's at 0.1), and such a texel holds exactly the cap and
+  // its square, as bake_probe_depth computes them. That value is each grid's background, and only
+  // the texels that differ from it bit for bit are stored: lossless, and the probe file's largest
+  // part shrinks to a fifth.
+  const double cap = kVisibilityMaxDistanceVoxels * v.voxel;
+  const float capped[2] = {static_cast<float>(cap), static_cast<float>(cap * cap)};
   for (int t = 0; t < v.visibility_texels(); ++t)
     for (int i = 0; i < 2; ++i) {
-      auto grid = openvdb::FloatGrid::create(0.0f);
+      auto grid = openvdb::FloatGrid::create(capped[i]);
       grid->setName((i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t));
       grid->setTransform(transform->copy());
       auto acc = grid->getAccessor();
-      for (size_t p = 0; p < np; ++p)
-        acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]), v.visibility[(p * v.visibility_texels() + t) * 2 + i]);
+      for (size_t p = 0; p < np; ++p) {
+        const float d = v.visibility[(p * v.visibility_texels() + t) * 2 + i];
+        if (std::bit_cast<uint32_t>(d) != std::bit_cast<uint32_t>(capped[i]))
+          acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]), d);
+      }
       put_metadata(*grid, v);
       grids.push_back(grid);
     }

@@ -15,9 +15,14 @@
 //          visibility_mean2_<t>       the mean and the mean square of the distance from the probe to
 //                                     the first surface over the directions of texel t = ty N + tx of
 //                                     its octahedral map (probe_visibility.h), for the viewer's
-//                                     Chebyshev test against light through walls
+//                                     Chebyshev test against light through walls; each distance is
+//                                     capped at kVisibilityMaxDistanceVoxels voxels, and the grid's
+//                                     background is the value of a texel whose every distance
+//                                     reached the cap (the cap, and its square), so a probe's texel
+//                                     is active only where it differs (read it with getValue or a
+//                                     sampler, which give the background at inactive voxels)
 //   every grid: linear transform of voxel size `voxel` (probe (i,j,k) at voxel * (i,j,k)), active
-//   voxels only where a probe is valid, background 0;
+//   voxels only where a probe is valid, background 0 (the visibility grids: as above);
 //   metadata on the file and on every grid: sh_order (int), sh_basis, sh_function ("incident
 //   radiance"), units, scene, paths, estimated_relative_error, shbake_format (int),
 //   visibility_resolution (int, 0 or absent: no visibility grids) and any extra.

@@ -1,6 +1,8 @@
 // Volume probes: placement, the furnace, a lone emitter against quadrature, the VDB file, and Mitsuba's Cornell box probes.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -8,6 +10,7 @@
 
 #include "error.h"
 #include "probe_depth.h"
+#include "probe_visibility.h"
 #include "quadrature.h"
 #include "sh.h"
 #include "sh_vdb.h"
@@ -191,6 +194,45 @@ TEST(Probes, VdbRoundTripAndBadFiles) {
     }
     d.visibility[5] = -1.0f;
     EXPECT_THROW(write_sh_vdb(path, d), InputError);
+  }
+  // Texels whose every distance reached the cap are left out of the file (the grids' background
+  // holds them) and read back bit for bit, as do values one float step from the cap; a volume of
+  // capped texels is a fraction of one whose texels all differ.
+  {
+    constexpr int kRes = 8;
+    ShVolume d = v;
+    d.visibility_resolution = kRes;
+    const double cap = kVisibilityMaxDistanceVoxels * d.voxel;
+    const float capped[2] = {float(cap), float(cap * cap)};
+    ShVolume varied = d;
+    for (size_t p = 0; p < 3; ++p)
+      for (int t = 0; t < kRes * kRes; ++t)
+        for (int i = 0; i < 2; ++i) {
+          // Probe 0 all capped; probe 1 capped but for texel 5, one float step below; probe 2 a mix.
+          float m = capped[i];
+          if (p == 1 && t == 5) m = std::nextafter(capped[i], 0.0f);
+          if (p == 2 && t % 3 == 0) m = capped[i] * 0.5f;
+          d.visibility.push_back(m);
+          varied.visibility.push_back(capped[i] * (0.25f + 0.001f * float(t)));
+        }
+    write_sh_vdb(path, d, true);
+    const auto sparse_bytes = fs::file_size(path);
+    const ShVolume rd = read_sh_vdb(path);
+    ASSERT_EQ(rd.visibility.size(), d.visibility.size());
+    for (size_t p = 0; p < 3; ++p) {
+      size_t q = 0;
+      while (rd.coords[q] != d.coords[p]) ++q;
+      for (int t = 0; t < kRes * kRes; ++t)
+        for (int i = 0; i < 2; ++i)
+          EXPECT_EQ(std::bit_cast<uint32_t>(rd.visibility_moment(q, t % kRes, t / kRes, i)),
+                    std::bit_cast<uint32_t>(d.visibility_moment(p, t % kRes, t / kRes, i)))
+              << "probe " << p << " texel " << t << " moment " << i;
+    }
+    write_sh_vdb(path, varied, true);
+    const auto dense_bytes = fs::file_size(path);
+    std::printf("  visibility %dx%d, 3 probes: %llu bytes with capped texels left out, %llu with none capped\n", kRes, kRes,
+                static_cast<unsigned long long>(sparse_bytes), static_cast<unsigned long long>(dense_bytes));
+    EXPECT_LT(sparse_bytes, dense_bytes);
   }
   // Uncompressed writes read back the same.
   write_sh_vdb(path, v, false);

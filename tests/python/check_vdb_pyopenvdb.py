@@ -1,7 +1,8 @@
 """Reads a baked probe volume with pyopenvdb (Debian's python3-openvdb) the way a user's script would.
 
 Usage: /usr/bin/python3 check_vdb_pyopenvdb.py SHBAKE SOURCE_DIR. Bakes the albedo-0.5 furnace box at
-voxel 0.25 and checks grid names and types, metadata, the transform, and the value at a known probe:
+voxel 0.25 and checks grid names and types, metadata, the transform, the depth moments (their grids' background is
+the capped texel's value), and the value at a known probe:
 radiance 2 from every direction, so C_0 = 2 sqrt(pi) * 2 (within 3%: 20k paths give about 0.5%).
 """
 import math
@@ -19,9 +20,12 @@ subprocess.run([shbake, os.path.join(source, "scenes/furnace/furnace-050.obj"), 
 grids, meta = vdb.readAll(out)
 names = {g.name: g for g in grids}
 failures = []
+checks = 0
 
 
 def check(cond, what):
+    global checks
+    checks += 1
     print(("ok   " if cond else "FAIL ") + what)
     if not cond:
         failures.append(what)
@@ -59,5 +63,19 @@ dropped = next(((i, j, k) for i in range(5) for j in range(5) for k in range(5)
                 if acc.isValueOn((i, j, k)) and not names["sh_8"].getConstAccessor().isValueOn((i, j, k))), None)
 check(dropped is not None and tuple(names["sh_8"].getConstAccessor().getValue(dropped)) == (0.0, 0.0, 0.0),
       f"a probe without band 2 reads 0 in sh_8 (probe {dropped})")
-print(f"{9 + 2 + 4 + 9 - len(failures)} passed, {len(failures)} failed")
+# Depth moments: each grid's background is a texel whose every distance reached the cap (2 voxels,
+# 0.5 here; its square for the mean square), and a probe's texel is active only where it differs,
+# so getValue at a probe gives its moment either way: within (0, cap], and mean^2 <= mean square.
+cap = 2 * 0.25
+check(all(names[f"visibility_mean_{t}"].background == cap and names[f"visibility_mean2_{t}"].background == cap * cap
+          for t in range(res * res)), "the visibility grids' background is the capped texel's value")
+probes = [v["min"] for v in g0.iterOnValues()]
+means = [names[f"visibility_mean_{t}"].getConstAccessor() for t in range(res * res)]
+squares = [names[f"visibility_mean2_{t}"].getConstAccessor() for t in range(res * res)]
+moments = [(m.getValue(p), q.getValue(p)) for p in probes for m, q in zip(means, squares)]
+check(all(0 < a <= cap and a * a <= b * (1 + 1e-6) for a, b in moments),
+      f"every probe's moments lie in (0, cap] with mean^2 <= mean square ({len(moments)} texels)")
+check(0 < sum(names[f"visibility_mean_{t}"].activeVoxelCount() for t in range(res * res)) < len(moments),
+      "some texels, not all, are stored (the rest are capped)")
+print(f"{checks - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)
