@@ -11,6 +11,13 @@ target_compile_definitions(shbake_tests PRIVATE
   SHBAKE_BINARY="$<TARGET_FILE:shbake>"
   SHDERING_BINARY="$<TARGET_FILE:shdering>")
 add_dependencies(shbake_tests shbake shdering)
+# A unity build (scripts/build.sh's default) compiles these files as included into one batch, so GCC
+# takes the fixtures that test_cli.cpp and test_furnace.cpp keep in anonymous namespaces for a
+# header's and warns (-Wsubobject-linkage) that their TEST_F classes derive from them. They are
+# each file's own, as in a build file by file, where GCC says nothing.
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(shbake_tests PRIVATE -Wno-subobject-linkage)
+endif()
 gtest_discover_tests(shbake_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # Other tools read our files: pyopenvdb (Debian's python3-openvdb, importable by /usr/bin/python3
