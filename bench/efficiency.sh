@@ -219,7 +219,7 @@ anchor() {  # issue 11's outside anchor: the probes of McGuire's box against Mit
     echo
     stamp anchor
     echo "McGuire's Cornell box from \`../shared\` at \`--voxel 0.1 --order 2\`, each bake on every core for"
-    echo "ANCHOR_BUDGETS=\"$budgets\" seconds. Per-probe path tracing in Mitsuba 3.5.2 (llvm_ad_rgb, every core) gets, at"
+    echo "ANCHOR_BUDGETS=\"$budgets\" seconds. Per-probe path tracing in Mitsuba 3 (llvm_ad_rgb, every core; its version as printed below) gets, at"
     echo "each of the six probes of \`../shared/reference/cornell-box\`, as many paths as its own rate buys in the"
     echo "bake's seconds per probe: one path per direction, stratified in equal-area cells as a cube map's pixels"
     echo "are, projected onto SH; both sides against a finer Mitsuba reference at those points (bench/mitsuba_anchor.py"

@@ -48,12 +48,11 @@ import numpy as np
 import mitsuba as mi
 
 mi.set_variant("llvm_ad_rgb")
-import drjit as dr  # noqa: E402  (after the variant)
 
 ORDER = 2
 COEFFS = (ORDER + 1) ** 2
-# The finer reference (main): sets of 1024 x 1024 directions per probe, averaged; 0 sets keeps
-# ../shared's reference alone.
+# The finer reference that main makes: ANCHOR_REF_SETS sets of 1024 x 1024 directions per probe,
+# averaged; 0 sets keeps ../shared's reference alone.
 REF_DIRECTIONS = 1024 * 1024
 REF_SETS = int(os.environ.get("ANCHOR_REF_SETS", "8"))
 
@@ -167,14 +166,13 @@ def bake_probe(accessors, position, voxel):
 
 
 def mitsuba_at(scene, integrator, ref, n, repeats):
-    """Mitsuba's mean and median relMSE over the six probes and `repeats` independent sets, the
-    seconds per probe, and the directions actually used (n rounded down to a square)."""
-    errs, secs = [], []
+    """Mitsuba's mean and median relMSE over the six probes and `repeats` independent sets, and the
+    directions actually used (n rounded down to a square)."""
+    errs = []
     for r in range(repeats):
-        shs, s, used = mitsuba_probes(scene, integrator, [item["position"] for item in ref], n, 1 + r)
+        shs, _, used = mitsuba_probes(scene, integrator, [item["position"] for item in ref], n, 1 + r)
         errs += [rel_mse(sh, item["sh_rgb"]) for sh, item in zip(shs, ref)]
-        secs.append(s)
-    return float(np.mean(errs)), float(np.median(errs)), float(np.mean(secs)), used
+    return float(np.mean(errs)), float(np.median(errs)), used
 
 
 def main():
@@ -193,8 +191,8 @@ def main():
               f"from 6 probes x {used:,} directions in one wavefront")
         if REF_SETS:
             # A finer reference at the same six points: REF_SETS independent stratified sets of
-            # REF_DIRECTIONS each, averaged. Checked against ../shared's (its relMSE from it is about
-            # that reference's own, 1e-5), then used for both sides in its place.
+            # REF_DIRECTIONS each, averaged. Its distance from ../shared's is printed, then it is used
+            # for both sides in its place.
             fine = []
             for item in ref:
                 sets = [mitsuba_probes(scene, integrator, [item["position"]], REF_DIRECTIONS, 5000 + r)[0][0] for r in range(REF_SETS)]
@@ -216,7 +214,7 @@ def main():
             errs = [rel_mse(bake_probe(acc, item["position"], voxel), item["sh_rgb"]) for item in ref]
             probes = int(report["probes"]["valid"])
             s_probe = float(report["seconds"]) / probes
-            m_mean, m_median, _, used = mitsuba_at(scene, integrator, ref, max(16, int(s_probe / per_direction)), repeats)
+            m_mean, m_median, used = mitsuba_at(scene, integrator, ref, max(16, int(s_probe / per_direction)), repeats)
             m_s = used * per_direction  # at the large wavefront's rate: a baker would batch its probes
             ratio = (m_mean * m_s) / (float(np.mean(errs)) * s_probe)
             print(f"| {report['estimator']}, {report['paths']:,} paths in {float(report['seconds']):.0f} s, {probes:,} probes "

@@ -135,8 +135,9 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
   // Depth moments. Most texels of most probes see no surface within the cap (80% of them on the
   // built-in box at --voxel 25, 78% on McGuire's at 0.1), and such a texel holds exactly the cap and
   // its square, as bake_probe_depth computes them. That value is each grid's background, and only
-  // the texels that differ from it bit for bit are stored: lossless, and the probe file's largest
-  // part shrinks to a fifth.
+  // the texels that differ from it bit for bit are stored: lossless, with about a fifth of the
+  // active voxels in those grids (Blosc had squeezed most of the repeats already: the compressed
+  // files shrink 8-12%, docs/LEAVE-OUT.md).
   const double cap = kVisibilityMaxDistanceVoxels * v.voxel;
   const float capped[2] = {static_cast<float>(cap), static_cast<float>(cap * cap)};
   for (int t = 0; t < v.visibility_texels(); ++t)

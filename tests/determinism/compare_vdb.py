@@ -95,7 +95,7 @@ def main(a_path, b_path):
                 failures.append(f"grid {ga.name}: {len(where)} of {len(a)} active values differ, the first at {ijk}: "
                                 f"{value_at(ga, ijk)} vs {value_at(gb, ijk)}")
             elif key == "leaf box":
-                (box_a, bytes_a), (box_b, bytes_b) = da[key], db[key]
+                box_a, box_b = da[key][0], db[key][0]
                 if box_a != box_b:
                     failures.append(f"grid {ga.name}: the leaves' box differs: {box_a} vs {box_b}")
                 elif da["active values"] == db["active values"]:  # else reported above
