@@ -151,7 +151,7 @@ void build_outputs(const BakeJob& job, BakeOutcome& out) {
     if (job.depth.resolution > 0)
       volume.metadata.push_back({"visibility", "per probe, an octahedral map of " + std::to_string(job.depth.resolution) + "x" +
                                                    std::to_string(job.depth.resolution) +
-                                                   " texels: grids visibility_mean_<t> and visibility_mean2_<t> hold the mean and mean "
+                                                   " texels: the atlases visibility_mean and visibility_mean2 hold the mean and mean "
                                                    "square distance to the first surface, capped at " +
                                                    format_double(job.depth.max_distance_voxels) + " voxels (docs/VOLUMES.md)"});
     if (job.dering) dering_output(volume.order, volume.coeffs, volume.probe_count(), volume.metadata);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 
@@ -32,6 +33,21 @@ void initialize_openvdb() {
 /// "(i, j, k)": a voxel's index coordinates, for messages.
 std::string voxel_text(const std::array<int32_t, 3>& c) {
   return "(" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + ")";
+}
+
+/// The atlas voxel of texel (tx, ty) of the probe at index c, visibility resolution n (format 2).
+/// The writer's probes come from a grid of valid voxels, far inside int32 divided by n; a file's
+/// are checked by atlas_fits first.
+openvdb::Coord visibility_texel(const std::array<int32_t, 3>& c, int n, int tx, int ty) {
+  return openvdb::Coord(c[0] * n + tx, c[1] * n + ty, c[2]);
+}
+
+/// Whether every texel of the probe at index c has an atlas voxel within int32.
+bool atlas_fits(const std::array<int32_t, 3>& c, int n) {
+  constexpr int64_t lo = std::numeric_limits<int32_t>::min(), hi = std::numeric_limits<int32_t>::max();
+  for (int a = 0; a < 2; ++a)
+    if (int64_t(c[a]) * n < lo || int64_t(c[a]) * n + (n - 1) > hi) return false;
+  return true;
 }
 
 void put_metadata(openvdb::MetaMap& m, const ShVolume& v) {
@@ -132,28 +148,46 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
     put_metadata(*grid, v);
     grids.push_back(grid);
   }
-  // Depth moments. Most texels of most probes see no surface within the cap (80% of them on the
-  // built-in box at --voxel 25, 78% on McGuire's at 0.1), and such a texel holds exactly the cap and
-  // its square, as bake_probe_depth computes them. That value is each grid's background, and only
-  // the texels that differ from it bit for bit are stored: lossless, with about a fifth of the
-  // active voxels in those grids (Blosc had squeezed most of the repeats already: the compressed
-  // files shrink 8-12%, docs/LEAVE-OUT.md).
-  const double cap = kVisibilityMaxDistanceVoxels * v.voxel;
-  const float capped[2] = {static_cast<float>(cap), static_cast<float>(cap * cap)};
-  for (int t = 0; t < v.visibility_texels(); ++t)
+  // Depth moments, as two atlases: texel (tx, ty) of the probe at index (i, j, k) is voxel
+  // (N i + tx, N j + ty, k) of visibility_mean (and of visibility_mean2), so a leaf of 8^3 voxels
+  // holds whole octahedral maps. Format 1 had a grid per texel and moment (128 at N = 8), and
+  // every OpenVDB grid costs about 10 kB of tree masks, however few its voxels: 1.3 MB of the
+  // built-in box's 2 MB file at --voxel 50 (docs/LEAVE-OUT.md). The atlases' scale, voxel / N
+  // across and voxel along z, lays each map over its probe's voxel.
+  //
+  // Most texels of most probes see no surface within the cap (80% of them on the built-in box at
+  // --voxel 25, 78% on McGuire's at 0.1), and such a texel holds exactly the cap and its square,
+  // as bake_probe_depth computes them. That value is each atlas's background, and only the texels
+  // that differ from it bit for bit are stored: lossless.
+  if (const int n = v.visibility_resolution; n > 0) {
+    openvdb::math::Transform::Ptr atlas_transform;
+    try {
+      openvdb::math::Mat4d scale = openvdb::math::Mat4d::identity();
+      scale.setToScale(openvdb::Vec3d(v.voxel / n, v.voxel / n, v.voxel));
+      atlas_transform = openvdb::math::Transform::createLinearTransform(scale);
+    } catch (const openvdb::ArithmeticError&) {
+      throw InputError(path, "voxel size " + format_double(v.voxel) + " with visibility resolution " + std::to_string(n) +
+                                 " cannot be stored: OpenVDB's transform needs the atlas's texel (voxel / resolution) "
+                                 "squared times the voxel to be at least 3e-15 (scale the scene up, or lower "
+                                 "--visibility-resolution)");
+    }
+    const double cap = kVisibilityMaxDistanceVoxels * v.voxel;
+    const float capped[2] = {static_cast<float>(cap), static_cast<float>(cap * cap)};
     for (int i = 0; i < 2; ++i) {
       auto grid = openvdb::FloatGrid::create(capped[i]);
-      grid->setName((i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t));
-      grid->setTransform(transform->copy());
+      grid->setName(i == 0 ? "visibility_mean" : "visibility_mean2");
+      grid->setTransform(atlas_transform->copy());
       auto acc = grid->getAccessor();
-      for (size_t p = 0; p < np; ++p) {
-        const float d = v.visibility[(p * v.visibility_texels() + t) * 2 + i];
-        if (std::bit_cast<uint32_t>(d) != std::bit_cast<uint32_t>(capped[i]))
-          acc.setValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]), d);
-      }
+      for (size_t p = 0; p < np; ++p)
+        for (int t = 0; t < v.visibility_texels(); ++t) {
+          const float d = v.visibility[(p * v.visibility_texels() + t) * 2 + i];
+          if (std::bit_cast<uint32_t>(d) != std::bit_cast<uint32_t>(capped[i]))
+            acc.setValue(visibility_texel(v.coords[p], n, t % n, t / n), d);
+        }
       put_metadata(*grid, v);
       grids.push_back(grid);
     }
+  }
   openvdb::MetaMap file_meta;
   put_metadata(file_meta, v);
 
@@ -323,28 +357,47 @@ void read_interpolated(const std::string& path, const GridsByName& by_name, ShVo
     }
 }
 
-/// The depth moments, where the file's visibility_resolution says there are (every grid then needed).
+/// The depth moments, where the file's visibility_resolution says there are: the two atlases of
+/// format 2, or format 1's grid per texel and moment (every grid then needed).
 void read_visibility(const std::string& path, const openvdb::MetaMap& file_meta, const GridsByName& by_name, ShVolume& v) {
   const auto res = file_meta.getMetadata<openvdb::Int32Metadata>("visibility_resolution");
   if (!res || res->value() == 0) return;
   if (res->value() < 0 || res->value() > 64) throw InputError(path, "visibility_resolution " + std::to_string(res->value()) + " out of range 0..64");
   v.visibility_resolution = res->value();
-  const int nt = v.visibility_texels();
+  const int n = v.visibility_resolution, nt = v.visibility_texels();
   v.visibility.assign(v.coords.size() * size_t(nt) * 2, 0.0f);
-  for (int t = 0; t < nt; ++t)
-    for (int i = 0; i < 2; ++i) {
-      const std::string name = (i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t);
-      const auto it = by_name.find(name);
-      const auto g = it == by_name.end() ? nullptr : openvdb::gridPtrCast<openvdb::FloatGrid>(it->second);
-      if (!g) throw InputError(path, "grid " + name + " is missing or not a FloatGrid (visibility_resolution " + std::to_string(v.visibility_resolution) + ")");
+  auto float_grid = [&](const std::string& name) {
+    const auto it = by_name.find(name);
+    return it == by_name.end() ? nullptr : openvdb::gridPtrCast<openvdb::FloatGrid>(it->second);
+  };
+  auto check = [&](float d, const std::string& name, size_t p) {
+    if (!std::isfinite(d) || d < 0)
+      throw InputError(path, "grid " + name + ": negative or non-finite moment " + format_double(d) + " at probe " + voxel_text(v.coords[p]));
+    return d;
+  };
+  const bool atlas = by_name.count("visibility_mean") || by_name.count("visibility_mean2");
+  for (int i = 0; i < 2; ++i) {
+    if (atlas) {
+      const std::string name = i == 0 ? "visibility_mean" : "visibility_mean2";
+      const auto g = float_grid(name);
+      if (!g) throw InputError(path, "grid " + name + " is missing or not a FloatGrid (visibility_resolution " + std::to_string(n) + ")");
       auto acc = g->getConstAccessor();
       for (size_t p = 0; p < v.coords.size(); ++p) {
-        const float d = acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2]));
-        if (!std::isfinite(d) || d < 0)
-          throw InputError(path, "grid " + name + ": negative or non-finite moment " + format_double(d) + " at voxel " + voxel_text(v.coords[p]));
-        v.visibility[(p * nt + t) * 2 + i] = d;
+        if (!atlas_fits(v.coords[p], n))
+          throw InputError(path, "probe " + voxel_text(v.coords[p]) + ": its depth-moment texels lie beyond the index range of grid " + name);
+        for (int t = 0; t < nt; ++t) v.visibility[(p * nt + t) * 2 + i] = check(acc.getValue(visibility_texel(v.coords[p], n, t % n, t / n)), name, p);
       }
+      continue;
     }
+    for (int t = 0; t < nt; ++t) {
+      const std::string name = (i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t);
+      const auto g = float_grid(name);
+      if (!g) throw InputError(path, "grid " + name + " is missing or not a FloatGrid (visibility_resolution " + std::to_string(n) + ")");
+      auto acc = g->getConstAccessor();
+      for (size_t p = 0; p < v.coords.size(); ++p)
+        v.visibility[(p * nt + t) * 2 + i] = check(acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2])), name, p);
+    }
+  }
 }
 
 }  // namespace

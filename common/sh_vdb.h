@@ -11,18 +11,23 @@
 //          probe_interpolated         FloatGrid, active only at voxels that were not baked but
 //                                     interpolated trilinearly from a coarser lattice of probes
 //                                     (--probe-levels): the lattice's stride in voxels (2, 4, 8)
-//          visibility_mean_<t>,       FloatGrids, t = 0 .. N^2 - 1 (with visibility_resolution N > 0):
-//          visibility_mean2_<t>       the mean and the mean square of the distance from the probe to
-//                                     the first surface over the directions of texel t = ty N + tx of
-//                                     its octahedral map (probe_visibility.h), for the viewer's
-//                                     Chebyshev test against light through walls; each distance is
-//                                     capped at kVisibilityMaxDistanceVoxels voxels, and the grid's
-//                                     background is the value of a texel whose every distance
-//                                     reached the cap (the cap, and its square), so a probe's texel
-//                                     is active only where it differs (read it with getValue or a
-//                                     sampler, which give the background at inactive voxels)
-//   every grid: linear transform of voxel size `voxel` (probe (i,j,k) at voxel * (i,j,k)), active
-//   voxels only where a probe is valid, background 0 (the visibility grids: as above);
+//          visibility_mean,           FloatGrids (with visibility_resolution N > 0): atlases of the
+//          visibility_mean2           mean and the mean square of the distance from each probe to
+//                                     the first surface over the directions of each texel (tx, ty)
+//                                     of its octahedral map (probe_visibility.h), for the viewer's
+//                                     Chebyshev test against light through walls: the probe at index
+//                                     (i, j, k) has texel (tx, ty) at voxel (N i + tx, N j + ty, k),
+//                                     under a transform of scale (voxel / N, voxel / N, voxel). Each
+//                                     distance is capped at kVisibilityMaxDistanceVoxels voxels, and
+//                                     the background is the value of a texel whose every distance
+//                                     reached the cap (the cap, and its square), so a texel is active
+//                                     only where it differs (read it with getValue or a sampler,
+//                                     which give the background at inactive voxels). Format 1 had a
+//                                     grid per texel t = ty N + tx instead, visibility_mean_<t> and
+//                                     visibility_mean2_<t> at the probes' own voxels; read_sh_vdb
+//                                     reads both
+//   every other grid: linear transform of voxel size `voxel` (probe (i,j,k) at voxel * (i,j,k)),
+//   active voxels only where a probe is valid, background 0;
 //   metadata on the file and on every grid: sh_order (int), sh_basis, sh_function ("incident
 //   radiance"), units, scene, paths, estimated_relative_error, shbake_format (int),
 //   visibility_resolution (int, 0 or absent: no visibility grids) and any extra.
@@ -37,7 +42,7 @@
 
 namespace shbake {
 
-inline constexpr int kShVdbVersion = 1;
+inline constexpr int kShVdbVersion = 2;
 
 struct ShVolume {
   int order = 0;

@@ -973,3 +973,79 @@ TEST(Viewer, AlbedoTexturesShowAtPixelScaleInBothModes) {
     }
   }
 }
+
+// Probe files of format 1 (before 2026-12-24) held the depth moments as a grid per texel and
+// moment, visibility_mean_<t> and visibility_mean2_<t> at the probes' own voxels; format 2 holds
+// two atlases (common/sh_vdb.h). The viewer reads both: a volume written today is rewritten here
+// in format 1 from the atlas's documented layout (texel (tx, ty) of probe (i, j, k) at voxel
+// (N i + tx, N j + ty, k)), and both files read back the same moments, bit for bit.
+TEST(Viewer, ReadsTheDepthMomentsOfFormatOneFiles) {
+  const fs::path dir = fs::temp_directory_path() / ("shview-format-one-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  constexpr int kRes = 3;
+  shbake::ShVolume v;
+  v.order = 1;
+  v.voxel = 0.5;
+  v.coords = {{0, 0, 0}, {1, -2, 3}, {-4, 4, 4}};
+  for (size_t p = 0; p < v.coords.size(); ++p) {
+    for (int k = 0; k < 4; ++k)
+      for (int c = 0; c < 3; ++c) v.coeffs.push_back(k == 0 ? 1.0f + float(p) : 0.1f * float(k + c));
+    v.rel_errors.push_back(0.01f);
+    v.offsets.push_back({0, 0, 0});
+    v.moved.push_back(0);
+  }
+  v.visibility_resolution = kRes;
+  const float cap = float(shbake::kVisibilityMaxDistanceVoxels * v.voxel);
+  for (size_t p = 0; p < v.coords.size(); ++p)
+    for (int t = 0; t < kRes * kRes; ++t)
+      for (int i = 0; i < 2; ++i) {
+        const float d = t % 2 == 0 ? cap : 0.05f * float(1 + t + 9 * int(p));  // capped and not
+        v.visibility.push_back(i == 0 ? d : d * d * 1.25f);
+      }
+  const std::string now = (dir / "format-2.vdb").string(), old = (dir / "format-1.vdb").string();
+  shbake::write_sh_vdb(now, v);
+
+  openvdb::initialize();
+  openvdb::io::File in(now);
+  in.open();
+  openvdb::GridPtrVec grids;
+  openvdb::FloatGrid::Ptr atlas[2];
+  for (auto it = in.beginName(); it != in.endName(); ++it) {
+    auto g = in.readGrid(it.gridName());
+    if (g->getName() == "visibility_mean") atlas[0] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
+    else if (g->getName() == "visibility_mean2") atlas[1] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
+    else grids.push_back(g);
+  }
+  openvdb::MetaMap::Ptr meta = in.getMetadata();
+  in.close();
+  ASSERT_TRUE(atlas[0] && atlas[1]);
+  const auto sh0 = openvdb::gridPtrCast<openvdb::Vec3SGrid>(*std::find_if(grids.begin(), grids.end(), [](auto& g) { return g->getName() == "sh_0"; }));
+  for (int i = 0; i < 2; ++i)
+    for (int t = 0; t < kRes * kRes; ++t) {
+      auto g = openvdb::FloatGrid::create(0.0f);
+      g->setName((i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t));
+      g->setTransform(sh0->transform().copy());
+      auto a = atlas[i]->getConstAccessor();
+      for (const auto& c : v.coords)
+        g->tree().setValue(openvdb::Coord(c[0], c[1], c[2]), a.getValue(openvdb::Coord(kRes * c[0] + t % kRes, kRes * c[1] + t / kRes, c[2])));
+      grids.push_back(g);
+    }
+  meta->removeMeta("shbake_format");
+  meta->insertMeta("shbake_format", openvdb::Int32Metadata(1));
+  openvdb::io::File(old).write(grids, *meta);
+
+  const shbake::ShVolume a = shbake::read_sh_vdb(now), b = shbake::read_sh_vdb(old);
+  ASSERT_EQ(a.visibility.size(), v.visibility.size());
+  ASSERT_EQ(b.visibility.size(), v.visibility.size());
+  for (size_t p = 0; p < v.coords.size(); ++p) {
+    size_t qa = 0, qb = 0;
+    while (a.coords[qa] != v.coords[p]) ++qa;
+    while (b.coords[qb] != v.coords[p]) ++qb;
+    for (int t = 0; t < kRes * kRes; ++t)
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_EQ(a.visibility_moment(qa, t % kRes, t / kRes, i), v.visibility_moment(p, t % kRes, t / kRes, i)) << "format 2, probe " << p << " texel " << t;
+        EXPECT_EQ(b.visibility_moment(qb, t % kRes, t / kRes, i), v.visibility_moment(p, t % kRes, t / kRes, i)) << "format 1, probe " << p << " texel " << t;
+      }
+  }
+  fs::remove_all(dir);
+}

@@ -1,8 +1,8 @@
 """Reads a baked probe volume with pyopenvdb (Debian's python3-openvdb) the way a user's script would.
 
 Usage: /usr/bin/python3 check_vdb_pyopenvdb.py SHBAKE SOURCE_DIR. Bakes the albedo-0.5 furnace box at
-voxel 0.25 and checks grid names and types, metadata, the transform, the depth moments (their grids' background is
-the capped texel's value), and the value at a known probe:
+voxel 0.25 and checks grid names and types, metadata, the transform, the depth moments (two atlases whose background is
+the capped texel's value, each probe's map at its documented voxels), and the value at a known probe:
 radiance 2 from every direction, so C_0 = 2 sqrt(pi) * 2 (within 3%: 20k paths give about 0.5%).
 """
 import math
@@ -32,7 +32,7 @@ def check(cond, what):
 
 
 res = meta.get("visibility_resolution", 0)
-visibility = {f"visibility_{m}_{t}" for m in ("mean", "mean2") for t in range(res * res)}
+visibility = {"visibility_mean", "visibility_mean2"}
 check(res == 8, f"visibility_resolution = {res} (the default depth moments)")
 check(set(names) == {f"sh_{k}" for k in range(9)} | {"rel_error", "probe_offset"} | visibility, f"grid names: {sorted(names)}")
 check(all(names[v].valueTypeName == "float" for v in visibility), "visibility moments are float grids")
@@ -63,19 +63,31 @@ dropped = next(((i, j, k) for i in range(5) for j in range(5) for k in range(5)
                 if acc.isValueOn((i, j, k)) and not names["sh_8"].getConstAccessor().isValueOn((i, j, k))), None)
 check(dropped is not None and tuple(names["sh_8"].getConstAccessor().getValue(dropped)) == (0.0, 0.0, 0.0),
       f"a probe without band 2 reads 0 in sh_8 (probe {dropped})")
-# Depth moments: each grid's background is a texel whose every distance reached the cap (2 voxels,
-# 0.5 here; its square for the mean square), and a probe's texel is active only where it differs,
-# so getValue at a probe gives its moment either way: within (0, cap], and mean^2 <= mean square.
+# Depth moments (format 2): two atlases, texel (tx, ty) of the probe at index (i, j, k) at voxel
+# (8 i + tx, 8 j + ty, k), under a scale of (voxel / 8, voxel / 8, voxel) that lays each map over its
+# probe. The background is a texel whose every distance reached the cap (2 voxels, 0.5 here; its
+# square for the mean square), and a texel is active only where it differs, so getValue gives every
+# moment: within (0, cap], and mean^2 <= mean square.
+check(meta.get("shbake_format") == 2, f"shbake_format = {meta.get('shbake_format')}")
 cap = 2 * 0.25
-check(all(names[f"visibility_mean_{t}"].background == cap and names[f"visibility_mean2_{t}"].background == cap * cap
-          for t in range(res * res)), "the visibility grids' background is the capped texel's value")
+mean, square = names["visibility_mean"], names["visibility_mean2"]
+check(mean.background == cap and square.background == cap * cap, "the atlases' background is the capped texel's value")
+size = mean.transform.voxelSize()
+check(max(abs(a - b) for a, b in zip(size, (0.25 / 8, 0.25 / 8, 0.25))) < 1e-12, f"atlas voxel size {size}")
+corner = mean.transform.indexToWorld((16, 16, 2))
+check(max(abs(c - 0.5) for c in corner) < 1e-9, f"the centre probe's first texel, atlas voxel (16,16,2), is at world {corner}")
 probes = [v["min"] for v in g0.iterOnValues()]
-means = [names[f"visibility_mean_{t}"].getConstAccessor() for t in range(res * res)]
-squares = [names[f"visibility_mean2_{t}"].getConstAccessor() for t in range(res * res)]
-moments = [(m.getValue(p), q.getValue(p)) for p in probes for m, q in zip(means, squares)]
+macc, sacc = mean.getConstAccessor(), square.getConstAccessor()
+texels = [(8 * i + tx, 8 * j + ty, k) for i, j, k in probes for ty in range(8) for tx in range(8)]
+moments = [(macc.getValue(c), sacc.getValue(c)) for c in texels]
 check(all(0 < a <= cap and a * a <= b * (1 + 1e-6) for a, b in moments),
       f"every probe's moments lie in (0, cap] with mean^2 <= mean square ({len(moments)} texels)")
-check(0 < sum(names[f"visibility_mean_{t}"].activeVoxelCount() for t in range(res * res)) < len(moments),
-      "some texels, not all, are stored (the rest are capped)")
+stored = set(v["min"] for v in mean.iterOnValues())
+check(0 < len(stored) < len(moments) and stored <= set(texels),
+      "some texels, not all, are stored (the rest are capped), each at a probe's texel")
+# A probe whose map sees the walls: at (0, 2, 2), a quarter from the wall x = 0, the texels of the
+# directions toward -x see it at 0.25 or less, so its map is not all capped.
+edge = [macc.getValue((tx, 16 + ty, 2)) for ty in range(8) for tx in range(8)]
+check(acc.isValueOn((0, 2, 2)) and min(edge) < cap, f"the probe by the wall sees it: nearest {min(edge):.3f}")
 print(f"{checks - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)
