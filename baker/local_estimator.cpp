@@ -359,7 +359,8 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
         // stay a (0, m, 2)-net, stratified over the sphere or the hemisphere). Batches keep
         // independent shifts, so their means still measure the error. Measured on the built-in
         // box (--voxel 50, 2048 paths in batches of 32, four pairs of seeds): the probes'
-        // relative MSE 1.73e-3 to 1.30e-3, at no cost (docs/bench-variance-parts.md).
+        // relative MSE 1.73e-3 to 1.30e-3, at no cost (docs/bench-variance-parts.md). Off by
+        // default until the leak it ran into is found (KernelParams::stratified_gathers).
         uint32_t shift[2] = {0, 0};
         if (kernel_.stratified_gathers) shift[0] = rng.next_u32(), shift[1] = rng.next_u32();
         for (int g = 0; g < gathers; ++g) {

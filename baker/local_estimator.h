@@ -69,8 +69,13 @@ struct KernelParams {
   bool sobol_light_paths = true;
   /// The direction strategy of each point side's gathers in a batch takes the first points of a
   /// digitally shifted 2D Sobol' sequence (one shift per batch and side: unbiased, stratified;
-  /// local_estimator.cpp) instead of independent numbers.
-  bool stratified_gathers = true;
+  /// local_estimator.cpp) instead of independent numbers. Off: with it, Transport.NoLightThroughContacts
+  /// found light in the dark room (3.1e-4 of the lit mean, at a vertex of its ceiling's corner),
+  /// carried by a gather's path from a point 0.16 mm from that corner. Each direction is distributed
+  /// as with independent numbers, and other streams of both pass, so that is a rare leak at
+  /// contacts that the stream of independent numbers happens to miss: to be found first
+  /// (docs/bench-variance-parts.md).
+  bool stratified_gathers = false;
   /// Connection roulette (kappa): after a pilot, a connection whose unoccluded band-0 value c
   /// (what it would add to the point's C_0, channels summed) is below t = kappa times the mean C_0
   /// that point side received per path is traced with probability c / t and weighted t / c
