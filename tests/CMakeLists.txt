@@ -62,7 +62,7 @@ if(SHBAKE_BUILD_VIEWER)
             ScreenshotMatchesTheCpuReconstruction VolumeScreenshotMatchesTheCpuReconstruction McGuireCornellBoxAgreesWithMitsuba McGuireCornellBoxVolumeAgreesWithMitsuba
             BadFilesGetAClearMessageAndNonZeroExit
             PngScreenshotWindowAndBenchmark CpuToneMapIsTheViewers ThinWallKeepsTheDarkRoomDark DynamicResolutionHoldsTheFrameTime MovingBenchmarkReportsTheScale
-            GltfSceneIsTheBakersScene SkyIsDrawnBehindTheScene)
+            GltfSceneIsTheBakersScene SkyIsDrawnBehindTheScene ReadsTheDepthMomentsOfFormatOneFiles)
     add_test(NAME viewer.${t}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_under_xvfb.sh $<TARGET_FILE:shview_tests> --gtest_filter=Viewer.${t})
     set_tests_properties(viewer.${t} PROPERTIES SKIP_RETURN_CODE 77 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 300)
