@@ -35,9 +35,8 @@ std::string voxel_text(const std::array<int32_t, 3>& c) {
   return "(" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + ")";
 }
 
-/// The atlas voxel of texel (tx, ty) of the probe at index c, visibility resolution n (format 2).
-/// The writer's probes come from a grid of valid voxels, far inside int32 divided by n; a file's
-/// are checked by atlas_fits first.
+/// The atlas voxel of texel (tx, ty) of the probe at index c, visibility resolution n (format 2);
+/// the writer and the reader check atlas_fits first.
 openvdb::Coord visibility_texel(const std::array<int32_t, 3>& c, int n, int tx, int ty) {
   return openvdb::Coord(c[0] * n + tx, c[1] * n + ty, c[2]);
 }
@@ -171,6 +170,10 @@ VdbWriteStats write_sh_vdb(const std::string& path, const ShVolume& v, bool comp
                                  "squared times the voxel to be at least 3e-15 (scale the scene up, or lower "
                                  "--visibility-resolution)");
     }
+    for (size_t p = 0; p < np; ++p)
+      if (!atlas_fits(v.coords[p], n))
+        throw InputError(path, "probe " + voxel_text(v.coords[p]) + " lies too far from the origin, in voxels, for the depth moments' atlas (index times " +
+                                   std::to_string(n) + " beyond 32 bits): lower --visibility-resolution or use a larger voxel");
     const double cap = kVisibilityMaxDistanceVoxels * v.voxel;
     const float capped[2] = {static_cast<float>(cap), static_cast<float>(cap * cap)};
     for (int i = 0; i < 2; ++i) {

@@ -192,6 +192,11 @@ TEST(Probes, VdbRoundTripAndBadFiles) {
       for (int t = 0; t < 9; ++t)
         for (int i = 0; i < 2; ++i) EXPECT_EQ(rd.visibility_moment(q, t % 3, t / 3, i), d.visibility_moment(p, t % 3, t / 3, i));
     }
+    // A probe whose atlas texels (3 i + tx) would pass 32 bits is refused, and no file is left.
+    ShVolume far = d;
+    far.coords[1] = {1000000000, 0, 0};
+    EXPECT_THROW(write_sh_vdb(path + ".far.vdb", far), InputError);
+    EXPECT_FALSE(fs::exists(path + ".far.vdb"));
     d.visibility[5] = -1.0f;
     EXPECT_THROW(write_sh_vdb(path, d), InputError);
   }
