@@ -67,15 +67,6 @@ struct KernelParams {
   /// unbiased estimate, and its emitter points are stratified for every sample point at once.
   /// false: every number from the batch's PCG32 stream (the plain Monte Carlo estimator).
   bool sobol_light_paths = true;
-  /// The direction strategy of each point side's gathers in a batch takes the first points of a
-  /// digitally shifted 2D Sobol' sequence (one shift per batch and side: unbiased, stratified;
-  /// local_estimator.cpp) instead of independent numbers. Off: with it, Transport.NoLightThroughContacts
-  /// found light in the dark room (3.1e-4 of the lit mean, at a vertex of its ceiling's corner),
-  /// carried by a gather's path from a point 0.16 mm from that corner. Each direction is distributed
-  /// as with independent numbers, and other streams of both pass, so that is a rare leak at
-  /// contacts that the stream of independent numbers happens to miss: to be found first
-  /// (docs/bench-variance-parts.md).
-  bool stratified_gathers = false;
   /// Connection roulette (kappa): after a pilot, a connection whose unoccluded band-0 value c
   /// (what it would add to the point's C_0, channels summed) is below t = kappa times the mean C_0
   /// that point side received per path is traced with probability c / t and weighted t / c
@@ -131,7 +122,7 @@ class LocalEstimator final : public Estimator {
   void flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
              std::vector<double>& sh_scratch, BatchCounts& counts) const;
   void gather(uint32_t point, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh_scratch,
-              BatchCounts& counts, const double* ud = nullptr) const;  // ud: the direction's two numbers (else from rng)
+              BatchCounts& counts) const;
 
   const TraceContext& ctx_;
   const SamplePoints& pts_;

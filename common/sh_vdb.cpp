@@ -369,38 +369,27 @@ void read_visibility(const std::string& path, const openvdb::MetaMap& file_meta,
   v.visibility_resolution = res->value();
   const int n = v.visibility_resolution, nt = v.visibility_texels();
   v.visibility.assign(v.coords.size() * size_t(nt) * 2, 0.0f);
-  auto float_grid = [&](const std::string& name) {
-    const auto it = by_name.find(name);
-    return it == by_name.end() ? nullptr : openvdb::gridPtrCast<openvdb::FloatGrid>(it->second);
-  };
-  auto check = [&](float d, const std::string& name, size_t p) {
-    if (!std::isfinite(d) || d < 0)
-      throw InputError(path, "grid " + name + ": negative or non-finite moment " + format_double(d) + " at probe " + voxel_text(v.coords[p]));
-    return d;
-  };
+  // Format 2: one atlas per moment, texel (tx, ty) at visibility_texel; format 1: a grid per texel
+  // and moment, at the probe's own voxel.
   const bool atlas = by_name.count("visibility_mean") || by_name.count("visibility_mean2");
-  for (int i = 0; i < 2; ++i) {
-    if (atlas) {
-      const std::string name = i == 0 ? "visibility_mean" : "visibility_mean2";
-      const auto g = float_grid(name);
+  if (atlas)
+    for (const auto& c : v.coords)
+      if (!atlas_fits(c, n)) throw InputError(path, "probe " + voxel_text(c) + ": its depth-moment texels lie beyond the index range of grid visibility_mean");
+  for (int i = 0; i < 2; ++i)
+    for (int t = 0; t < nt; ++t) {
+      const std::string name = std::string(i == 0 ? "visibility_mean" : "visibility_mean2") + (atlas ? "" : "_" + std::to_string(t));
+      const auto it = by_name.find(name);
+      const auto g = it == by_name.end() ? nullptr : openvdb::gridPtrCast<openvdb::FloatGrid>(it->second);
       if (!g) throw InputError(path, "grid " + name + " is missing or not a FloatGrid (visibility_resolution " + std::to_string(n) + ")");
       auto acc = g->getConstAccessor();
       for (size_t p = 0; p < v.coords.size(); ++p) {
-        if (!atlas_fits(v.coords[p], n))
-          throw InputError(path, "probe " + voxel_text(v.coords[p]) + ": its depth-moment texels lie beyond the index range of grid " + name);
-        for (int t = 0; t < nt; ++t) v.visibility[(p * nt + t) * 2 + i] = check(acc.getValue(visibility_texel(v.coords[p], n, t % n, t / n)), name, p);
+        const auto& c = v.coords[p];
+        const float d = acc.getValue(atlas ? visibility_texel(c, n, t % n, t / n) : openvdb::Coord(c[0], c[1], c[2]));
+        if (!std::isfinite(d) || d < 0)
+          throw InputError(path, "grid " + name + ": negative or non-finite moment " + format_double(d) + " at probe " + voxel_text(c));
+        v.visibility[(p * nt + t) * 2 + i] = d;
       }
-      continue;
     }
-    for (int t = 0; t < nt; ++t) {
-      const std::string name = (i == 0 ? "visibility_mean_" : "visibility_mean2_") + std::to_string(t);
-      const auto g = float_grid(name);
-      if (!g) throw InputError(path, "grid " + name + " is missing or not a FloatGrid (visibility_resolution " + std::to_string(n) + ")");
-      auto acc = g->getConstAccessor();
-      for (size_t p = 0; p < v.coords.size(); ++p)
-        v.visibility[(p * nt + t) * 2 + i] = check(acc.getValue(openvdb::Coord(v.coords[p][0], v.coords[p][1], v.coords[p][2])), name, p);
-    }
-  }
 }
 
 }  // namespace

@@ -85,8 +85,8 @@ check(all(0 < a <= cap and a * a <= b * (1 + 1e-6) for a, b in moments),
 stored = set(v["min"] for v in mean.iterOnValues())
 check(0 < len(stored) < len(moments) and stored <= set(texels),
       "some texels, not all, are stored (the rest are capped), each at a probe's texel")
-# A probe whose map sees the walls: at (0, 2, 2), a quarter from the wall x = 0, the texels of the
-# directions toward -x see it at 0.25 or less, so its map is not all capped.
+# A probe whose map sees a wall: the one at index (0, 2, 2) stands at the wall x = 0 (moved off it
+# by the clearance), so the texels of the directions toward -x see it well within the cap.
 edge = [macc.getValue((tx, 16 + ty, 2)) for ty in range(8) for tx in range(8)]
 check(acc.isValueOn((0, 2, 2)) and min(edge) < cap, f"the probe by the wall sees it: nearest {min(edge):.3f}")
 print(f"{checks - len(failures)} passed, {len(failures)} failed")
