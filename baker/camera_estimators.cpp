@@ -135,7 +135,7 @@ void DoubleLocalEstimator::gather(uint32_t pixel, const VisualizationPoint& v, P
       deposit(base, t * s.weight * ctx_.lights.escaped(s.wo) * power_heuristic(pdf, ctx_.lights.pdf_escaped(s.wo)));
     return;
   }
-  const SurfaceHit y = make_surface_hit(ctx_.scene, hit, s.wo);
+  const SurfaceHit y = make_surface_hit(ctx_, hit, s.wo);
   const bool via_mirror = ctx_.scene.material_of(y.triangle).mirror;
   const Vec3 to_y = y.position - v.position;
   const double d2 = glm::dot(to_y, to_y);
@@ -226,7 +226,7 @@ BatchCounts CameraPathEstimator::run_batch(uint64_t seed, uint64_t batch, uint32
           deposit(0, ctx_.lights.escaped(dir));  // the sky and the sun's disk, seen directly
           continue;
         }
-        const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
+        const SurfaceHit y = make_surface_hit(ctx_, hit, dir);
         deposit(0, emitted_radiance(ctx_.scene, y, -dir));
         counts.path_rays += trace_reflected_radiance(ctx_, y, -dir, rng, deposit);
       }

@@ -75,7 +75,7 @@ void ForwardEstimator::sample_point(uint32_t i, int side, Pcg32& rng, std::vecto
     if (le.x > 0 || le.y > 0 || le.z > 0) lobes_.deposit(i, side, le * (c / pdf * power_heuristic(pdf, ctx_.lights.pdf_escaped(w))), w, accum, sh);
     return;
   }
-  const SurfaceHit y = make_surface_hit(ctx_.scene, hit, w);
+  const SurfaceHit y = make_surface_hit(ctx_, hit, w);
   Vec3 radiance(0.0);
   const Vec3 le = emitted_radiance(ctx_.scene, y, -w);
   if (le.x > 0 || le.y > 0 || le.z > 0)

@@ -117,7 +117,7 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const L
     Hit hit;
     ++rays;
     if (!ctx.tracer.intersect(origin, dir, 0.0, 1e300, hit)) break;
-    const SurfaceHit s = make_surface_hit(ctx.scene, hit, dir);
+    const SurfaceHit s = make_surface_hit(ctx, hit, dir);
     const Reflectance m = s.reflectance(ctx.scene);
     node.kd = s.kd;
     node.position = s.position;

@@ -182,7 +182,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
     }
     return;
   }
-  const SurfaceHit y = make_surface_hit(ctx_.scene, hit, dir);
+  const SurfaceHit y = make_surface_hit(ctx_, hit, dir);
   const bool via_mirror = ctx_.scene.material_of(y.triangle).mirror;
   const Vec3 to_y = y.position - p;
   const double d2 = glm::dot(to_y, to_y);

@@ -144,7 +144,7 @@ TriangleTest test_triangle(const TraceContext& ctx, const Scene& scene, uint32_t
         Hit hit;
         ++out.rays;
         if (!ctx.tracer.intersect(x + (sd == 0 ? eps : -eps) * n, w, 0.0, std::numeric_limits<double>::infinity(), hit)) continue;
-        const SurfaceHit y = make_surface_hit(ctx.scene, hit, w);
+        const SurfaceHit y = make_surface_hit(ctx, hit, w);
         const double albedo = channel_mean(y.kd);
         if (!(albedo > 0)) continue;
         const LightSample s = ctx.lights.sample(y.position, u[2], u[3], u[4]);

@@ -77,7 +77,7 @@ int trace_reflected_radiance(const TraceContext& ctx, const SurfaceHit& start, c
         deposit(depth + 1, throughput * le * (b.delta ? 1.0 : power_heuristic(p_bsdf, ctx.lights.pdf_escaped(b.wo))));
       break;
     }
-    const SurfaceHit next = make_surface_hit(ctx.scene, hit, b.wo);
+    const SurfaceHit next = make_surface_hit(ctx, hit, b.wo);
     const Vec3 le = emitted_radiance(ctx.scene, next, -b.wo);
     if (le.x > 0 || le.y > 0 || le.z > 0) {
       double mis = 1.0;  // after a mirror bounce only this strategy can find the emitter

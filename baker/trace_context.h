@@ -36,10 +36,23 @@ struct SurfaceHit {
   Reflectance reflectance(const Scene& scene) const { return scene.material_of(triangle).with_kd(kd); }
 };
 
-inline SurfaceHit make_surface_hit(const Scene& scene, const Hit& hit, const Vec3& ray_dir) {
+/// The hit of a ray of unit direction ray_dir. Its position is the point on the triangle (from the
+/// barycentrics) stepped back along the ray by min(epsilon, t / 2), so that it lies on the ray's
+/// free segment, in the room the ray came from. The barycentrics are floats: the point on the
+/// triangle is off by about 1e-7 of the triangle's size *within its plane*, and where a ray meets
+/// a floor right at the foot of a wall that stands on it (a T-junction), that error alone can put
+/// the point on the far side of the wall; every ray and connection from it would then start behind
+/// the wall (Transport.NoLightThroughContacts: a path from the dark room hit the floor at the
+/// partition's foot, at x = 0.899999976 for a wall at x = 0.9, and went on in the lit room). The
+/// step is a thousand times that error and moves the point by at most an epsilon (1e-5 of the
+/// scene's diagonal), a shift that no estimate can see but the corners' 1/d^2, which the clamp
+/// bounds. Offsets off the surface (+ epsilon facing_normal) are then taken from there.
+inline SurfaceHit make_surface_hit(const TraceContext& ctx, const Hit& hit, const Vec3& ray_dir) {
+  const Scene& scene = ctx.scene;
   SurfaceHit s;
   const auto& tri = scene.triangles[hit.triangle];
-  s.position = (1.0 - hit.u - hit.v) * scene.positions[tri[0]] + hit.u * scene.positions[tri[1]] + hit.v * scene.positions[tri[2]];
+  const Vec3 on_triangle = (1.0 - hit.u - hit.v) * scene.positions[tri[0]] + hit.u * scene.positions[tri[1]] + hit.v * scene.positions[tri[2]];
+  s.position = on_triangle - ray_dir * std::min(ctx.tracer.epsilon(), 0.5 * hit.t);
   s.face_normal = glm::normalize(scene.triangle_cross(hit.triangle));
   s.facing_normal = glm::dot(s.face_normal, ray_dir) < 0 ? s.face_normal : -s.face_normal;
   s.triangle = hit.triangle;

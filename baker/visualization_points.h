@@ -41,7 +41,7 @@ VisualizationPoint trace_visualization_chain(const TraceContext& ctx, Vec3 origi
       if (le.x > 0 || le.y > 0 || le.z > 0) emitted(mirrors, throughput * le);
       return v;
     }
-    const SurfaceHit s = make_surface_hit(ctx.scene, hit, dir);
+    const SurfaceHit s = make_surface_hit(ctx, hit, dir);
     const Material& m = ctx.scene.material_of(s.triangle);  // a mirror's Ks is never textured
     const Vec3 le = emitted_radiance(ctx.scene, s, -dir);
     if (le.x > 0 || le.y > 0 || le.z > 0) emitted(mirrors, throughput * le);

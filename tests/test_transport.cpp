@@ -7,11 +7,18 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include <unistd.h>
 
+#include "lights.h"
+#include "ray_tracer.h"
+#include "rng.h"
+#include "scene.h"
 #include "sh.h"
+#include "trace_context.h"
 #include "sh_mesh_query.h"
 #include "test_util.h"
 
@@ -183,6 +190,51 @@ TEST(Transport, NoLightThroughContacts) {
     EXPECT_LT(ratio, kLeakBound) << (kind == EstimatorKind::Local ? "local" : "forward") << " estimator: light leaked to (" << worst.x << ", "
                                  << worst.y << ", " << worst.z << ")";
   }
+}
+
+// The cause of a leak that NoLightThroughContacts caught once (with Embree's AVX2 kernels and
+// another stream of gather directions): a ray from the dark room met the floor at the very foot of
+// the partition, and the hit point, rebuilt from float barycentrics, came out at x = 0.899999976,
+// behind the wall at x = 0.9; the path went on in the lit room. make_surface_hit steps the point
+// back along the ray (trace_context.h). Here rays from both rooms aim exactly at the partition's
+// four contact lines (floor, ceiling, side walls), from random points, under each of Embree's
+// kernels this CPU runs; every hit, offset off its surface as every ray and connection from it is,
+// must stay in the room its ray came from. Without the step, 12-13% of these hits came out behind
+// the wall under every kernel (checked when this was written). Deterministic: no tolerance.
+TEST(Transport, HitsAtContactLinesStayOnTheRaysSide) {
+  constexpr double kWall = 0.9;
+  Scene scene = load_obj_scene(test::source_dir() + "/tests/scenes/two-rooms.obj");
+  const LightSet lights(scene, LightSpecs{});
+  int configs = 0;
+  for (const char* config : {"", "isa=sse4.2", "isa=avx2", "isa=avx512"}) {
+    std::unique_ptr<RayTracer> tracer;
+    try {
+      tracer = std::make_unique<RayTracer>(scene, config);
+    } catch (const std::runtime_error&) {
+      continue;  // a kernel this CPU does not run
+    }
+    ++configs;
+    const TraceContext ctx{scene, *tracer, lights};
+    const double eps = tracer->epsilon();
+    Pcg32 rng(77, 1);
+    int hits = 0, wrong = 0;
+    for (int r = 0; r < 40000; ++r) {
+      const bool dark = r % 2 == 0;
+      const Vec3 origin(dark ? 0.95 + 1.0 * rng.uniform() : 0.05 + 0.8 * rng.uniform(), 0.05 + 0.9 * rng.uniform(), 0.05 + 0.9 * rng.uniform());
+      const double a = 0.02 + 0.96 * rng.uniform();
+      const Vec3 targets[4] = {Vec3(kWall, 0, a), Vec3(kWall, 1, a), Vec3(kWall, a, 0), Vec3(kWall, a, 1)};
+      const Vec3 dir = glm::normalize(targets[(r / 2) % 4] - origin);
+      Hit hit;
+      if (!tracer->intersect(origin, dir, 0.0, 1e300, hit)) continue;
+      ++hits;
+      const SurfaceHit s = make_surface_hit(ctx, hit, dir);
+      const Vec3 next = s.position + s.facing_normal * eps;  // where every ray from the hit starts
+      if ((next.x > kWall) != dark) ++wrong;
+    }
+    EXPECT_GT(hits, 39000) << config;
+    EXPECT_EQ(wrong, 0) << "Embree \"" << config << "\": " << wrong << " of " << hits << " hits at the contact lines came out behind the wall";
+  }
+  EXPECT_GE(configs, 1);
 }
 
 namespace {
