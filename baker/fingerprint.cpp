@@ -61,6 +61,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--boost-vertices", k.boost_vertices ? "yes" : "no"},
       {"--vertex-boost-tail", format_double(k.vertex_boost_tail)},
       {"--light-paths", k.sobol_light_paths ? "sobol" : "independent"},
+      {"--gather-directions", k.stratified_gathers ? "sobol" : "independent"},
       {"--connection-roulette", format_double(k.connection_roulette)},
       {"--max-depth", std::to_string(p.max_depth)},
       {"--rr-threshold", format_double(p.rr_threshold)},

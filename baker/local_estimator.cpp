@@ -16,6 +16,7 @@
 #include <limits>
 
 #include "radiance_estimate.h"
+#include "sobol.h"
 #include "sh.h"
 
 namespace shbake {
@@ -126,7 +127,7 @@ void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& p
 // the power heuristic (Veach 1997): without the second, the clamped part of the direct light of a
 // lamp much smaller than the clamp radius would come back only through rare, huge hits.
 void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh,
-                            BatchCounts& counts) const {
+                            BatchCounts& counts, const double* ud) const {
   const double eps = ctx_.tracer.epsilon();
   const bool mirror = pts_.kind[i] != SampleKind::Outgoing;  // mirror vertex or probe: incident field
   const Vec3 p = pts_.sample_position[i];
@@ -157,10 +158,12 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   // Direction strategy.
   Vec3 dir;
   if (mirror) {
-    const double u1 = rng.uniform(), u2 = rng.uniform();  // in this order
+    double u1, u2;
+    if (ud) u1 = ud[0], u2 = ud[1];
+    else u1 = rng.uniform(), u2 = rng.uniform();  // in this order
     dir = sample_uniform_sphere(u1, u2);
   } else {
-    const Pcg32::Draw2 u = rng.uniform2();
+    const Pcg32::Draw2 u = ud ? Pcg32::Draw2{ud[0], ud[1]} : rng.uniform2();
     dir = Frame(n_side).to_world(sample_cosine_hemisphere(u.u1, u.u2));
   }
   const double pdf = dir_pdf(dir), c = point_factor(dir);
@@ -348,8 +351,23 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
       const double frac = expected - gathers;
       if (frac > 0 && rng.uniform() < frac) ++gathers;
       const double scale = double(paths) / expected;
-      for (int side = 0; side < pts_.sides[i]; ++side)
-        for (int g = 0; g < gathers; ++g) gather(i, side, rng, scale, accum, sh, counts);
+      for (int side = 0; side < pts_.sides[i]; ++side) {
+        // The directions of a side's gathers in this batch: the first points of the 2D Sobol'
+        // sequence (dimensions 0 and 1, a (0, 2)-sequence), each XORed with one random shift per
+        // batch and side (a digital shift: every shifted point is uniform, so each gather is
+        // distributed as with independent numbers and the mean stays unbiased, while together they
+        // stay a (0, m, 2)-net, stratified over the sphere or the hemisphere). Batches keep
+        // independent shifts, so their means still measure the error. Measured on the built-in
+        // box (--voxel 50, 2048 paths in batches of 32, pairs of seeds): the probes' relative MSE
+        // 1.73e-3 to 1.30e-3, and 1.78e-3 to 1.33e-3 in a second run, at no cost; the vertices'
+        // within noise (docs/bench-variance-parts.md). --gather-directions independent turns it off.
+        uint32_t shift[2] = {0, 0};
+        if (kernel_.stratified_gathers) shift[0] = rng.next_u32(), shift[1] = rng.next_u32();
+        for (int g = 0; g < gathers; ++g) {
+          const double ud[2] = {double(sobol_u32(uint64_t(g), 0) ^ shift[0]) * 0x1p-32, double(sobol_u32(uint64_t(g), 1) ^ shift[1]) * 0x1p-32};
+          gather(i, side, rng, scale, accum, sh, counts, kernel_.stratified_gathers ? ud : nullptr);
+        }
+      }
     }
   }
   const double inv = 1.0 / paths;

@@ -67,6 +67,10 @@ struct KernelParams {
   /// unbiased estimate, and its emitter points are stratified for every sample point at once.
   /// false: every number from the batch's PCG32 stream (the plain Monte Carlo estimator).
   bool sobol_light_paths = true;
+  /// The direction strategy of each point side's gathers in a batch takes the first points of a
+  /// digitally shifted 2D Sobol' sequence (one shift per batch and side: unbiased, stratified;
+  /// local_estimator.cpp) instead of independent numbers.
+  bool stratified_gathers = true;
   /// Connection roulette (kappa): after a pilot, a connection whose unoccluded band-0 value c
   /// (what it would add to the point's C_0, channels summed) is below t = kappa times the mean C_0
   /// that point side received per path is traced with probability c / t and weighted t / c
@@ -122,7 +126,7 @@ class LocalEstimator final : public Estimator {
   void flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
              std::vector<double>& sh_scratch, BatchCounts& counts) const;
   void gather(uint32_t point, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh_scratch,
-              BatchCounts& counts) const;
+              BatchCounts& counts, const double* ud = nullptr) const;  // ud: the direction's two numbers (else from rng)
 
   const TraceContext& ctx_;
   const SamplePoints& pts_;

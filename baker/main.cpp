@@ -51,6 +51,7 @@ struct BakeCli {
   bool quiet = false, no_compress = false;
   bool speaks = true;  // false on MPI ranks other than 0, which print nothing
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
+  std::string gather_directions = "sobol";  // --gather-directions, sobol or independent
   std::string batches;                // --batches A-B
   std::string bands_name = "significant", ply_layout_name = "sparse";
   std::vector<std::string> probe_regions;  // --probe-region X0,Y0,Z0,X1,Y1,Z1
@@ -232,6 +233,11 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
                  "independent (plain pseudo-random numbers)")
       ->check(CLI::IsMember({"sobol", "independent"}))
       ->capture_default_str();
+  app.add_option("--gather-directions", o.gather_directions,
+                 "Directions of the compensation gathers: sobol (each point side's gathers in a batch stratified, a digitally shifted "
+                 "2D Sobol' sequence) or independent (plain pseudo-random numbers)")
+      ->check(CLI::IsMember({"sobol", "independent"}))
+      ->capture_default_str();
 }
 
 /// --max-edge: a length (0: as loaded), or auto[:COARSE[:FINE]] (mesh_refine.h). False if malformed.
@@ -291,6 +297,7 @@ int finish_job(BakeCli& o) {
   if (job.params.paths == 0 && job.params.seconds == 0 && job.params.target_error == 0) job.params.seconds = 10.0;
   job.params.estimator = job.estimator_name == "forward" ? EstimatorKind::Forward : EstimatorKind::Local;
   job.params.kernel.sobol_light_paths = o.light_paths == "sobol";
+  job.params.kernel.stratified_gathers = o.gather_directions == "sobol";
   if (o.paths_opt->count() && job.params.paths == 0) {
     std::fprintf(stderr, "shbake: --paths must be at least 1\n");
     return kBadArgument;

@@ -172,6 +172,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["max_depth"] = st.max_depth;
   r["probe_clamp_radius"] = st.probe_clamp_radius;
   r["light_paths"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.sobol_light_paths ? "sobol" : "independent") : "independent";
+  r["gather_directions"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.stratified_gathers ? "sobol" : "independent") : "none";
   r["pilot"] = pilot_json(st);
   r["estimated_relative_error"] = st.relative_error;
   if (job.vertices) r["vertex_estimated_relative_error"] = st.vertex_error;

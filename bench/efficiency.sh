@@ -100,7 +100,9 @@ Every scene ran with the defaults, with no per-scene setting:
 - probes: the adaptive allocation of gathers after two pilots, with Neyman's rule (a probe e times
   the median error gets e times the gathers, up to 64; docs/ERROR.md);
 - kernel clamp 20% of the diagonal with Kollig-Keller gathers at 0.25 per point and path, their
-  count randomly rounded per batch;
+  count randomly rounded per batch, their directions stratified (a digitally shifted 2D Sobol'
+  sequence per point side and batch; since 2026-12-24: the box's probes' relative MSE 1.33x lower
+  at equal paths, docs/bench-variance-parts.md);
 - connection roulette off: at kappa 1 it skipped 44% of the shadow rays on the built-in box for 19%
   more paths and no lower error (the gathers and the connection loop stay); kappa 4 was worse.
 

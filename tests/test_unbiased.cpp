@@ -1,6 +1,10 @@
 // The local estimator's variance levers keep it unbiased: randomized quasi-Monte Carlo light paths
-// (Owen-scrambled Sobol', KernelParams::sobol_light_paths) and the connection roulette
-// (KernelParams::connection_roulette), each alone and together, against exact answers.
+// (Owen-scrambled Sobol', KernelParams::sobol_light_paths), stratified gather directions
+// (KernelParams::stratified_gathers) and the connection roulette (KernelParams::connection_roulette),
+// each alone and together, against exact answers. (The furnace's field is the same in every
+// direction, so it checks the gathers' weights; their directions' distribution is checked against
+// direction-dependent closed forms by Probes.LoneEmitterMatchesQuadrature and
+// Lights.ProbeOverAGroundUnderASkyMatchesItsClosedForm, which run with the defaults.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -23,16 +27,18 @@ constexpr int kBakes = 24;
 struct Lever {
   const char* name;
   bool sobol;
+  bool stratified_gathers;
   double roulette;       // kappa; 0: off
   uint32_t batch_paths;  // 0: the bake's choice
 };
 // kappa 4 is well above any useful one, so that most connections are rouletted: a wrong weight
 // would show. Batches of one path make a quarter of a gather per point and batch, so the
 // randomized count of gathers (LocalEstimator::run_batch) is tested too.
-const Lever kLevers[] = {{"sobol", true, 0.0, 0},
-                         {"roulette", false, 4.0, 0},
-                         {"sobol+roulette", true, 4.0, 0},
-                         {"one-path batches (random gather counts)", true, 0.0, 1}};
+const Lever kLevers[] = {{"sobol", true, false, 0.0, 0},
+                         {"stratified gathers", false, true, 0.0, 0},
+                         {"roulette", false, false, 4.0, 0},
+                         {"sobol+stratified gathers+roulette (the defaults, roulette on)", true, true, 4.0, 0},
+                         {"one-path batches (random gather counts), stratified gathers", true, true, 0.0, 1}};
 
 /// Mean over the bakes, its standard error and its t statistic, per entry of `values` (bake-major).
 struct Pooled {
@@ -77,6 +83,7 @@ TEST(Unbiased, SobolAndConnectionRouletteInAFurnace) {
       params.paths = 640;
       params.seed = 1000 + uint64_t(k);
       params.kernel.sobol_light_paths = lever.sobol;
+      params.kernel.stratified_gathers = lever.stratified_gathers;
       params.kernel.connection_roulette = lever.roulette;
       params.batch_paths = lever.batch_paths;
       test::BakeSpec spec;
