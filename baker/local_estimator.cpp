@@ -356,7 +356,8 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
         // sequence (dimensions 0 and 1, a (0, 2)-sequence), each XORed with one random shift per
         // batch and side (a digital shift: every shifted point is uniform, so each gather is
         // distributed as with independent numbers and the mean stays unbiased, while together they
-        // stay a (0, m, 2)-net, stratified over the sphere or the hemisphere). Batches keep
+        // stay a prefix of a (0, 2)-sequence, a (0, m, 2)-net when there are 2^m of them: stratified
+        // over the square, and so over the sphere or the hemisphere it maps to). Batches keep
         // independent shifts, so their means still measure the error. Measured on the built-in
         // box (--voxel 50, 2048 paths in batches of 32, pairs of seeds): the probes' relative MSE
         // 1.73e-3 to 1.30e-3, and 1.78e-3 to 1.33e-3 in a second run, at no cost; the vertices'
