@@ -365,8 +365,12 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
         uint32_t shift[2] = {0, 0};
         if (kernel_.stratified_gathers) shift[0] = rng.next_u32(), shift[1] = rng.next_u32();
         for (int g = 0; g < gathers; ++g) {
+          if (!kernel_.stratified_gathers) {
+            gather(i, side, rng, scale, accum, sh, counts);
+            continue;
+          }
           const double ud[2] = {double(sobol_u32(uint64_t(g), 0) ^ shift[0]) * 0x1p-32, double(sobol_u32(uint64_t(g), 1) ^ shift[1]) * 0x1p-32};
-          gather(i, side, rng, scale, accum, sh, counts, kernel_.stratified_gathers ? ud : nullptr);
+          gather(i, side, rng, scale, accum, sh, counts, ud);
         }
       }
     }
