@@ -6,16 +6,50 @@
 
 namespace shbake {
 
-void sh_eval(int order, double x, double y, double z, std::span<double> out) {
-  if (order < 0 || order > kMaxShOrder) throw std::invalid_argument("sh_eval: order out of range");
-  if (out.size() < static_cast<size_t>(sh_count(order))) throw std::invalid_argument("sh_eval: output too small");
+namespace {
+
+/// The constant factors of the normalised associated Legendre recurrence below, for every (l, m) up to
+/// kMaxShOrder, worked out once. Each is the same double expression the recurrence would evaluate
+/// (so sh_eval's values are unchanged, bit for bit); a deposit evaluates the basis for every
+/// connection, and these square roots were most of its cost.
+struct LegendreFactors {
+  double pmm_step[kMaxShOrder + 1];   // pbar_mm / pbar_{m-1,m-1} = sqrt((2m + 1) / 2m), m >= 1
+  double first[kMaxShOrder + 1];      // pbar_{m+1,m} / (z pbar_mm) = sqrt(2m + 3)
+  double a[sh_count(kMaxShOrder)];    // at sh_index(l, m), l >= m + 2: sqrt((4 l^2 - 1) / (l^2 - m^2))
+  double b[sh_count(kMaxShOrder)];    // and sqrt(((l-1)^2 - m^2) / (4 (l-1)^2 - 1))
+  LegendreFactors() {
+    for (int m = 0; m <= kMaxShOrder; ++m) {
+      pmm_step[m] = m > 0 ? std::sqrt((2.0 * m + 1.0) / (2.0 * m)) : 1.0;
+      first[m] = std::sqrt(2.0 * m + 3.0);
+      for (int l = m + 2; l <= kMaxShOrder; ++l) {
+        const double l2 = double(l) * l, m2 = double(m) * m, lm1 = double(l - 1);
+        a[sh_index(l, m)] = std::sqrt((4.0 * l2 - 1.0) / (l2 - m2));
+        b[sh_index(l, m)] = std::sqrt((lm1 * lm1 - m2) / (4.0 * lm1 * lm1 - 1.0));
+      }
+    }
+  }
+};
+
+const LegendreFactors& legendre_factors() {
+  static const LegendreFactors f;
+  return f;
+}
+
+}  // namespace
+
+/// The recurrence for one order; `Order` >= 0 fixes it at compile time (the loops unroll), -1 takes
+/// `order` at run time. The same operations in the same order either way.
+template <int Order>
+inline void sh_eval_order(int order, double x, double y, double z, double* out) {
+  if constexpr (Order >= 0) order = Order;
   constexpr double kSqrt2 = std::numbers::sqrt2;
+  const LegendreFactors& f = legendre_factors();
   // Real and imaginary parts of (x + i y)^m, built up as m grows.
   double cm = 1.0, sm = 0.0;
   double pmm = 0.5 / std::sqrt(std::numbers::pi);  // pbar_00
   for (int m = 0; m <= order; ++m) {
     if (m > 0) {
-      pmm *= std::sqrt((2.0 * m + 1.0) / (2.0 * m));
+      pmm *= f.pmm_step[m];
       const double c = cm * x - sm * y;
       const double s = cm * y + sm * x;
       cm = c;
@@ -29,12 +63,9 @@ void sh_eval(int order, double x, double y, double z, std::span<double> out) {
       if (l == m) {
         p = pmm;
       } else if (l == m + 1) {
-        p = std::sqrt(2.0 * m + 3.0) * z * pmm;
+        p = f.first[m] * z * pmm;
       } else {
-        const double l2 = double(l) * l, m2 = double(m) * m, lm1 = double(l - 1);
-        const double a = std::sqrt((4.0 * l2 - 1.0) / (l2 - m2));
-        const double b = std::sqrt((lm1 * lm1 - m2) / (4.0 * lm1 * lm1 - 1.0));
-        p = a * (z * p_lm1 - b * p_lm2);
+        p = f.a[sh_index(l, m)] * (z * p_lm1 - f.b[sh_index(l, m)] * p_lm2);
       }
       if (l > m) {
         p_lm2 = p_lm1;
@@ -47,6 +78,19 @@ void sh_eval(int order, double x, double y, double z, std::span<double> out) {
         out[sh_index(l, -m)] = kSqrt2 * p * sm;
       }
     }
+  }
+}
+
+void sh_eval(int order, double x, double y, double z, std::span<double> out) {
+  if (order < 0 || order > kMaxShOrder) throw std::invalid_argument("sh_eval: order out of range");
+  if (out.size() < static_cast<size_t>(sh_count(order))) throw std::invalid_argument("sh_eval: output too small");
+  switch (order) {
+    case 0: return sh_eval_order<0>(order, x, y, z, out.data());
+    case 1: return sh_eval_order<1>(order, x, y, z, out.data());
+    case 2: return sh_eval_order<2>(order, x, y, z, out.data());
+    case 3: return sh_eval_order<3>(order, x, y, z, out.data());
+    case 4: return sh_eval_order<4>(order, x, y, z, out.data());
+    default: return sh_eval_order<-1>(order, x, y, z, out.data());
   }
 }
 
