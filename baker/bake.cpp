@@ -259,7 +259,7 @@ class BakeRun {
 
   /// Counts summed over the ranks: collective.
   BatchCounts summed(const BatchCounts& c) {
-    std::vector<uint64_t> n{c.paths, c.nodes, c.path_rays, c.shadow_rays, c.gather_rays, c.roulette_skipped};
+    std::vector<uint64_t> n{c.paths, c.nodes, c.path_rays, c.shadow_rays, c.gather_rays, c.roulette_skipped, c.unlit_skipped};
     std::vector<double> x{c.connected_c0, c.compensated_c0};
     CollectiveTimer timer(*this);
     coll_.sum(n);
@@ -267,6 +267,7 @@ class BakeRun {
     BatchCounts out;
     out.paths = n[0], out.nodes = n[1], out.path_rays = n[2], out.shadow_rays = n[3], out.gather_rays = n[4];
     out.roulette_skipped = n[5];
+    out.unlit_skipped = n[6];
     out.connected_c0 = x[0], out.compensated_c0 = x[1];
     return out;
   }

@@ -16,6 +16,8 @@ struct BatchCounts {
   uint64_t nodes = 0, path_rays = 0, shadow_rays = 0, gather_rays = 0;
   /// Connections the connection roulette skipped (each would have cost a shadow ray).
   uint64_t roulette_skipped = 0;
+  /// Connections to unlit point sides left out by their share (KernelParams::unlit_side_share).
+  uint64_t unlit_skipped = 0;
   /// What the connections and the compensation gathers added to the C_0 of all points (channels
   /// summed, per path of the batch): the compensation's share of the energy is the second over
   /// their sum. 0 for the forward estimator.
@@ -29,6 +31,7 @@ struct BatchCounts {
     shadow_rays += o.shadow_rays;
     gather_rays += o.gather_rays;
     roulette_skipped += o.roulette_skipped;
+    unlit_skipped += o.unlit_skipped;
     return *this;
   }
   uint64_t rays() const { return path_rays + shadow_rays + gather_rays; }
@@ -45,6 +48,7 @@ struct Adaptation {
   size_t boosted = 0, gathers_only = 0;
   double mean_boost = 1.0;
   size_t roulette_sides = 0;
+  size_t unlit_sides = 0;  // surface point sides that received no light in the pilot
 };
 
 /// What a pilot measured, per point side (index 2 i + side): the relative standard error (-1

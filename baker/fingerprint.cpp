@@ -63,6 +63,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--light-paths", k.sobol_light_paths ? "sobol" : "independent"},
       {"--gather-directions", k.stratified_gathers ? "sobol" : "independent"},
       {"--connection-roulette", format_double(k.connection_roulette)},
+      {"--unlit-sides", format_double(k.unlit_side_share)},
       {"--max-depth", std::to_string(p.max_depth)},
       {"--rr-threshold", format_double(p.rr_threshold)},
       {"--dering", job.dering ? "yes" : "no"},

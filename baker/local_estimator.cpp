@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "radiance_estimate.h"
 #include "sobol.h"
@@ -50,6 +51,9 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
   const uint32_t first = stride_ > 1 ? static_cast<uint32_t>(rng.uniform() * stride_) : 0;
   const double weight = double(stride_);
   const NodeConnector toward(ctx_, node);
+  // The unlit sides' coin for this node: point i's is frac(u + i phi), uniform for every i since u
+  // is (a rotated lattice: one draw per node, not one per connection).
+  const double unlit_u = side_share_.empty() ? 0.0 : rng.uniform();
   for (uint32_t i = first; i < pts_.size(); i += stride_) {
     const bool probe = pts_.is_probe(i);
     if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
@@ -76,6 +80,17 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
       g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b(i));
     }
     Vec3 value = node.beta * f * (g * weight);
+    if (!side_share_.empty()) {
+      const double q = side_share_[2 * size_t(i) + side];
+      if (q < 1) {
+        const double u = unlit_u + double(i) * 0.6180339887498949;
+        if (!(u - std::floor(u) < q)) {
+          ++counts.unlit_skipped;
+          continue;
+        }
+        value /= q;
+      }
+    }
     // Connection roulette: survive with probability c / t, weighted t / c (c < t), so that
     // E[value] is unchanged; a connection with c >= t is always traced.
     if (!roulette_.empty()) {
@@ -239,6 +254,46 @@ void LocalEstimator::set_roulette_thresholds(const std::vector<double>& received
     if (received_c0[j] > 0) roulette_[j] = static_cast<float>(kernel_.connection_roulette * received_c0[j]);
 }
 
+// Unlit sides. Every reflecting vertex has two sides, and a connection goes to the side that faces
+// the node. Where a surface is the outside of a closed solid or a wall with the void behind it, the
+// other side can receive nothing, yet every node on that side of its plane costs it a shadow ray
+// (from inside the solid: blocked at once) and its gathers trace paths inside the solid. Measured
+// (2026-12-24): 44% of the connections' shadow rays of Dabrovic Sponza lit through its roof went to
+// back sides, and 99.6% of those were blocked; 22% on the built-in box, 99.6% blocked.
+// After the first pilot round, a side is taken as unlit if
+//   - it received exactly nothing (no connection passed, no gather found light) while the point's
+//     other side received some, and
+//   - of 16 cosine-distributed directions about it (the first points of the 2D Sobol' sequence),
+//     none meets the front of a triangle (its winding's side), and none leaves the scene where the
+//     sun or a sky could light it through that opening: the inside of a closed solid, or a side
+//     facing the void.
+//     This keeps a side lit only rarely, for example the wall of a dark room seen through a door,
+//     whose view holds other walls' fronts, at its full rate.
+// Such a side then takes each connection with probability q (unlit_side_share) and weight 1 / q,
+// and its gathers at q times the rate, weighted by their expected count (Wald's identity, as for the
+// rounding of the rate below): unbiased for any q > 0 and whatever the test decides, since both
+// are fixed before the batches that are kept. A side wrongly taken as unlit costs variance, at most
+// 1 / q times what it had, never bias. The coin of point i for a node is frac(u + i phi), u one
+// uniform number per node: uniform for every i, one draw per node instead of one per connection.
+// On Sponza (200 light paths, one thread, side by side): 20.7 s to 16.8 s for the same paths,
+// with estimated errors 107% and 90%; on the box and the conference room, 5% to 10% fewer rays.
+bool LocalEstimator::sees_no_front(uint32_t i, int side) const {
+  constexpr int kRays = 16;
+  const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];
+  const Frame frame(n_side);
+  const Vec3 org = pts_.sample_position[i] + n_side * ctx_.tracer.epsilon();
+  for (int k = 0; k < kRays; ++k) {
+    const Vec3 dir = frame.to_world(sample_cosine_hemisphere(sobol_u32(uint64_t(k), 0) * 0x1p-32, sobol_u32(uint64_t(k), 1) * 0x1p-32));
+    Hit hit;
+    if (!ctx_.tracer.intersect(org, dir, 0.0, std::numeric_limits<double>::infinity(), hit)) {
+      if (ctx_.lights.has_infinite()) return false;  // the sky or the sun could light it
+      continue;
+    }
+    if (glm::dot(ctx_.scene.triangle_cross(hit.triangle), dir) < 0) return false;  // a front face
+  }
+  return true;
+}
+
 // Adaptive compensation, for probes (and vertices with boost_vertices). After each pilot
 // (bake.cpp runs two), point i's relative error e_i is compared with the median e_med over the lit
 // points of its kind (times vertex_boost_tail for vertices), and its gathers are multiplied by
@@ -265,12 +320,39 @@ void LocalEstimator::set_roulette_thresholds(const std::vector<double>& received
 // and the vertices' relative MSE rose from 1.6e-3 to 1.8e-3).
 // Unbiased for any m_i: the allocation is fixed before the batches that are kept (bake.cpp throws
 // the pilots' estimates away).
+void LocalEstimator::set_side_shares(std::vector<float> shares) {
+  if (shares.size() != 2 * pts_.size()) throw std::invalid_argument("set_side_shares: one share per point side (2 per point) expected");
+  for (float q : shares)
+    if (!(q > 0 && q <= 1)) throw std::invalid_argument("set_side_shares: every share must be in (0, 1]");
+  unlit_decided_ = true;
+  unlit_sides_ = size_t(std::count_if(shares.begin(), shares.end(), [](float q) { return q < 1; }));
+  side_share_ = std::move(shares);
+  if (unlit_sides_ == 0) side_share_.clear();
+}
+
 Adaptation LocalEstimator::adapt(const PilotSummary& pilot) {
   Adaptation a;
   if (kernel_.connection_roulette > 0) {
     set_roulette_thresholds(pilot.received_c0);
     for (float t : roulette_) a.roulette_sides += t > 0;
   }
+  if (kernel_.unlit_side_share < 1 && !unlit_decided_) {
+    // Decided after the first pilot round only, so that a second round (the probes') runs under it.
+    unlit_decided_ = true;
+    side_share_.assign(2 * pts_.size(), 1.0f);
+    for (uint32_t i = 0; i < pts_.surface_count && 2 * size_t(i) + 1 < pilot.received_c0.size(); ++i) {
+      if (pts_.sides[i] != 2) continue;
+      const double front = pilot.received_c0[2 * size_t(i)], back = pilot.received_c0[2 * size_t(i) + 1];
+      // The dark side of a lit point that sees no surface's front (above).
+      for (int side = 0; side < 2; ++side)
+        if ((side == 0 ? front : back) == 0 && (side == 0 ? back : front) > 0 && sees_no_front(i, side)) {
+          side_share_[2 * size_t(i) + side] = static_cast<float>(kernel_.unlit_side_share);
+          ++unlit_sides_;
+        }
+    }
+    if (unlit_sides_ == 0) side_share_.clear();
+  }
+  a.unlit_sides = unlit_sides_;
   if (!boosts_gathers()) return a;
   const size_t n = pts_.size();
   std::vector<float> boost(n, 1.0f);
@@ -352,6 +434,15 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
       if (frac > 0 && rng.uniform() < frac) ++gathers;
       const double scale = double(paths) / expected;
       for (int side = 0; side < pts_.sides[i]; ++side) {
+        // An unlit side's gathers: expected count times its share, the weight divided by it.
+        int side_gathers = gathers;
+        double side_scale = scale;
+        if (const double q = side_share(i, side); q < 1) {
+          const double e = expected * q;
+          side_gathers = static_cast<int>(std::floor(e));
+          if (rng.uniform() < e - side_gathers) ++side_gathers;
+          side_scale = double(paths) / e;
+        }
         // The directions of a side's gathers in this batch: the first points of the 2D Sobol'
         // sequence (dimensions 0 and 1, a (0, 2)-sequence), each XORed with one random shift per
         // batch and side (a digital shift: every shifted point is uniform, so each gather is
@@ -364,13 +455,13 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
         // within noise (docs/bench-variance-parts.md). --gather-directions independent turns it off.
         uint32_t shift[2] = {0, 0};
         if (kernel_.stratified_gathers) shift[0] = rng.next_u32(), shift[1] = rng.next_u32();
-        for (int g = 0; g < gathers; ++g) {
+        for (int g = 0; g < side_gathers; ++g) {
           if (!kernel_.stratified_gathers) {
-            gather(i, side, rng, scale, accum, sh, counts);
+            gather(i, side, rng, side_scale, accum, sh, counts);
             continue;
           }
           const double ud[2] = {double(sobol_u32(uint64_t(g), 0) ^ shift[0]) * 0x1p-32, double(sobol_u32(uint64_t(g), 1) ^ shift[1]) * 0x1p-32};
-          gather(i, side, rng, scale, accum, sh, counts, ud);
+          gather(i, side, rng, side_scale, accum, sh, counts, ud);
         }
       }
     }

@@ -76,6 +76,11 @@ struct KernelParams {
   /// that point side received per path is traced with probability c / t and weighted t / c
   /// (unbiased; local_estimator.cpp). The shadow rays go where the light is. 0 turns it off.
   double connection_roulette = 0;
+  /// Unlit sides: after a pilot, a surface point side that received no light while its other side
+  /// did, and that sees no surface's front (a face's side inside a closed solid, the back of a wall
+  /// that faces the void), takes each connection and each gather with this probability, weighted
+  /// by its inverse (unbiased; local_estimator.cpp). 1 turns it off.
+  double unlit_side_share = 1.0 / 16;
 
   /// The clamp radii in scene units, for a scene of this diagonal.
   double clamp_radius(double diagonal) const { return clamp_fraction * diagonal; }
@@ -97,7 +102,9 @@ class LocalEstimator final : public Estimator {
   Adaptation adapt(const PilotSummary& pilot) override;
   /// Two rounds for the adaptive probes (the second corrects the first's noise), one for the
   /// connection roulette alone.
-  int pilot_rounds() const override { return boosts_gathers() ? 2 : kernel_.connection_roulette > 0 ? 1 : 0; }
+  int pilot_rounds() const override {
+    return boosts_gathers() ? 2 : kernel_.connection_roulette > 0 || (kernel_.unlit_side_share < 1 && pts_.surface_count > 0) ? 1 : 0;
+  }
   /// Whether adapt() spends gathers unevenly: on the probes, and on the vertices too with
   /// KernelParams::boost_vertices.
   bool boosts_gathers() const {
@@ -110,6 +117,14 @@ class LocalEstimator final : public Estimator {
   /// From this boost on a point's connections are dropped (its clamp radius becomes infinite).
   static constexpr double kForwardBoost = 4.0;
 
+  /// The share of point i's side's connections and gathers that are traced (1 but for unlit sides,
+  /// KernelParams::unlit_side_share), and how many sides have a share below 1.
+  double side_share(uint32_t i, int side) const { return side_share_.empty() ? 1.0 : side_share_[2 * size_t(i) + side]; }
+  size_t unlit_sides() const { return unlit_sides_; }
+  /// Fixes every point side's share (index 2 i + side, each in (0, 1]) in place of adapt()'s
+  /// choice of unlit sides: for tests of the weights on sides that are lit.
+  void set_side_shares(std::vector<float> shares);
+
   /// m of KernelParams::connected_nodes_per_path, from a pilot of light paths.
   uint32_t connection_stride() const { return stride_; }
   double mean_nodes_per_path() const { return mean_nodes_; }
@@ -121,6 +136,7 @@ class LocalEstimator final : public Estimator {
     Vec3 value;  // beta f G (clamped), RGB
     Vec3 w;      // unit, from the point toward the node
   };
+  bool sees_no_front(uint32_t point, int side) const;  // only the backs of surfaces, or nothing, in 16 directions
   void connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
                std::vector<double>& sh_scratch, BatchCounts& counts) const;
   void flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
@@ -136,6 +152,9 @@ class LocalEstimator final : public Estimator {
   uint32_t stride_ = 1;
   double mean_nodes_ = 0;
   std::vector<float> boost_;        // per point; empty: 1 everywhere
+  bool unlit_decided_ = false;
+  size_t unlit_sides_ = 0;
+  std::vector<float> side_share_;   // per point side (2 i + side): the share of its connections and gathers traced; empty: 1
   std::vector<float> roulette_;     // connection roulette threshold t per point side (2 i + side); empty or 0: off
   std::vector<Vec3> band0_weight_;  // per point: C_0 added per unit of a connection's value, per channel (with the roulette only)
   void set_roulette_thresholds(const std::vector<double>& received_c0);

@@ -224,6 +224,12 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
                  "per path is traced with probability value/threshold and weighted up (unbiased; 0: off)")
       ->check(cli::non_negative())
       ->capture_default_str();
+  app.add_option("--unlit-sides", o.job.params.kernel.unlit_side_share,
+                 "After a pilot, a surface point side that received no light while its other side did, and that sees no surface's "
+                 "front (the inside of a closed solid, or the void), takes this share of its connections and gathers, weighted up "
+                 "(unbiased; 1: all)")
+      ->check(cli::between(1.0 / 1024, 1))
+      ->capture_default_str();
   app.add_option("--batch-paths", o.job.params.batch_paths,
                  "Light paths per batch (0: about 1/64 of the budget; the error estimate needs 16 batches or more)")
       ->check(cli::non_negative())

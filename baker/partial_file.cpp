@@ -27,6 +27,7 @@ nlohmann::json counts_json(const BatchCounts& c) {
   return {{"paths", c.paths},          {"nodes", c.nodes},
           {"path_rays", c.path_rays},  {"shadow_rays", c.shadow_rays},
           {"gather_rays", c.gather_rays}, {"roulette_skipped", c.roulette_skipped},
+          {"unlit_skipped", c.unlit_skipped},
           {"connected_c0", c.connected_c0}, {"compensated_c0", c.compensated_c0}};
 }
 
@@ -38,6 +39,7 @@ BatchCounts counts_from(const nlohmann::json& j) {
   c.shadow_rays = j.at("shadow_rays");
   c.gather_rays = j.at("gather_rays");
   c.roulette_skipped = j.at("roulette_skipped");
+  c.unlit_skipped = j.value("unlit_skipped", uint64_t(0));  // absent from the files of before 2026-12-24
   c.connected_c0 = j.at("connected_c0");
   c.compensated_c0 = j.at("compensated_c0");
   return c;

@@ -37,11 +37,13 @@ nlohmann::json pilot_json(const BakeStats& st) {
           {"gathers_only_points", st.adaptation.gathers_only},
           {"mean_gather_boost", st.adaptation.mean_boost},
           {"roulette_sides", st.adaptation.roulette_sides},
+          {"unlit_sides", st.adaptation.unlit_sides},
           {"definition",
            "a pilot of light paths, thrown away, measures each point side's error and received light; with "
            "--connection-roulette, each lit side's roulette threshold is kappa times its received C_0 per path; with "
            "--max-gather-boost, probes above the median error get up to that many times the gathers, and the worst are "
-           "estimated by their gathers alone"}};
+           "estimated by their gathers alone; with --unlit-sides, a surface point side that received nothing while its "
+           "other side was lit, and that sees no surface's front, takes that share of its connections and gathers"}};
 }
 
 nlohmann::json truth_json(const TrueError& t, double seconds) {
@@ -160,6 +162,8 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["path_rays"] = st.counts.path_rays;
   r["connection_roulette"] = job.params.estimator == EstimatorKind::Local ? job.params.kernel.connection_roulette : 0.0;
   r["roulette_skipped"] = st.counts.roulette_skipped;
+  r["unlit_side_share"] = job.params.estimator == EstimatorKind::Local ? job.params.kernel.unlit_side_share : 1.0;
+  r["unlit_skipped"] = st.counts.unlit_skipped;
   r["gather_rays"] = st.counts.gather_rays;
   r["rays_per_second"] = rays / st.seconds;
   r["clamp_radius"] = st.clamp_radius;

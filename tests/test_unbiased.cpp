@@ -1,7 +1,8 @@
 // The local estimator's variance levers keep it unbiased: randomized quasi-Monte Carlo light paths
 // (Owen-scrambled Sobol', KernelParams::sobol_light_paths), stratified gather directions
 // (KernelParams::stratified_gathers) and the connection roulette (KernelParams::connection_roulette),
-// each alone and together, against exact answers. (The furnace's field is the same in every
+// each alone and together, against exact answers; and the unlit sides' share of connections and
+// gathers (KernelParams::unlit_side_share), whose weights are tested on sides that are lit. (The furnace's field is the same in every
 // direction, so it checks the gathers' weights; their directions' distribution is checked against
 // direction-dependent closed forms by Probes.LoneEmitterMatchesQuadrature and
 // Lights.ProbeOverAGroundUnderASkyMatchesItsClosedForm, which run with the defaults.)
@@ -13,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "bake.h"
+#include "local_estimator.h"
 #include "test_util.h"
 
 namespace shbake {
@@ -125,6 +128,97 @@ TEST(Unbiased, SobolAndConnectionRouletteInAFurnace) {
                 lever.name, p.t.size(), worst, t_points, 100 * m, 100 * se, std::abs(t), t_global,
                 static_cast<unsigned long long>(skipped));
   }
+}
+
+// The unlit sides' weights (LocalEstimator, KernelParams::unlit_side_share): a side given a share q
+// takes each connection with probability q, weighted 1 / q, and its gathers at q times the rate.
+// Tested where it would show: every side of every vertex of the furnace given q = 1/4, the lit
+// inner sides included (set_side_shares, in place of the pilot's choice, which only ever thins
+// sides that receive nothing). The mean C_0 of kBakes independent bakes must match the exact
+// answer as in the test above.
+TEST(Unbiased, UnlitSideSharesKeepTheMeanOnLitSides) {
+  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - 0.5);
+  BakeParams params;
+  params.order = 1;
+  params.paths = 1;
+  test::BakeSpec spec;
+  spec.max_edge = 0.25;
+  const test::BakedScene scene = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-050.obj", spec, params);
+  const SamplePoints& pts = *scene.points;
+  std::vector<std::vector<double>> c0;
+  std::vector<double> global;
+  uint64_t skipped = 0;
+  for (int k = 0; k < kBakes; ++k) {
+    params.paths = 640;
+    params.seed = 3000 + uint64_t(k);
+    LocalEstimator estimator(*scene.ctx, pts, params.kernel);
+    estimator.set_side_shares(std::vector<float>(2 * pts.size(), 0.25f));
+    const BakeResult r = bake(*scene.ctx, pts, estimator, params, {});
+    ASSERT_EQ(estimator.unlit_sides(), 2 * pts.size()) << "the pilot must not undo the shares given";
+    skipped += r.stats.counts.unlit_skipped;
+    std::vector<double> v(pts.size());
+    double dev = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      v[i] = r.mean[pts.slot(i, 0, 0, 0)];
+      dev += v[i] / exact_c0 - 1.0;
+    }
+    c0.push_back(std::move(v));
+    global.push_back(dev / double(pts.size()));
+  }
+  EXPECT_GT(skipped, 0u) << "no connection was left out: the test would not see a wrong weight";
+  const Pooled p = pool(c0, std::vector<double>(c0[0].size(), exact_c0));
+  const double t_points = test::student_bound(test::sidak_z(kFamilyAlpha, p.t.size()), kBakes - 1);
+  double worst = 0;
+  for (size_t i = 0; i < p.t.size(); ++i) {
+    worst = std::max(worst, std::abs(p.t[i]));
+    EXPECT_LT(std::abs(p.t[i]), t_points) << "point " << i << ": mean C_0 " << p.mean[i] << ", exact " << exact_c0;
+  }
+  std::vector<std::vector<double>> per_bake;
+  for (double d : global) per_bake.push_back({d});
+  const Pooled g = pool(per_bake, {0.0});
+  const double t_global = test::student_bound(test::sidak_z(kFamilyAlpha, 1), kBakes - 1);
+  EXPECT_LT(std::abs(g.t[0]), t_global) << "mean relative deviation over all points " << g.mean[0] << " +- " << g.se[0];
+  std::printf("  every side at 1/4: worst |t| over %zu points %.2f (bound %.2f); mean deviation %+.4f%% +- %.4f%% (|t| %.2f, bound %.2f); "
+              "%llu connections left out\n",
+              p.t.size(), worst, t_points, 100 * g.mean[0], 100 * g.se[0], std::abs(g.t[0]), t_global, static_cast<unsigned long long>(skipped));
+}
+
+// The pilot's choice of unlit sides (LocalEstimator::adapt): on the built-in Cornell box, the sides
+// it thins are sides that receive nothing. Every side it takes as unlit must have received exactly
+// nothing in a bake of 2,000 paths with the share off; and it must find some (the walls' outer
+// sides face the void), or the share would never act.
+TEST(Unbiased, PilotTakesAsUnlitOnlySidesThatReceiveNothing) {
+  BakeParams params;
+  params.order = 1;
+  params.paths = 2000;
+  params.seed = 7;
+  params.kernel.unlit_side_share = 1;
+  test::BakeSpec spec;
+  spec.max_edge = 80;
+  const test::BakedScene full = test::bake_file(test::source_dir() + "/scenes/cornell-box/cornell-box.obj", spec, params);
+  const SamplePoints& pts = *full.points;
+  params.paths = 256;
+  params.kernel.unlit_side_share = 1.0 / 16;
+  LocalEstimator estimator(*full.ctx, pts, params.kernel);
+  const BakeResult r = bake(*full.ctx, pts, estimator, params, {});
+  size_t unlit = 0, outer = 0;
+  for (uint32_t i = 0; i < pts.surface_count; ++i)
+    for (int side = 0; side < pts.sides[i]; ++side) {
+      if (estimator.side_share(i, side) == 1) continue;
+      ++unlit;
+      EXPECT_DOUBLE_EQ(estimator.side_share(i, side), 1.0 / 16);
+      double received = 0;
+      for (int c = 0; c < 3; ++c) received += std::abs(full.result.mean[pts.slot(i, side, 0, c)] - full.result.emission[pts.slot(i, side, 0, c)]);
+      EXPECT_EQ(received, 0.0) << "vertex " << i << " side " << side << " at (" << pts.sample_position[i].x << ", "
+                               << pts.sample_position[i].y << ", " << pts.sample_position[i].z << ") was taken as unlit";
+      // The box is 556 x 548.8 x 559.2: an outer side faces away from its centre.
+      const Vec3 n_side = side == 0 ? pts.normal[i] : -pts.normal[i];
+      outer += glm::dot(n_side, Vec3(278, 274.4, 279.6) - pts.sample_position[i]) < 0;
+    }
+  EXPECT_GT(unlit, pts.surface_count / 4) << "too few unlit sides found";
+  EXPECT_EQ(r.stats.adaptation.unlit_sides, unlit);
+  EXPECT_GT(r.stats.counts.unlit_skipped + r.stats.counts.gather_rays, 0u);
+  std::printf("  %zu of %zu vertex sides taken as unlit, %zu of them facing away from the box's centre\n", unlit, 2 * size_t(pts.surface_count), outer);
 }
 
 }  // namespace shbake
