@@ -88,41 +88,8 @@ estimators() {
         $PY -c "import json,sys; r=json.load(open(sys.argv[1])); print(f\"| {sys.argv[2]} ({sys.argv[3]} s) | {r['estimator']} | {r['paths']:,} | {r['seconds']:.0f} | {r['shadow_rays']:.3g} | {r['gather_rays']:.3g} | {r['rays_per_second']:.3g} | {r.get('light_paths','')} | {r.get('connection_roulette',0)} | {r['clamp_radius']:.3g} |\")" "$f" "$name" "$b"
       done
     done
-    cat <<'TEXT'
-
-### What the bake chose, and why
-
-Every scene ran with the defaults, with no per-scene setting:
-
-- light paths: emission and first bounce from an Owen-scrambled Sobol' set, one scramble per batch
-  (`--light-paths sobol`): it halves the vertices' relative MSE on the built-in box against plain
-  pseudo-random paths at equal time (30 s: 6.7e-4 against 1.53e-3 over the front vertices);
-- probes: the adaptive allocation of gathers after two pilots, with Neyman's rule (a probe e times
-  the median error gets e times the gathers, up to 64; docs/ERROR.md);
-- kernel clamp 20% of the diagonal with Kollig-Keller gathers at 0.25 per point and path, their
-  count randomly rounded per batch, their directions stratified (a digitally shifted 2D Sobol'
-  sequence per point side and batch; since 2026-12-24: the box's probes' relative MSE 1.33x lower
-  at equal paths, docs/bench-variance-parts.md);
-- connection roulette off: at kappa 1 it skipped 44% of the shadow rays on the built-in box for 19%
-  more paths and no lower error (the gathers and the connection loop stay); kappa 4 was worse.
-
-The vertices' ratio is held down by a heavy tail: on the built-in box the worst 1% of vertices
-carry about half of their relative MSE, nearly all of them in the 0.5 mm gap between the light
-and the ceiling (docs/STABILITY.md, section 8; `scripts/point_errors.py REF.ply BAKE.ply` lists
-them). At the median vertex the local estimate's relative error is 0.72% against forward's 1.16%
-(the 120 s pair above, `scripts/point_errors.py`), 2.6 times lower in MSE.
-
-### Not measured here
-
-- Sponza above is lit through its roof (`bench/lit_scenes.sh`) and baked as loaded at `--voxel 2`
-  (`SPONZA_POINTS="--voxel 2"`: 63,658 vertices, 762 probes; its reference, 600 s on two cores,
-  12,528 paths, estimated error 22%). Neither estimator is near converged there in 120 s (relative
-  errors of 80% and more): the vertices are even (1.07), the probes 2.5x to 3.8x. At the issue's
-  `--max-edge 0.5 --voxel 1` it has 314,696 points, and 32 light paths take 34 s on one thread
-  (21 s without the pilots), so a reference of useful precision needs hours; the conference room
-  (312k vertices) is as slow. The cost per path (the connection loop over every point per node,
-  and the gathers) is the lever there (issue 11).
-TEXT
+    echo
+    cat "$OUT/estimators-notes.md" 2>/dev/null || true
     echo
     echo "Error against time, per scene (vertices blue, probes orange; local solid, forward faded):"
     echo
