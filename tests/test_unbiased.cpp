@@ -63,6 +63,30 @@ Pooled pool(const std::vector<std::vector<double>>& values, const std::vector<do
   return p;
 }
 
+/// The checks both tests make of kBakes bakes' C_0 per point (`c0`, bake-major) and of each bake's
+/// mean relative deviation over the points (`global`): every point's mean within the Sidak-corrected
+/// t bound of `exact`, and the deviations' mean within the t bound of a single test. Prints one line
+/// that starts with `label` and ends with `tail`.
+void expect_means_match(const std::vector<std::vector<double>>& c0, const std::vector<double>& global, double exact,
+                        const std::string& label, const std::string& tail) {
+  const Pooled p = pool(c0, std::vector<double>(c0[0].size(), exact));
+  const double t_points = test::student_bound(test::sidak_z(kFamilyAlpha, p.t.size()), kBakes - 1);
+  double worst = 0;
+  for (size_t i = 0; i < p.t.size(); ++i) {
+    worst = std::max(worst, std::abs(p.t[i]));
+    EXPECT_LT(std::abs(p.t[i]), t_points) << "point " << i << ": mean C_0 " << p.mean[i] << ", exact " << exact;
+  }
+  // The bakes' mean deviations, one entry per bake, through the same t statistic.
+  std::vector<std::vector<double>> per_bake;
+  for (double d : global) per_bake.push_back({d});
+  const Pooled g = pool(per_bake, {0.0});
+  const double m = g.mean[0], se = g.se[0], t = g.t[0];
+  const double t_global = test::student_bound(test::sidak_z(kFamilyAlpha, 1), kBakes - 1);
+  EXPECT_LT(std::abs(t), t_global) << "mean relative deviation over all points " << m << " +- " << se;
+  std::printf("  %s: worst |t| over %zu points %.2f (bound %.2f); mean deviation %+.4f%% +- %.4f%% (|t| %.2f, bound %.2f); %s\n",
+              label.c_str(), p.t.size(), worst, t_points, 100 * m, 100 * se, std::abs(t), t_global, tail.c_str());
+}
+
 }  // namespace
 
 // The furnace of albedo 0.5 (every wall emits Le = 1: C_0 = 2 sqrt(pi) / (1 - rho) everywhere, for
@@ -109,24 +133,7 @@ TEST(Unbiased, SobolAndConnectionRouletteInAFurnace) {
       EXPECT_GT(roulette_sides, 0u);
       EXPECT_GT(skipped, 0u) << "the roulette never acted: the test would not see a wrong weight";
     }
-    const Pooled p = pool(c0, std::vector<double>(c0[0].size(), exact_c0));
-    const double t_points = test::student_bound(test::sidak_z(kFamilyAlpha, p.t.size()), kBakes - 1);
-    double worst = 0;
-    for (size_t i = 0; i < p.t.size(); ++i) {
-      worst = std::max(worst, std::abs(p.t[i]));
-      EXPECT_LT(std::abs(p.t[i]), t_points) << "point " << i << ": mean C_0 " << p.mean[i] << ", exact " << exact_c0;
-    }
-    // The bakes' mean deviations, one entry per bake, through the same t statistic.
-    std::vector<std::vector<double>> per_bake;
-    for (double d : global) per_bake.push_back({d});
-    const Pooled g = pool(per_bake, {0.0});
-    const double m = g.mean[0], se = g.se[0], t = g.t[0];
-    const double t_global = test::student_bound(test::sidak_z(kFamilyAlpha, 1), kBakes - 1);
-    EXPECT_LT(std::abs(t), t_global) << "mean relative deviation over all points " << m << " +- " << se;
-    std::printf("  %s: worst |t| over %zu points %.2f (bound %.2f); mean deviation %+.4f%% +- %.4f%% (|t| %.2f, bound %.2f); "
-                "%llu connections rouletted away\n",
-                lever.name, p.t.size(), worst, t_points, 100 * m, 100 * se, std::abs(t), t_global,
-                static_cast<unsigned long long>(skipped));
+    expect_means_match(c0, global, exact_c0, lever.name, std::to_string(skipped) + " connections rouletted away");
   }
 }
 
@@ -166,21 +173,7 @@ TEST(Unbiased, UnlitSideSharesKeepTheMeanOnLitSides) {
     global.push_back(dev / double(pts.size()));
   }
   EXPECT_GT(skipped, 0u) << "no connection was left out: the test would not see a wrong weight";
-  const Pooled p = pool(c0, std::vector<double>(c0[0].size(), exact_c0));
-  const double t_points = test::student_bound(test::sidak_z(kFamilyAlpha, p.t.size()), kBakes - 1);
-  double worst = 0;
-  for (size_t i = 0; i < p.t.size(); ++i) {
-    worst = std::max(worst, std::abs(p.t[i]));
-    EXPECT_LT(std::abs(p.t[i]), t_points) << "point " << i << ": mean C_0 " << p.mean[i] << ", exact " << exact_c0;
-  }
-  std::vector<std::vector<double>> per_bake;
-  for (double d : global) per_bake.push_back({d});
-  const Pooled g = pool(per_bake, {0.0});
-  const double t_global = test::student_bound(test::sidak_z(kFamilyAlpha, 1), kBakes - 1);
-  EXPECT_LT(std::abs(g.t[0]), t_global) << "mean relative deviation over all points " << g.mean[0] << " +- " << g.se[0];
-  std::printf("  every side at 1/4: worst |t| over %zu points %.2f (bound %.2f); mean deviation %+.4f%% +- %.4f%% (|t| %.2f, bound %.2f); "
-              "%llu connections left out\n",
-              p.t.size(), worst, t_points, 100 * g.mean[0], 100 * g.se[0], std::abs(g.t[0]), t_global, static_cast<unsigned long long>(skipped));
+  expect_means_match(c0, global, exact_c0, "every side at 1/4", std::to_string(skipped) + " connections left out");
 }
 
 // The pilot's choice of unlit sides (LocalEstimator::adapt): on the built-in Cornell box, the sides
