@@ -277,6 +277,12 @@ void LocalEstimator::set_roulette_thresholds(const std::vector<double>& received
 // uniform number per node: uniform for every i, one draw per node instead of one per connection.
 // On Sponza (200 light paths, one thread, side by side): 20.7 s to 16.8 s for the same paths,
 // with estimated errors 107% and 90%; on the box and the conference room, 5% to 10% fewer rays.
+// Off by default: the rule is not safe yet. Sponza lit through its roof (as loaded, --voxel 2,
+// 60 s, one thread, against a 600 s reference over all 81,904 lit vertex sides): relative MSE
+// 0.98 with every side (438 paths), 5.7 at 1/16 (624 paths). The pilot (32 paths there) finds
+// nothing on many back sides that do receive light now and then, and the winding Sponza's model
+// has does not tell the sides apart; each rare hit then weighs 16. The front sides alone gained
+// (pairs of 60 s bakes: 4.96e-2 to 3.49e-2), which is how it was first judged.
 bool LocalEstimator::sees_no_front(uint32_t i, int side) const {
   constexpr int kRays = 16;
   const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];

@@ -79,8 +79,10 @@ struct KernelParams {
   /// Unlit sides: after a pilot, a surface point side that received no light while its other side
   /// did, and that sees no surface's front (a face's side inside a closed solid, the back of a wall
   /// that faces the void), takes each connection and each gather with this probability, weighted
-  /// by its inverse (unbiased; local_estimator.cpp). 1 turns it off.
-  double unlit_side_share = 1.0 / 16;
+  /// by its inverse (unbiased; local_estimator.cpp). 1 (the default) turns it off: at 1/16 the
+  /// sides it takes for unlit on Sponza do receive light, rarely, and their 16-fold hits raised
+  /// the vertices' true relative MSE over all lit sides 5.8x at 60 s (local_estimator.cpp).
+  double unlit_side_share = 1;
 
   /// The clamp radii in scene units, for a scene of this diagonal.
   double clamp_radius(double diagonal) const { return clamp_fraction * diagonal; }

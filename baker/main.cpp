@@ -227,7 +227,7 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
   app.add_option("--unlit-sides", o.job.params.kernel.unlit_side_share,
                  "After a pilot, a surface point side that received no light while its other side did, and that sees no surface's "
                  "front (the inside of a closed solid, or the void), takes this share of its connections and gathers, weighted up "
-                 "(unbiased; 1: all)")
+                 "(unbiased; 1: all, the default; docs/PERFORMANCE.md says why it is off)")
       ->check(cli::between(1.0 / 1024, 1))
       ->capture_default_str();
   app.add_option("--batch-paths", o.job.params.batch_paths,
