@@ -24,6 +24,14 @@ namespace shbake {
 
 namespace {
 constexpr size_t kRayChunk = 512;
+
+/// floor(e), plus one with probability frac(e): a count whose mean is e (no draw when e is whole).
+int random_count(double e, Pcg32& rng) {
+  int n = static_cast<int>(std::floor(e));
+  const double frac = e - n;
+  if (frac > 0 && rng.uniform() < frac) ++n;
+  return n;
+}
 }  // namespace
 
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
@@ -300,6 +308,16 @@ bool LocalEstimator::sees_no_front(uint32_t i, int side) const {
   return true;
 }
 
+void LocalEstimator::set_side_shares(std::vector<float> shares) {
+  if (shares.size() != 2 * pts_.size()) throw std::invalid_argument("set_side_shares: one share per point side (2 per point) expected");
+  for (float q : shares)
+    if (!(q > 0 && q <= 1)) throw std::invalid_argument("set_side_shares: every share must be in (0, 1]");
+  unlit_decided_ = true;
+  unlit_sides_ = size_t(std::count_if(shares.begin(), shares.end(), [](float q) { return q < 1; }));
+  side_share_ = std::move(shares);
+  if (unlit_sides_ == 0) side_share_.clear();
+}
+
 // Adaptive compensation, for probes (and vertices with boost_vertices). After each pilot
 // (bake.cpp runs two), point i's relative error e_i is compared with the median e_med over the lit
 // points of its kind (times vertex_boost_tail for vertices), and its gathers are multiplied by
@@ -326,16 +344,6 @@ bool LocalEstimator::sees_no_front(uint32_t i, int side) const {
 // and the vertices' relative MSE rose from 1.6e-3 to 1.8e-3).
 // Unbiased for any m_i: the allocation is fixed before the batches that are kept (bake.cpp throws
 // the pilots' estimates away).
-void LocalEstimator::set_side_shares(std::vector<float> shares) {
-  if (shares.size() != 2 * pts_.size()) throw std::invalid_argument("set_side_shares: one share per point side (2 per point) expected");
-  for (float q : shares)
-    if (!(q > 0 && q <= 1)) throw std::invalid_argument("set_side_shares: every share must be in (0, 1]");
-  unlit_decided_ = true;
-  unlit_sides_ = size_t(std::count_if(shares.begin(), shares.end(), [](float q) { return q < 1; }));
-  side_share_ = std::move(shares);
-  if (unlit_sides_ == 0) side_share_.clear();
-}
-
 Adaptation LocalEstimator::adapt(const PilotSummary& pilot) {
   Adaptation a;
   if (kernel_.connection_roulette > 0) {
@@ -348,10 +356,10 @@ Adaptation LocalEstimator::adapt(const PilotSummary& pilot) {
     side_share_.assign(2 * pts_.size(), 1.0f);
     for (uint32_t i = 0; i < pts_.surface_count && 2 * size_t(i) + 1 < pilot.received_c0.size(); ++i) {
       if (pts_.sides[i] != 2) continue;
-      const double front = pilot.received_c0[2 * size_t(i)], back = pilot.received_c0[2 * size_t(i) + 1];
+      const double* received = &pilot.received_c0[2 * size_t(i)];
       // The dark side of a lit point that sees no surface's front (above).
       for (int side = 0; side < 2; ++side)
-        if ((side == 0 ? front : back) == 0 && (side == 0 ? back : front) > 0 && sees_no_front(i, side)) {
+        if (received[side] == 0 && received[1 - side] > 0 && sees_no_front(i, side)) {
           side_share_[2 * size_t(i) + side] = static_cast<float>(kernel_.unlit_side_share);
           ++unlit_sides_;
         }
@@ -435,19 +443,15 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
       // Sponza at --max-edge 0.5, 0.7 paths/s, spent 80% of its rays in gathers).
       double expected = kernel_.gathers_per_path * gather_boost(i) * paths;
       if (!(expected > 0)) expected = 1;
-      int gathers = static_cast<int>(std::floor(expected));
-      const double frac = expected - gathers;
-      if (frac > 0 && rng.uniform() < frac) ++gathers;
+      const int gathers = random_count(expected, rng);
       const double scale = double(paths) / expected;
       for (int side = 0; side < pts_.sides[i]; ++side) {
         // An unlit side's gathers: expected count times its share, the weight divided by it.
         int side_gathers = gathers;
         double side_scale = scale;
         if (const double q = side_share(i, side); q < 1) {
-          const double e = expected * q;
-          side_gathers = static_cast<int>(std::floor(e));
-          if (rng.uniform() < e - side_gathers) ++side_gathers;
-          side_scale = double(paths) / e;
+          side_gathers = random_count(expected * q, rng);
+          side_scale = double(paths) / (expected * q);
         }
         // The directions of a side's gathers in this batch: the first points of the 2D Sobol'
         // sequence (dimensions 0 and 1, a (0, 2)-sequence), each XORed with one random shift per
