@@ -47,19 +47,23 @@ constexpr double kMinSignalShare = 1e-2;
 /// eps (DESIGN.md's regulariser of the relative MSE) is kErrorFloor^2 times the median S over lit
 /// sides: a side darker than 1% of the median is judged against that 1%, so a faint leak of light
 /// into a closed solid does not read as a 100% error.
-std::vector<double> point_side_errors(const ExactStatistics& s, const std::vector<double>& emission, const SamplePoints& points) {
+///
+/// `counts`: the batches each point took part in (empty: all of them; BakeParams::point_target_error).
+std::vector<double> point_side_errors(const ExactStatistics& s, const std::vector<double>& emission, const SamplePoints& points,
+                                      const std::vector<uint64_t>& counts = {}) {
   std::vector<double> out(points.size() * 2, -1.0), val2(points.size() * 2, 0.0), err2(points.size() * 2, 0.0),
       recv2(points.size() * 2, 0.0);
   for (size_t i = 0; i < points.size(); ++i)
     for (int side = 0; side < points.sides[i]; ++side) {
+      const uint64_t n = counts.empty() ? s.count() : counts[i];
       double e2 = 0, v2 = 0, r2 = 0;
       for (uint32_t k = 0; k < points.coeff_count[i]; ++k)
         for (int c = 0; c < 3; ++c) {
           const size_t j = points.slot(i, side, k, c);
-          const double e = s.std_error(j), m = s.mean(j) + emission[j];
+          const double e = s.std_error(j, n), received = s.mean(j, n), m = received + emission[j];
           e2 += e * e;
           v2 += m * m;
-          r2 += s.mean(j) * s.mean(j);
+          r2 += received * received;
         }
       val2[2 * i + side] = std::max(v2 - e2, kMinSignalShare * v2);
       err2[2 * i + side] = e2;
@@ -164,7 +168,9 @@ class BakeRun {
       st.clamp_radius = params_.kernel.clamp_radius(ctx_.scene.bounds.diagonal());
       st.probe_clamp_radius = params_.kernel.probe_clamp_radius(ctx_.scene.bounds.diagonal());
     }
-    if (estimator_->adapts() && !run_pilots(batch_paths)) return interrupted();
+    if (params_.point_target_error > 0) check_point_stops();
+    if ((estimator_->adapts() || params_.point_target_error > 0) && !run_pilots(batch_paths)) return interrupted();
+    if (params_.point_target_error > 0) decide_point_stops(batch_paths);
     run_batches(batch_paths);
     if (st.interrupted) return interrupted();
     summarise(seconds_since(t0_));
@@ -341,7 +347,7 @@ class BakeRun {
   /// interrupted.
   bool run_pilots(uint32_t batch_paths) {
     constexpr uint64_t kPilotBatches = 8;
-    const int rounds = estimator_->pilot_rounds();
+    const int rounds = std::max(estimator_->pilot_rounds(), params_.point_target_error > 0 ? 1 : 0);
     const uint32_t pilot_paths = std::max<uint32_t>(1, batch_paths / 2);
     const uint64_t pilot_seed = splitmix64(params_.seed ^ 0x0D1CE5EEDULL);
     std::vector<uint64_t> ids;
@@ -363,13 +369,87 @@ class BakeRun {
         CollectiveTimer timer(*this, true);
         coll_.sum(pilot);  // every rank adapts from all the pilot's batches, alike
       }
-      result_.stats.adaptation = estimator_->adapt(pilot_summary(pilot));
+      PilotSummary summary = pilot_summary(pilot);
+      result_.stats.adaptation = estimator_->adapt(summary);
+      last_pilot_errors_ = std::move(summary.point_side_error);
+      last_pilot_paths_ = kPilotBatches * uint64_t(pilot_paths);
     }
     return true;
   }
 
+  /// BakeParams::point_target_error's conditions, or std::invalid_argument.
+  void check_point_stops() {
+    const char* what = distributed_                        ? "a bake over several processes"
+                       : params_.first_batch > 0 || params_.last_batch != ~uint64_t(0) ? "a partial (--batches)"
+                       : params_.resume                    ? "a resumed bake"
+                       : params_.checkpoint_every > 0      ? "checkpoints (--checkpoint)"
+                                                           : nullptr;
+    if (what) throw std::invalid_argument(std::string("--point-target-error does not work with ") + what + " yet");
+    if (!estimator_->set_point_stops({}))
+      throw std::invalid_argument("--point-target-error: only the local estimator stops points");
+  }
+
+  /// Converged points stop (BakeParams::point_target_error). From the last pilot round's relative
+  /// error e_p of each lit side, over P pilot paths: a side's error after n batches of B paths is
+  /// predicted as e_p sqrt(P / (n B)) (the error of a mean falls as 1 / sqrt(paths)), so it
+  /// reaches the target E after n = P / B (e_p / E)^2 batches. A point takes part in
+  /// max(kMinPointBatches, ceil(safety n)) batches for its worst lit side; a point with no lit side
+  /// in the pilot (nothing to judge it by), or whose count reaches the path budget's plan, takes
+  /// part in every batch. The counts depend on the pilot alone, which is not among the kept
+  /// batches: each point's mean is over a number of independent batches fixed beforehand, so it
+  /// stays unbiased; a side the pilot misjudges only ends with more or less error than E.
+  void decide_point_stops(uint32_t batch_paths) {
+    PointStops& ps = result_.stats.point_stops;
+    ps.target = params_.point_target_error;
+    ps.safety = params_.point_stop_safety;
+    const uint64_t planned = plan_batches(params_.paths, batch_paths);
+    stop_.assign(points_.size(), ~uint64_t(0));
+    std::vector<uint64_t> finite;
+    bool all_finite = true;
+    for (size_t i = 0; i < points_.size(); ++i) {
+      double worst = -1;
+      for (int side = 0; side < points_.sides[i]; ++side) worst = std::max(worst, last_pilot_errors_[2 * i + side]);
+      if (!(worst > 0)) {
+        all_finite = false;
+        continue;
+      }
+      const double ratio = worst / ps.target;
+      const double n = ps.safety * double(last_pilot_paths_) / double(batch_paths) * ratio * ratio;
+      const uint64_t batches = n >= 1e15 ? ~uint64_t(0) : std::max<uint64_t>(kMinPointBatches, static_cast<uint64_t>(std::ceil(n)));
+      if (planned > 0 && batches >= planned) {
+        all_finite = false;
+        continue;
+      }
+      if (batches == ~uint64_t(0)) {
+        all_finite = false;
+        continue;
+      }
+      stop_[i] = batches;
+      finite.push_back(batches);
+    }
+    ps.points = finite.size();
+    if (!finite.empty()) {
+      std::nth_element(finite.begin(), finite.begin() + finite.size() / 2, finite.end());
+      ps.median_batches = finite[finite.size() / 2];
+      ps.max_batches = *std::max_element(finite.begin(), finite.end());
+    }
+    stop_end_ = all_finite && !finite.empty() ? ps.max_batches : 0;
+    if (finite.empty()) stop_.clear();
+    estimator_->set_point_stops(stop_);
+  }
+
+  /// The batches each point took part in so far (empty when no point stops).
+  std::vector<uint64_t> point_counts(const BatchSet& done, uint64_t count) const {
+    if (stop_.empty()) return {};
+    std::vector<uint64_t> n(stop_.size(), count);
+    for (size_t i = 0; i < stop_.size(); ++i)
+      if (stop_[i] != ~uint64_t(0)) n[i] = done.count_below(stop_[i]);
+    return n;
+  }
+
   /// The state of the means now (of every rank's batches), against the reference if there is one.
-  Checkpoint checkpoint(double now, const ExactStatistics& stats, uint64_t paths, uint64_t rays, const std::vector<double>& side_errors) {
+  Checkpoint checkpoint(double now, const ExactStatistics& stats, uint64_t paths, uint64_t rays, const std::vector<double>& side_errors,
+                        const std::vector<uint64_t>& counts) {
     Checkpoint c;
     c.seconds = now;
     c.paths = paths;
@@ -377,12 +457,22 @@ class BakeRun {
     c.batches = stats.count();
     c.relative_error = relative_error(side_errors);
     if (params_.reference) {
-      for (size_t j = 0; j < slots_; ++j) current_[j] = stats.mean(j) + emission_[j];
+      means(stats, counts, current_);
       c.truth = true_error(*params_.reference, points_, current_, side_errors);
       c.has_true_error = true;
     }
     return c;
   }
+
+  /// Every slot's mean over the batches its point took part in, its emission added.
+  void means(const ExactStatistics& stats, const std::vector<uint64_t>& counts, std::vector<double>& out) const {
+    out.resize(slots_);
+    for (size_t j = 0; j < slots_; ++j) out[j] = stats.mean(j) + emission_[j];
+    for (size_t i = 0; i < counts.size(); ++i)
+      if (counts[i] != stats.count())
+        for (size_t j = points_.offset[i], e = j + slots_of(i); j < e; ++j) out[j] = stats.mean(j, counts[i]) + emission_[j];
+  }
+  size_t slots_of(size_t i) const { return size_t(points_.sides[i]) * points_.coeff_count[i] * 3; }
 
   /// Whether batch `id` is this rank's: every size()-th of the plan (all of them for one process).
   bool mine(uint64_t id) const { return distributed_ ? int(id % uint64_t(coll_.size())) == coll_.rank() : true; }
@@ -445,7 +535,8 @@ class BakeRun {
   /// one is due or the bake ends; true when the target error is reached.
   bool measure(double now, const WindowSums& sums, bool checkpoint_due, bool last) {
     const ExactStatistics* stats = &global_stats();
-    const std::vector<double> side_errors = point_side_errors(*stats, emission_, points_);
+    const std::vector<uint64_t> counts = point_counts(state_.done, stats->count());
+    const std::vector<double> side_errors = point_side_errors(*stats, emission_, points_, counts);
     loop_.rel = relative_error(side_errors);
     // The estimate of the error is itself uncertain, by about 1 / sqrt(2 (n - 1)) of its value
     // from n batches: stop once the error is below the target by that margin, so that the true
@@ -456,7 +547,7 @@ class BakeRun {
                          loop_.rel * margin <= params_.target_error;
     const bool at_checkpoint = checkpoint_due || last || reached;
     if (at_checkpoint || (params_.reference && progress_)) {
-      const Checkpoint c = checkpoint(now, *stats, sums.paths, sums.rays, side_errors);
+      const Checkpoint c = checkpoint(now, *stats, sums.paths, sums.rays, side_errors, counts);
       if (c.has_true_error) loop_.truth = c.truth.relative_error;
       if (at_checkpoint) result_.stats.history.push_back(c);
     }
@@ -482,13 +573,15 @@ class BakeRun {
   void run_batches(uint32_t batch_paths) {
     const uint64_t planned = plan_batches(params_.paths, batch_paths);
     const uint64_t plan = planned > 0 ? planned : ~0ULL;
-    const uint64_t end = params_.last_batch < plan ? params_.last_batch + 1 : plan;
+    uint64_t end = params_.last_batch < plan ? params_.last_batch + 1 : plan;
+    const bool ends_at_stops = stop_end_ > 0 && stop_end_ < end;  // every point has stopped by then
+    if (ends_at_stops) end = stop_end_;
     uint64_t next = params_.first_batch;
     loop_ = Loop{};
     loop_.next_state = params_.checkpoint_every > 0 ? seconds_since(t0_) + params_.checkpoint_every : 0;
     loop_.last_sync = seconds_since(t0_);
     BakeStats& st = result_.stats;
-    st.stopped_by = "paths";
+    st.stopped_by = ends_at_stops ? "point targets" : "paths";
     if (!more_ids(next, end) && !distributed_) return;
     while (true) {
       const std::vector<uint64_t> ids = next_ids(window_, next, end);
@@ -540,13 +633,20 @@ class BakeRun {
     state_.seconds = seconds;
     st.batches = stats.count();
     st.counts = state_.counts;
-    result_.mean.resize(slots_);
+    const std::vector<uint64_t> counts = point_counts(state_.done, stats.count());
+    means(stats, counts, result_.mean);
     result_.std_error.resize(slots_);
-    for (size_t j = 0; j < slots_; ++j) {
-      result_.mean[j] = stats.mean(j) + emission_[j];
-      result_.std_error[j] = stats.std_error(j);
+    for (size_t j = 0; j < slots_; ++j) result_.std_error[j] = stats.std_error(j);
+    for (size_t i = 0; i < counts.size(); ++i)
+      if (counts[i] != stats.count())
+        for (size_t j = points_.offset[i], e = j + slots_of(i); j < e; ++j) result_.std_error[j] = stats.std_error(j, counts[i]);
+    if (!counts.empty()) {
+      double run = 0;
+      for (uint64_t n : counts) run += double(n);
+      st.point_stops.share = stats.count() ? run / (double(stats.count()) * double(counts.size())) : 1.0;
     }
-    result_.point_side_error = point_side_errors(stats, emission_, points_);
+    result_.point_side_error = point_side_errors(stats, emission_, points_, counts);
+    result_.point_batches = counts;
     result_.emission = std::move(emission_);  // summarise is the last stage: the run needs it no more
     st.relative_error = relative_error(result_.point_side_error);
     st.vertex_error = relative_error(result_.point_side_error, 0, points_.surface_count);
@@ -587,6 +687,13 @@ class BakeRun {
   std::vector<BatchCounts> counts_;
   BakeResult result_;
   Clock::time_point t0_;
+  // Converged points stop (BakeParams::point_target_error): the last pilot round's errors and its
+  // paths, each point's first batch it takes no part in (~0: none; empty: no point stops), and
+  // the batch by which every point has stopped (0: some never stop).
+  std::vector<double> last_pilot_errors_;
+  uint64_t last_pilot_paths_ = 0;
+  std::vector<uint64_t> stop_;
+  uint64_t stop_end_ = 0;
 };
 
 int bake_threads(const BakeParams& params) { return params.threads > 0 ? params.threads : tbb::info::default_concurrency(); }

@@ -26,6 +26,15 @@ struct BakeParams {
   /// 1 / sqrt(2 (batches - 1)), is at most this (0: off), judged only after kMinBatchesForTarget
   /// batches, so that the spread of batch means is itself trustworthy.
   double target_error = 0;
+  /// Converged points stop (0: off): after a pilot (its paths not kept), each point is given the
+  /// batches that its pilot error predicts it needs for every lit side to reach this relative
+  /// error (times point_stop_safety, at least kMinPointBatches), and takes no part in the batches
+  /// after those; the time goes to the points that still need it. A point's estimate is the mean
+  /// of its own batches, unbiased since the pilot that fixed their number is not among them
+  /// (bake.cpp, docs/LEAVE-OUT.md). Local estimator, one process, no partials or checkpoints.
+  double point_target_error = 0;
+  /// The factor on each point's predicted batches, against the pilot's noise.
+  double point_stop_safety = 2;
   /// When set, the true error against it is measured at every checkpoint (not owned).
   const Reference* reference = nullptr;
   /// Checkpoints of the history are spaced by this factor in time, from the first window on.
@@ -72,6 +81,21 @@ using StateCallback = std::function<void(const BakeState&)>;
 /// 18% at 16.
 inline constexpr uint64_t kMinBatchesForTarget = 16;
 
+/// The fewest batches a stopping point is given (BakeParams::point_target_error), so that its own
+/// error estimate rests on as many batch means as the --target-error stop asks for.
+inline constexpr uint64_t kMinPointBatches = kMinBatchesForTarget;
+
+/// What the stop of converged points decided (BakeParams::point_target_error).
+struct PointStops {
+  double target = 0, safety = 0;  // 0: off
+  /// Points given a last batch before the end (the others take part in every batch), and the
+  /// median and the largest of those last batches.
+  size_t points = 0;
+  uint64_t median_batches = 0, max_batches = 0;
+  /// Of the point-batches a bake without stops would have run (points x batches), the share run.
+  double share = 1;
+};
+
 /// The state of the bake at one moment: what a bake with that time budget would have given.
 struct Checkpoint {
   double seconds = 0;
@@ -115,6 +139,7 @@ struct BakeStats {
   /// counted apart from `counts` (its estimates are thrown away), and what it changed.
   BatchCounts pilot;
   Adaptation adaptation;
+  PointStops point_stops;
   /// What the bake used: its TraceContext's path limits, and the clamp radii in scene units
   /// (KernelParams resolved against the scene; 0 for the forward estimator, which has no clamp).
   int max_depth = 0;
@@ -127,6 +152,8 @@ struct BakeResult {
   std::vector<double> emission;  // the points' own emission in `mean` (exact, add_point_emission)
   std::vector<double> std_error;  // standard error of each mean (0 when fewer than 2 batches)
   std::vector<double> point_side_error;  // relative standard error of point i's side s at 2 i + s; -1 if unlit
+  /// The batches each point took part in (BakeParams::point_target_error; empty when no point stops).
+  std::vector<uint64_t> point_batches;
   BakeStats stats;
   /// The sums the means come from, with the batches they hold: what a partial file stores.
   BakeState state;

@@ -60,6 +60,13 @@ class BatchSet {
     if (at < end) out.add(at, end);
     return out;
   }
+  /// How many of the ids are below `end`.
+  uint64_t count_below(uint64_t end) const {
+    uint64_t n = 0;
+    for (const Range& r : ranges_)
+      if (r.first < end) n += std::min(r.second, end) - r.first;
+    return n;
+  }
   uint64_t size() const {
     uint64_t n = 0;
     for (const Range& r : ranges_) n += r.second - r.first;

@@ -137,30 +137,30 @@ void ExactStatistics::merge(const ExactStatistics& other) {
   n_ += other.n_;
 }
 
-double ExactStatistics::mean(size_t j) const {
-  if (n_ == 0) return 0.0;
+double ExactStatistics::mean(size_t j, uint64_t count) const {
+  if (count == 0) return 0.0;
   bool negative = false;
   const Limbs<3> m = magnitude(&limbs_[j * kLimbs], negative);
-  const double v = std::ldexp(to_double(m.data(), 3), scale_exponent_ - 64) / double(n_);
+  const double v = std::ldexp(to_double(m.data(), 3), scale_exponent_ - 64) / double(count);
   return negative ? -v : v;
 }
 
-double ExactStatistics::std_error(size_t j) const {
-  if (n_ < 2) return 0.0;
+double ExactStatistics::std_error(size_t j, uint64_t count) const {
+  if (count < 2) return 0.0;
   const uint64_t* s = &limbs_[j * kLimbs];
   bool negative = false;
   const Limbs<3> m = magnitude(s, negative);
   Limbs<6> s2{}, nq{};
   multiply(m.data(), 3, m.data(), 3, s2.data());
   // n Q 2^64: Q times n, one limb up.
-  const uint64_t n = n_;
+  const uint64_t n = count;
   Limbs<4> q_times_n{};
   multiply(s + 3, 3, &n, 1, q_times_n.data());
   for (size_t i = 0; i < 4; ++i) nq[i + 1] = q_times_n[i];
   if (compare(nq.data(), s2.data(), 6) <= 0) return 0.0;
   subtract(nq.data(), s2.data(), 6);
   const double d = std::ldexp(to_double(nq.data(), 6), 2 * scale_exponent_ - 128);
-  const double nd = double(n_);
+  const double nd = double(count);
   return std::sqrt(d / (nd * nd * (nd - 1)));
 }
 

@@ -41,9 +41,14 @@ class ExactStatistics {
   uint64_t count() const { return n_; }
   size_t slots() const { return limbs_.size() / kLimbs; }
   int scale_exponent() const { return scale_exponent_; }
-  double mean(size_t j) const;
+  double mean(size_t j) const { return mean(j, n_); }
   /// Standard error of the mean, sqrt(s^2 / n) with s^2 the sample variance; 0 below two batches.
-  double std_error(size_t j) const;
+  double std_error(size_t j) const { return std_error(j, n_); }
+  /// The same for a slot that took part in only `count` of the batches (count <= count()): the
+  /// others added exactly 0 to it, so its sums are those of its own batches (a point that stopped
+  /// taking light paths: BakeParams::point_target_error).
+  double mean(size_t j, uint64_t count) const;
+  double std_error(size_t j, uint64_t count) const;
 
   /// The raw sums, kLimbs per slot, for files and messages (partial_file.h, the MPI reduction).
   const std::vector<uint64_t>& limbs() const { return limbs_; }

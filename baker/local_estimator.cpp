@@ -51,8 +51,8 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
     stride_ = static_cast<uint32_t>(std::clamp(std::floor(mean_nodes_ / kernel.connected_nodes_per_path), 1.0, 1e6));
 }
 
-void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending,
-                             std::vector<double>& accum, std::vector<double>& sh, BatchCounts& counts) const {
+void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* active, Pcg32& rng, std::vector<ShadowRay>& rays,
+                             std::vector<Pending>& pending, std::vector<double>& accum, std::vector<double>& sh, BatchCounts& counts) const {
   const double eps = ctx_.tracer.epsilon();
   const Vec3 node_org = node.position + node.normal * eps;  // a lamp's normal is 0: its own point
   // Every stride-th point from a uniform offset: each point with probability 1/stride, weight stride.
@@ -62,7 +62,9 @@ void LocalEstimator::connect(const PathNode& node, Pcg32& rng, std::vector<Shado
   // The unlit sides' coin for this node: point i's is frac(u + i phi), uniform for every i since u
   // is (a rotated lattice: one draw per node, not one per connection).
   const double unlit_u = side_share_.empty() ? 0.0 : rng.uniform();
-  for (uint32_t i = first; i < pts_.size(); i += stride_) {
+  const uint32_t count = active ? static_cast<uint32_t>(active->size()) : static_cast<uint32_t>(pts_.size());
+  for (uint32_t a = first; a < count; a += stride_) {
+    const uint32_t i = active ? (*active)[a] : a;
     const bool probe = pts_.is_probe(i);
     if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
     if (gathers_only(i)) continue;  // its gathers estimate all of it (adapt)
@@ -418,10 +420,19 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   rays.clear();
   pending.clear();
   sh.resize(sh_count(pts_.order));
+  // The points that have not stopped (set_point_stops): the connections and gathers of the others
+  // are not made, so they add exactly 0 to their slots in this batch.
+  thread_local std::vector<uint32_t> active;
+  const bool stops = !stop_.empty();
+  if (stops) {
+    active.clear();
+    for (uint32_t i = 0; i < pts_.size(); ++i)
+      if (batch < stop_[i]) active.push_back(i);
+  }
   // Randomized QMC emission and first bounce (light_path.h).
   counts.path_rays += trace_batch_light_paths(ctx_, rng, seed, batch, paths, kernel_.sobol_light_paths, [&](const PathNode& node) {
     ++counts.nodes;
-    connect(node, rng, rays, pending, accum, sh, counts);
+    connect(node, stops ? &active : nullptr, rng, rays, pending, accum, sh, counts);
   });
   counts.paths += paths;
   flush(rays, pending, accum, sh, counts);
@@ -433,6 +444,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   const bool far = has_mirrors_ || ctx_.lights.has_infinite();
   if (kernel_.gathers_per_path > 0 || far) {
     for (uint32_t i = 0; i < pts_.size(); ++i) {
+      if (stops && batch >= stop_[i]) continue;          // stopped: takes no part in this batch
       if (!std::isfinite(clamp_b(i)) && !far) continue;  // no clamp, nothing to compensate
       if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
       // Expected gathers per side g = gathers_per_path * boost * paths (one per batch for mirrors

@@ -127,6 +127,11 @@ class LocalEstimator final : public Estimator {
   /// choice of unlit sides: for tests of the weights on sides that are lit.
   void set_side_shares(std::vector<float> shares);
 
+  bool set_point_stops(std::vector<uint64_t> stop) override {
+    stop_ = std::move(stop);
+    return true;
+  }
+
   /// m of KernelParams::connected_nodes_per_path, from a pilot of light paths.
   uint32_t connection_stride() const { return stride_; }
   double mean_nodes_per_path() const { return mean_nodes_; }
@@ -139,8 +144,9 @@ class LocalEstimator final : public Estimator {
     Vec3 w;      // unit, from the point toward the node
   };
   bool sees_no_front(uint32_t point, int side) const;  // only the backs of surfaces, or nothing, in 16 directions
-  void connect(const PathNode& node, Pcg32& rng, std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
-               std::vector<double>& sh_scratch, BatchCounts& counts) const;
+  /// `active`: the points this batch connects to, in order (null: every point).
+  void connect(const PathNode& node, const std::vector<uint32_t>* active, Pcg32& rng, std::vector<ShadowRay>& rays,
+               std::vector<Pending>& pending, std::vector<double>& accum, std::vector<double>& sh_scratch, BatchCounts& counts) const;
   void flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
              std::vector<double>& sh_scratch, BatchCounts& counts) const;
   void gather(uint32_t point, int side, Pcg32& rng, double scale, std::vector<double>& accum, std::vector<double>& sh_scratch,
@@ -156,6 +162,7 @@ class LocalEstimator final : public Estimator {
   std::vector<float> boost_;        // per point; empty: 1 everywhere
   bool unlit_decided_ = false;
   size_t unlit_sides_ = 0;
+  std::vector<uint64_t> stop_;      // per point: the first batch id it takes no part in; empty: none stop
   std::vector<float> side_share_;   // per point side (2 i + side): the share of its connections and gathers traced; empty: 1
   std::vector<float> roulette_;     // connection roulette threshold t per point side (2 i + side); empty or 0: off
   std::vector<Vec3> band0_weight_;  // per point: C_0 added per unit of a connection's value, per channel (with the roulette only)

@@ -118,6 +118,15 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
                  "Stop once the estimated relative error (docs/ERROR.md) is at most this, e.g. 0.02; --time and --paths "
                  "still bound the run")
       ->check(cli::positive());
+  app.add_option("--point-target-error", o.job.params.point_target_error,
+                 "Converged points stop: after a pilot, each point takes part only in the batches its pilot error says it needs "
+                 "for its lit sides to reach this relative error, and the time goes to the others (unbiased; 0: off; "
+                 "docs/LEAVE-OUT.md)")
+      ->check(cli::non_negative());
+  app.add_option("--point-stop-safety", o.job.params.point_stop_safety,
+                 "--point-target-error: the factor on each point's predicted batches, against the pilot's noise")
+      ->check(cli::between(0.01, 1e6))
+      ->capture_default_str();
   app.add_option("--estimator", o.job.estimator_name,
                  "local: light paths connected to every point (the paper's local estimates); forward: paths traced from "
                  "every point, as per-probe bakers do (--paths then counts paths per point)")

@@ -43,7 +43,7 @@ nlohmann::json pilot_json(const BakeStats& st) {
            "--connection-roulette, each lit side's roulette threshold is kappa times its received C_0 per path; with "
            "--max-gather-boost, probes above the median error get up to that many times the gathers, and the worst are "
            "estimated by their gathers alone; with --unlit-sides, a surface point side that received nothing while its "
-           "other side was lit, and that sees no surface's front, takes that share of its connections and gathers"}};
+           "other side was lit, and that sees no surface's front, takes that share of its connections and gathers; with --point-target-error, each point's number of batches"}};
 }
 
 nlohmann::json truth_json(const TrueError& t, double seconds) {
@@ -178,6 +178,17 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["light_paths"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.sobol_light_paths ? "sobol" : "independent") : "independent";
   r["gather_directions"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.stratified_gathers ? "sobol" : "independent") : "none";
   r["pilot"] = pilot_json(st);
+  if (st.point_stops.target > 0)
+    r["point_stops"] = {{"target", st.point_stops.target},
+                        {"safety", st.point_stops.safety},
+                        {"points", st.point_stops.points},
+                        {"median_batches", st.point_stops.median_batches},
+                        {"max_batches", st.point_stops.max_batches},
+                        {"share", st.point_stops.share},
+                        {"definition",
+                         "--point-target-error: the points given a last batch before the end (from the pilot's error: its "
+                         "predicted batches to reach the target, times the safety factor, at least 16), the median and largest "
+                         "of those counts, and the share of points x batches that ran"}};
   r["estimated_relative_error"] = st.relative_error;
   if (job.vertices) r["vertex_estimated_relative_error"] = st.vertex_error;
   r["estimated_relative_error_definition"] =

@@ -42,6 +42,21 @@ run_case() {
 for L in 2 4; do
   run_case "box-order-$L" "$out/phong-wall.obj" "${BOX_PATHS:-1500}" "${BOX_REF_PATHS:-12000}" --order "$L" --max-edge 20 --voxel 50
 done
+
+# Converged points stop (--point-target-error, issue 18 item 2): the box at order 2, from the same
+# seed and paths as above, without stops (target 0) and at each target, one after another so that
+# their seconds compare; errors against box-order-2's reference.
+: > "$out/stops.txt"
+for T in ${STOP_TARGETS:-0 0.04 0.06 0.1}; do
+  echo "== box-order-2, --point-target-error $T"
+  stop_args=()
+  [ "$T" = 0 ] || stop_args=(--point-target-error "$T")
+  $bake "$out/phong-wall.obj" --out "$out/stops-$T.ply" --out "$out/stops-$T.vdb" --paths "${BOX_PATHS:-1500}" --seed 7 --quiet \
+    --report "$out/stops-$T.json" --order 2 --max-edge 20 --voxel 50 "${stop_args[@]}"
+  /usr/bin/python3 scripts/point_errors.py "$out/box-order-2-ref.ply" "$out/stops-$T.ply" --json > "$out/stops-$T.vertex-error.json"
+  /usr/bin/python3 scripts/probe_errors.py "$out/box-order-2-ref.vdb" "$out/stops-$T.vdb" --json > "$out/stops-$T.probe-error.json"
+  echo "$T" >> "$out/stops.txt"
+done
 sponza=$shared/scenes/dabrovic-sponza/sponza.obj
 if [ -f "$sponza" ]; then
   run_case sponza "$sponza" "${SPONZA_PATHS:-600}" "${SPONZA_REF_PATHS:-4800}" --order 2 --max-edge 1 --voxel 1 \
@@ -84,5 +99,20 @@ for c in cases:
     b = load(f"{name}-leave-out.json")["bands"]
     print(f"- {name}: `{args}`, {paths} paths ({ref_paths} for the reference); points by the highest band stored: "
           f"vertices {b['vertices']['points_by_max_band']}, probes {b['probes']['points_by_max_band']}.")
+targets = [l.strip() for l in open(os.path.join(out, "stops.txt")) if l.strip()] if os.path.exists(os.path.join(out, "stops.txt")) else []
+if targets:
+    print("\n## Converged points stop (`--point-target-error`)\n")
+    print(f"box-order-2 again, the same seed and paths, one bake per target one after another (target 0: no stops, the "
+          "defaults): each point takes part in the batches its pilot says it needs (times the safety factor 2, at least 16 "
+          "of the plan's); *share* is the share of points x batches that ran. Errors against box-order-2's reference, "
+          "as above.\n")
+    print("| target | share run | bake s | points stopping | vertices median / p95 | vertices relMSE | probes median / p95 | probes relMSE |")
+    print("|---|---|---|---|---|---|---|---|")
+    for t in targets:
+        r, v, p = load(f"stops-{t}.json"), load(f"stops-{t}.vertex-error.json"), load(f"stops-{t}.probe-error.json")
+        ps = r.get("point_stops", {})
+        print(f"| {t} | {ps.get('share', 1.0):.3f} | {r['seconds']:.1f} | {ps.get('points', 0):,} "
+              f"| {100 * v['median']:.2f}% / {100 * v['p95']:.2f}% | {v['rel_mse']:.3g} "
+              f"| {100 * p['median']:.2f}% / {100 * p['p95']:.2f}% | {p['rel_mse']:.3g} |")
 PY
 echo "wrote docs/bench-leave-out.md"

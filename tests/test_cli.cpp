@@ -153,6 +153,15 @@ TEST_F(Cli, BadInputsExitNonZeroWithAMessageAndNoFile) {
   EXPECT_NE(run_shbake(box + " --out " + (dir / "o.ply").string() + " --order -1").code, 0);
   EXPECT_NE(run_shbake(box + " --out " + (dir / "o.ply").string() + " --paths 0").code, 0);
   EXPECT_NE(run_shbake(box).code, 0) << "--out is required";
+  // Converged points stop only under the local estimator, and not in a partial.
+  for (const char* args : {" --estimator forward", " --batches 0-3 --partial "}) {
+    std::string cmd = box + " --out " + (dir / "o.ply").string() + " --paths 100 --point-target-error 0.1 --quiet" + args;
+    if (std::string(args).find("--partial") != std::string::npos) cmd += (dir / "o.partial").string();
+    const CliRun stop = run_shbake(cmd);
+    EXPECT_NE(stop.code, 0) << args;
+    EXPECT_NE(stop.output.find("--point-target-error"), std::string::npos) << stop.output;
+    EXPECT_FALSE(fs::exists(dir / "o.ply")) << args;
+  }
   // An unwritable destination fails with the file's name and leaves nothing.
   const CliRun r = run_shbake(box + " --out /nonexistent-dir/o.ply --paths 10 --quiet");
   EXPECT_NE(r.code, 0);
@@ -468,7 +477,7 @@ namespace shbake {
 TEST_F(Cli, ReportKeysAreDocumented) {
   const fs::path ply = temp_dir() / "f.ply", vdb = temp_dir() / "f.vdb", report = temp_dir() / "f.json";
   const CliRun r = run_shbake(test::source_dir() + "/scenes/furnace/furnace-050.obj --out " + ply.string() + " --out " + vdb.string() +
-                              " --voxel 0.25 --paths 2000 --reference uniform:2 --dering --target-error 0.5 --max-edge auto --quiet --report " +
+                              " --voxel 0.25 --paths 2000 --reference uniform:2 --dering --target-error 0.5 --max-edge auto --point-target-error 0.5 --quiet --report " +
                               report.string());
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(report);
@@ -481,7 +490,7 @@ TEST_F(Cli, ReportKeysAreDocumented) {
     if (line.rfind("| `", 0) == 0) documented.insert(line.substr(3, line.find('`', 3) - 3));
   ASSERT_GT(documented.size(), 50u);
   for (const std::string& k : keys) EXPECT_TRUE(documented.count(k)) << "report key '" << k << "' is not in docs/REPORT.md";
-  for (const char* k : {"probes.voxel", "checkpoints[].rel_mse", "dering[].points", "true_relative_error", "target_error", "refine.rounds"})
+  for (const char* k : {"probes.voxel", "checkpoints[].rel_mse", "dering[].points", "true_relative_error", "target_error", "refine.rounds", "point_stops.share"})
     EXPECT_TRUE(keys.count(k)) << "the bake should have written " << k;
 }
 

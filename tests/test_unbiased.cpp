@@ -214,4 +214,64 @@ TEST(Unbiased, PilotTakesAsUnlitOnlySidesThatReceiveNothing) {
   std::printf("  %zu of %zu vertex sides taken as unlit, %zu of them facing away from the box's centre\n", unlit, 2 * size_t(pts.surface_count), outer);
 }
 
+// Converged points stop (BakeParams::point_target_error): each point's mean is over the batches its
+// pilot gave it, so it stays unbiased, and its standard error is that of those batches. In the
+// furnace (vertices and probes), with a target that stops most points between kMinPointBatches
+// and the plan's 64 batches, the mean C_0 of kBakes independent bakes must match the exact answer
+// as in the tests above (a mean divided by every batch instead of the point's own would be off by
+// the share of the batches it skipped). And each bake's standard errors must be honest where the
+// points stop: over those points and bakes, the mean of ((C_0 - exact) / se)^2 must be 1 within
+// [0.6, 1.6] (each term a squared t of 15 degrees of freedom or more, mean 1 to 1.15; the points
+// of one bake share light paths, so the spread is judged loosely).
+TEST(Unbiased, ConvergedPointsStopWithoutBias) {
+  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - 0.5);
+  std::vector<std::vector<double>> c0;
+  std::vector<double> global;
+  double z2 = 0;
+  size_t stopped = 0, terms = 0;
+  uint64_t fewest = ~uint64_t(0), most = 0;
+  for (int k = 0; k < kBakes; ++k) {
+    BakeParams params;
+    params.order = 1;
+    params.paths = 640;
+    params.seed = 5000 + uint64_t(k);
+    params.point_target_error = 0.06;
+    test::BakeSpec spec;
+    spec.max_edge = 0.25;
+    spec.voxel = 0.2;
+    const test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-050.obj", spec, params);
+    const SamplePoints& pts = *b.points;
+    ASSERT_EQ(b.result.point_batches.size(), pts.size());
+    std::vector<double> v(pts.size());
+    double dev = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const size_t j = pts.slot(i, 0, 0, 0);
+      v[i] = b.result.mean[j];
+      dev += v[i] / exact_c0 - 1.0;
+      const uint64_t n = b.result.point_batches[i];
+      if (n < b.result.stats.batches) {
+        ++stopped;
+        fewest = std::min(fewest, n);
+        most = std::max(most, n);
+        ASSERT_GT(b.result.std_error[j], 0.0);
+        z2 += std::pow((v[i] - exact_c0) / b.result.std_error[j], 2);
+        ++terms;
+      }
+    }
+    c0.push_back(std::move(v));
+    global.push_back(dev / double(pts.size()));
+  }
+  const size_t points = c0[0].size();
+  EXPECT_GT(stopped, kBakes * points / 2) << "too few points stopped: the test would not see a wrong count";
+  EXPECT_GE(fewest, kMinPointBatches);
+  EXPECT_LT(fewest, most) << "every point stopped at the same batch";
+  const double mean_z2 = terms ? z2 / double(terms) : 0.0;
+  EXPECT_GT(mean_z2, 0.6);
+  EXPECT_LT(mean_z2, 1.6);
+  char tail[160];
+  std::snprintf(tail, sizeof tail, "%.0f%% of the points stop, after %llu to %llu of 64 batches; their mean squared t %.2f", 100.0 * double(stopped) / double(kBakes * points),
+                (unsigned long long)fewest, (unsigned long long)most, mean_z2);
+  expect_means_match(c0, global, exact_c0, "points stopping", tail);
+}
+
 }  // namespace shbake
