@@ -178,7 +178,7 @@ BatchCounts DoubleLocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint3
           counts.path_rays);
     }
   // Light paths, as the bake traces them (randomized QMC emission and first bounce: light_path.h).
-  counts.path_rays += trace_batch_light_paths(ctx_, rng, seed, batch, paths, kernel_.sobol_light_paths, [&](const PathNode& node) {
+  counts.path_rays += trace_batch_light_paths(ctx_, rng, seed, batch, paths, kernel_.sobol_light_paths, kernel_.sobol_bounces, [&](const PathNode& node) {
     ++counts.nodes;
     connect(node, vis, rays, pending, accum, counts);
   });

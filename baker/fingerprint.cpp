@@ -61,6 +61,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--boost-vertices", k.boost_vertices ? "yes" : "no"},
       {"--vertex-boost-tail", format_double(k.vertex_boost_tail)},
       {"--light-paths", k.sobol_light_paths ? "sobol" : "independent"},
+      {"--sobol-bounces", std::to_string(k.sobol_bounces)},
       {"--gather-directions", k.stratified_gathers ? "sobol" : "independent"},
       {"--connection-roulette", format_double(k.connection_roulette)},
       {"--unlit-sides", format_double(k.unlit_side_share)},

@@ -1,6 +1,8 @@
 // Light paths: Markov chains that start on the lights and carry flux through the scene.
 #pragma once
 
+#include <algorithm>
+
 #include "bsdf.h"
 #include "sobol.h"
 #include "trace_context.h"
@@ -76,18 +78,21 @@ class NodeConnector {
 /// The first random numbers of a light path, when they come from a randomized quasi-Monte Carlo
 /// point (sobol.h) instead of the path's stream: u[0], u[1] the point on the light (on the emitter
 /// triangle, or on the disk of a sun's or the sky's paths), u[2] the light and triangle, u[3],
-/// u[4] the emission direction, u[5..7] the first bounce. The emitter's
+/// u[4] the emission direction, u[5..7] the first bounce, u[8..10] the second and u[11..13] the
+/// third (the BSDF's lobe and direction), of which the first `bounces` are used. The emitter's
 /// point takes Sobol' dimensions 0 and 1, the pair that forms a (0, m, 2)-net: the set of a
 /// batch's emitter points is then stratified over the lights, for every sample point at once.
 struct LightPathDims {
-  static constexpr int kCount = 8;
+  static constexpr int kMaxBounces = 3;
+  static constexpr int kCount = 5 + 3 * kMaxBounces;
   double u[kCount];
+  int bounces = 1;
 };
 
 /// Traces one light path: a light by power, a point on it (lights.h emit), a direction; then
 /// BSDF sampling with Russian roulette. Calls visit(node) for every node a shadow ray can reach
 /// (an emitter's point or a lamp, and every non-delta surface hit). Returns the number of rays
-/// traced. With `dims`, the emission and the first bounce use its numbers (the rest, and Russian
+/// traced. With `dims`, the emission and the first dims->bounces bounces use its numbers (the rest, and Russian
 /// roulette, draw from rng); without, everything draws from rng.
 template <class Visit>
 int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const LightPathDims* dims = nullptr) {
@@ -127,7 +132,8 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const L
     node.depth = depth;
     if (!m.reflects()) break;
     if (!m.mirror) visit(node);
-    const Pcg32::Draw3 ub = dims && depth == 1 ? Pcg32::Draw3{dims->u[5], dims->u[6], dims->u[7]} : rng.uniform3();
+    const int q = 5 + 3 * (depth - 1);  // this bounce's first Sobol' dimension
+    const Pcg32::Draw3 ub = dims && depth <= dims->bounces ? Pcg32::Draw3{dims->u[q], dims->u[q + 1], dims->u[q + 2]} : rng.uniform3();
     const BsdfSample b = bsdf_sample(m, node.normal, node.wi, ub.u1, ub.u2, ub.u3);
     if (!b.valid) break;
     throughput *= b.weight;
@@ -140,19 +146,22 @@ int trace_light_path(const TraceContext& ctx, Pcg32& rng, Visit&& visit, const L
 }
 
 /// The light paths of one batch, as the estimators that connect them trace them (the bake's local
-/// estimator and the render's double local one): path `path` takes its emission and first bounce
+/// estimator and the render's double local one): path `path` takes its emission and first `sobol_bounces` bounces
 /// from point `path` of the batch's own Owen-scrambled Sobol' set (randomized QMC, seeded from seed
 /// and batch apart from rng) when `sobol`, everything else from rng. Calls visit(node) for every
 /// connectable node; returns the rays traced.
 template <class Visit>
-uint64_t trace_batch_light_paths(const TraceContext& ctx, Pcg32& rng, uint64_t seed, uint64_t batch, uint32_t paths, bool sobol, Visit&& visit) {
+uint64_t trace_batch_light_paths(const TraceContext& ctx, Pcg32& rng, uint64_t seed, uint64_t batch, uint32_t paths, bool sobol,
+                                 int sobol_bounces, Visit&& visit) {
   static_assert(LightPathDims::kCount <= kSobolDimensions);
   const ScrambledSobol scrambled(splitmix64(seed * 0xD1B54A32D192ED03ULL + batch) ^ 0x50B01ULL);
   LightPathDims dims;
+  dims.bounces = std::clamp(sobol_bounces, 0, LightPathDims::kMaxBounces);
+  const int used = 5 + 3 * dims.bounces;
   uint64_t rays = 0;
   for (uint32_t path = 0; path < paths; ++path) {
     if (sobol)
-      for (int d = 0; d < LightPathDims::kCount; ++d) dims.u[d] = scrambled.sample(path, d);
+      for (int d = 0; d < used; ++d) dims.u[d] = scrambled.sample(path, d);
     rays += trace_light_path(ctx, rng, visit, sobol ? &dims : nullptr);
   }
   return rays;

@@ -430,7 +430,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
       if (batch < stop_[i]) active.push_back(i);
   }
   // Randomized QMC emission and first bounce (light_path.h).
-  counts.path_rays += trace_batch_light_paths(ctx_, rng, seed, batch, paths, kernel_.sobol_light_paths, [&](const PathNode& node) {
+  counts.path_rays += trace_batch_light_paths(ctx_, rng, seed, batch, paths, kernel_.sobol_light_paths, kernel_.sobol_bounces, [&](const PathNode& node) {
     ++counts.nodes;
     connect(node, stops ? &active : nullptr, rng, rays, pending, accum, sh, counts);
   });

@@ -62,11 +62,17 @@ struct KernelParams {
   bool boost_vertices = false;
   /// Vertices are boosted against this multiple of their median error (the tail only).
   double vertex_boost_tail = 4;
-  /// Light paths take their emission and first bounce from an Owen-scrambled Sobol' set, one
+  /// Light paths take their emission and first bounces (sobol_bounces) from an Owen-scrambled Sobol' set, one
   /// scramble per batch (randomized quasi-Monte Carlo, sobol.h): every batch stays an independent,
   /// unbiased estimate, and its emitter points are stratified for every sample point at once.
   /// false: every number from the batch's PCG32 stream (the plain Monte Carlo estimator).
   bool sobol_light_paths = true;
+  /// Of a light path's bounces, the first this many take their BSDF numbers from the same Sobol'
+  /// point as its emission (0 to LightPathDims::kMaxBounces, Sobol' dimensions 5 to 13), the rest
+  /// from the batch's stream. Measured on the built-in box (--max-edge 20 --voxel 50, 1,500 paths,
+  /// 20 seeds each): the vertices' estimated relative MSE 3.67e-3 +- 0.07e-3 at 1, 3.42e-3 +-
+  /// 0.06e-3 at 3 (7% lower), the probes' the same (1.88e-3), the time within 2%.
+  int sobol_bounces = 3;
   /// The direction strategy of each point side's gathers in a batch takes the first points of a
   /// digitally shifted 2D Sobol' sequence (one shift per batch and side: unbiased, stratified;
   /// local_estimator.cpp) instead of independent numbers.

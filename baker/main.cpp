@@ -233,6 +233,10 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
                  "per path is traced with probability value/threshold and weighted up (unbiased; 0: off)")
       ->check(cli::non_negative())
       ->capture_default_str();
+  app.add_option("--sobol-bounces", o.job.params.kernel.sobol_bounces,
+                 "--light-paths sobol: of each light path's bounces, the first this many take their numbers from its Sobol' point")
+      ->check(cli::between(0, 3))
+      ->capture_default_str();
   app.add_option("--unlit-sides", o.job.params.kernel.unlit_side_share,
                  "After a pilot, a surface point side that received no light while its other side did, and that sees no surface's "
                  "front (the inside of a closed solid, or the void), takes this share of its connections and gathers, weighted up "

@@ -176,6 +176,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["max_depth"] = st.max_depth;
   r["probe_clamp_radius"] = st.probe_clamp_radius;
   r["light_paths"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.sobol_light_paths ? "sobol" : "independent") : "independent";
+  r["sobol_bounces"] = job.params.estimator == EstimatorKind::Local && job.params.kernel.sobol_light_paths ? job.params.kernel.sobol_bounces : 0;
   r["gather_directions"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.stratified_gathers ? "sobol" : "independent") : "none";
   r["pilot"] = pilot_json(st);
   if (st.point_stops.target > 0)

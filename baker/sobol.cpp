@@ -21,10 +21,10 @@ namespace {
 struct Polynomial {
   int s;
   uint32_t a;
-  std::array<uint32_t, 5> m;
+  std::array<uint32_t, 6> m;
 };
 
-// Dimensions 1 to 7 (dimension 0 is van der Corput's).
+// Dimensions 1 to 15 (dimension 0 is van der Corput's).
 constexpr std::array<Polynomial, kSobolDimensions - 1> kJoeKuo = {{
     {1, 0, {1}},
     {2, 1, {1, 3}},
@@ -33,6 +33,14 @@ constexpr std::array<Polynomial, kSobolDimensions - 1> kJoeKuo = {{
     {4, 1, {1, 1, 3, 3}},
     {4, 4, {1, 3, 5, 13}},
     {5, 2, {1, 1, 5, 5, 17}},
+    {5, 4, {1, 1, 5, 5, 5}},
+    {5, 7, {1, 1, 7, 11, 19}},
+    {5, 11, {1, 1, 5, 1, 1}},
+    {5, 13, {1, 1, 1, 3, 11}},
+    {5, 14, {1, 3, 5, 5, 31}},
+    {6, 1, {1, 3, 3, 9, 7, 49}},
+    {6, 13, {1, 1, 1, 15, 21, 21}},
+    {6, 16, {1, 3, 1, 13, 27, 49}},
 }};
 
 using Matrix = std::array<uint32_t, 32>;  // v_k scaled by 2^32, k = 1..32 at [k - 1]

@@ -6,7 +6,7 @@
 namespace shbake {
 
 /// Dimensions the Sobol' generator holds (Joe and Kuo's direction numbers, sobol.cpp).
-inline constexpr int kSobolDimensions = 8;
+inline constexpr int kSobolDimensions = 16;
 
 /// Coordinate `dim` (0 <= dim < kSobolDimensions) of point `index` of the unscrambled Sobol'
 /// sequence, as a 32-bit binary fraction (the value is sobol_u32 / 2^32).
