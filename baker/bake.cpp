@@ -385,8 +385,7 @@ class BakeRun {
                        : params_.checkpoint_every > 0      ? "checkpoints (--checkpoint)"
                                                            : nullptr;
     if (what) throw std::invalid_argument(std::string("--point-target-error does not work with ") + what + " yet");
-    if (!estimator_->set_point_stops({}))
-      throw std::invalid_argument("--point-target-error: only the local estimator stops points");
+    if (!estimator_->stops_points()) throw std::invalid_argument("--point-target-error: only the local estimator stops points");
   }
 
   /// Converged points stop (BakeParams::point_target_error). From the last pilot round's relative
@@ -405,25 +404,15 @@ class BakeRun {
     const uint64_t planned = plan_batches(params_.paths, batch_paths);
     stop_.assign(points_.size(), ~uint64_t(0));
     std::vector<uint64_t> finite;
-    bool all_finite = true;
     for (size_t i = 0; i < points_.size(); ++i) {
       double worst = -1;
       for (int side = 0; side < points_.sides[i]; ++side) worst = std::max(worst, last_pilot_errors_[2 * i + side]);
-      if (!(worst > 0)) {
-        all_finite = false;
-        continue;
-      }
+      if (!(worst > 0)) continue;  // no lit side in the pilot: every batch
       const double ratio = worst / ps.target;
       const double n = ps.safety * double(last_pilot_paths_) / double(batch_paths) * ratio * ratio;
-      const uint64_t batches = n >= 1e15 ? ~uint64_t(0) : std::max<uint64_t>(kMinPointBatches, static_cast<uint64_t>(std::ceil(n)));
-      if (planned > 0 && batches >= planned) {
-        all_finite = false;
-        continue;
-      }
-      if (batches == ~uint64_t(0)) {
-        all_finite = false;
-        continue;
-      }
+      if (n >= 1e15) continue;  // beyond any plan: every batch
+      const uint64_t batches = std::max<uint64_t>(kMinPointBatches, static_cast<uint64_t>(std::ceil(n)));
+      if (planned > 0 && batches >= planned) continue;  // the whole plan: every batch
       stop_[i] = batches;
       finite.push_back(batches);
     }
@@ -433,7 +422,7 @@ class BakeRun {
       ps.median_batches = finite[finite.size() / 2];
       ps.max_batches = *std::max_element(finite.begin(), finite.end());
     }
-    stop_end_ = all_finite && !finite.empty() ? ps.max_batches : 0;
+    stop_end_ = !finite.empty() && finite.size() == points_.size() ? ps.max_batches : 0;  // 0: some never stop
     if (finite.empty()) stop_.clear();
     estimator_->set_point_stops(stop_);
   }
@@ -468,11 +457,16 @@ class BakeRun {
   void means(const ExactStatistics& stats, const std::vector<uint64_t>& counts, std::vector<double>& out) const {
     out.resize(slots_);
     for (size_t j = 0; j < slots_; ++j) out[j] = stats.mean(j) + emission_[j];
-    for (size_t i = 0; i < counts.size(); ++i)
-      if (counts[i] != stats.count())
-        for (size_t j = points_.offset[i], e = j + slots_of(i); j < e; ++j) out[j] = stats.mean(j, counts[i]) + emission_[j];
+    each_stopped_slot(counts, stats.count(), [&](size_t j, uint64_t n) { out[j] = stats.mean(j, n) + emission_[j]; });
   }
-  size_t slots_of(size_t i) const { return size_t(points_.sides[i]) * points_.coeff_count[i] * 3; }
+
+  /// Calls f(j, n) for every slot j of a point that took part in n batches of the `count` run (n < count).
+  template <class F>
+  void each_stopped_slot(const std::vector<uint64_t>& counts, uint64_t count, F&& f) const {
+    for (size_t i = 0; i < counts.size(); ++i)
+      if (counts[i] != count)
+        for (size_t j = points_.offset[i], e = j + size_t(points_.sides[i]) * points_.coeff_count[i] * 3; j < e; ++j) f(j, counts[i]);
+  }
 
   /// Whether batch `id` is this rank's: every size()-th of the plan (all of them for one process).
   bool mine(uint64_t id) const { return distributed_ ? int(id % uint64_t(coll_.size())) == coll_.rank() : true; }
@@ -637,9 +631,7 @@ class BakeRun {
     means(stats, counts, result_.mean);
     result_.std_error.resize(slots_);
     for (size_t j = 0; j < slots_; ++j) result_.std_error[j] = stats.std_error(j);
-    for (size_t i = 0; i < counts.size(); ++i)
-      if (counts[i] != stats.count())
-        for (size_t j = points_.offset[i], e = j + slots_of(i); j < e; ++j) result_.std_error[j] = stats.std_error(j, counts[i]);
+    each_stopped_slot(counts, stats.count(), [&](size_t j, uint64_t n) { result_.std_error[j] = stats.std_error(j, n); });
     if (!counts.empty()) {
       double run = 0;
       for (uint64_t n : counts) run += double(n);

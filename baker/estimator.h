@@ -71,10 +71,11 @@ class Estimator {
   /// every batch after it has the same distribution and the mean and its standard error stay as
   /// for a fixed allocation.
   virtual Adaptation adapt(const PilotSummary& /*pilot*/) { return {}; }
+  /// Whether set_point_stops acts (the bake refuses BakeParams::point_target_error otherwise).
+  virtual bool stops_points() const { return false; }
   /// Point i takes part only in the batches whose id is below stop[i] (empty: every batch): in the
   /// others it adds exactly 0 to its slots and costs nothing (BakeParams::point_target_error).
-  /// False where the estimator cannot stop points (the bake then refuses the setting).
-  virtual bool set_point_stops(std::vector<uint64_t> /*stop*/) { return false; }
+  virtual void set_point_stops(std::vector<uint64_t> /*stop*/) {}
   /// Pilot rounds adapt() wants before the bake (0: none); each round's adapt() sees the pilot run
   /// under the previous round's allocation.
   virtual int pilot_rounds() const { return 0; }

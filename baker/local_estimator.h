@@ -133,10 +133,8 @@ class LocalEstimator final : public Estimator {
   /// choice of unlit sides: for tests of the weights on sides that are lit.
   void set_side_shares(std::vector<float> shares);
 
-  bool set_point_stops(std::vector<uint64_t> stop) override {
-    stop_ = std::move(stop);
-    return true;
-  }
+  bool stops_points() const override { return true; }
+  void set_point_stops(std::vector<uint64_t> stop) override { stop_ = std::move(stop); }
 
   /// m of KernelParams::connected_nodes_per_path, from a pilot of light paths.
   uint32_t connection_stride() const { return stride_; }
