@@ -43,43 +43,63 @@ for L in 2 4; do
   run_case "box-order-$L" "$out/phong-wall.obj" "${BOX_PATHS:-1500}" "${BOX_REF_PATHS:-12000}" --order "$L" --max-edge 20 --voxel 50
 done
 
-# Every part at once on the box at order 2: bands, the sparse PLY, --max-edge auto and
+# Every part at once on the box at order 2: bands, the sparse PLY, --max-edge auto[:COARSE] and
 # --probe-levels 2, against the uniform files of before (box-order-2-uniform, above) at the same
 # 95th-percentile point error: first at the same paths, then at the paths that the 1 / sqrt(paths)
-# fall of the error says reach the uniform bake's p95 on both the vertices and the probes. The
-# refined mesh has its own reference (12,000 paths, --bands all, another seed; the refinement does
-# not depend on the seed); the probes are judged on every voxel of the uniform reference's grid,
-# the interpolated ones included. Seconds are wall time, loading and refining included.
-timed() {  # timed NAME ARGS...: runs shbake ARGS, writes NAME's wall seconds to $out/NAME.wall
-  local name=$1 t0
+# fall of the error says reach the uniform bake's p95 on both the vertices and the probes, and
+# again (up to three tries) while either p95 is still above the uniform one's: a coarse mesh's
+# interpolation error does not fall with the paths. Every bake is judged at the same points as the
+# uniform one, against its reference: the vertices' radiance as the viewer shows it, interpolated
+# over the refined mesh's triangles at each of the uniform reference's vertices
+# (point_errors.py --interpolate), the probes on every voxel of the uniform reference's grid (the
+# interpolated ones included). Seconds are wall time, loading and refining included, each bake alone, the
+# faster of two runs (this machine's speed drifts by up to 1.5x within minutes).
+timed() {  # timed NAME ARGS...: runs shbake ARGS twice (the same seed: the same files), writes the faster's wall seconds to $out/NAME.wall
+  local name=$1 t0 t1 t2
   shift
   t0=$(date +%s.%N)
   $bake "$@"
-  /usr/bin/python3 -c "import sys; print(float(sys.argv[1]) - float(sys.argv[2]))" "$(date +%s.%N)" "$t0" > "$out/$name.wall"
+  t1=$(date +%s.%N)
+  $bake "$@"
+  t2=$(date +%s.%N)
+  /usr/bin/python3 -c "import sys; a, b, c = map(float, sys.argv[1:]); print(min(b - a, c - b))" "$t0" "$t1" "$t2" > "$out/$name.wall"
 }
-all_args=(--order 2 --max-edge auto --probe-levels 2 --voxel 50)
-echo "== box, every part: reference of the refined mesh, then the same paths"
-[ -f "$out/all-ref.ply" ] || $bake "$out/phong-wall.obj" --out "$out/all-ref.ply" --paths "${BOX_REF_PATHS:-12000}" --seed 1001 --bands all \
-  --quiet --report "$out/all-ref.json" "${all_args[@]}"
 timed uniform-again "$out/phong-wall.obj" --out "$out/uniform-again.ply" --out "$out/uniform-again.vdb" --paths "${BOX_PATHS:-1500}" --seed 7 \
   --bands all --ply-layout dense --quiet --report "$out/uniform-again.json" --order 2 --max-edge 20 --voxel 50
-all_case() {  # all_case NAME PATHS
-  timed "$1" "$out/phong-wall.obj" --out "$out/$1.ply" --out "$out/$1.vdb" --paths "$2" --seed 7 --quiet --report "$out/$1.json" "${all_args[@]}"
-  /usr/bin/python3 scripts/point_errors.py "$out/all-ref.ply" "$out/$1.ply" --json > "$out/$1.vertex-error.json"
+all_case() {  # all_case NAME PATHS REFINE_ARGS (word-split: the --max-edge value and any --refine-* options)
+  timed "$1" "$out/phong-wall.obj" --out "$out/$1.ply" --out "$out/$1.vdb" --paths "$2" --seed 7 --quiet --report "$out/$1.json" \
+    --order 2 --probe-levels 2 --voxel 50 --max-edge $3
+  /usr/bin/python3 scripts/point_errors.py "$out/box-order-2-ref.ply" "$out/$1.ply" --json --interpolate > "$out/$1.vertex-error.json"
   /usr/bin/python3 scripts/probe_errors.py "$out/box-order-2-ref.vdb" "$out/$1.vdb" --json > "$out/$1.probe-error.json"
+  echo "$1 $2 --max-edge $3" >> "$out/every.txt"
 }
-all_case all-same-paths "${BOX_PATHS:-1500}"
-more=$(/usr/bin/python3 - "$out" "${BOX_PATHS:-1500}" <<'PY'
+next_paths() {  # next_paths NAME PATHS: the paths that the 1 / sqrt(paths) fall says reach the uniform p95 (0: reached)
+  /usr/bin/python3 - "$out" "$1" "$2" <<'PY'
 import json, math, os, sys
-out, paths = sys.argv[1], int(sys.argv[2])
+out, name, paths = sys.argv[1], sys.argv[2], int(sys.argv[3])
 j = lambda n: json.load(open(os.path.join(out, n)))
-r = max(j("all-same-paths.vertex-error.json")["p95"] / j("box-order-2-uniform.vertex-error.json")["p95"],
-        j("all-same-paths.probe-error.json")["p95"] / j("box-order-2-uniform.probe-error.json")["p95"])
-print(max(paths, math.ceil(paths * r * r)))
+r = max(j(f"{name}.vertex-error.json")["p95"] / j("box-order-2-uniform.vertex-error.json")["p95"],
+        j(f"{name}.probe-error.json")["p95"] / j("box-order-2-uniform.probe-error.json")["p95"])
+print(0 if r <= 1 else math.ceil(paths * r * r * 1.05 / 100) * 100)
 PY
-)
-echo "== box, every part: $more paths"
-all_case all-same-p95 "$more"
+}
+: > "$out/every.txt"
+# EVERY_REFINE: the refinements tried, separated by commas.
+IFS=, read -r -a refinements <<< "${EVERY_REFINE:-auto,auto:70,auto:70 --refine-samples 128 --refine-gathers 64}"
+n=0
+for me in "${refinements[@]}"; do
+  n=$((n + 1))
+  tag=$n
+  echo "== box, every part at --max-edge $me: the same paths"
+  all_case "every-$tag-0" "${BOX_PATHS:-1500}" "$me"
+  p=${BOX_PATHS:-1500}
+  for try in 1 2 3; do
+    p=$(next_paths "every-$tag-$((try - 1))" "$p")
+    [ "$p" = 0 ] && break
+    echo "== box, every part at --max-edge $me: $p paths"
+    all_case "every-$tag-$try" "$p" "$me"
+  done
+done
 
 # Converged points stop (--point-target-error, issue 18 item 2): the box at order 2, from the same
 # seed and paths as above, without stops (target 0) and at each target, one after another so that
@@ -137,25 +157,32 @@ for c in cases:
     b = load(f"{name}-leave-out.json")["bands"]
     print(f"- {name}: `{args}`, {paths} paths ({ref_paths} for the reference); points by the highest band stored: "
           f"vertices {b['vertices']['points_by_max_band']}, probes {b['probes']['points_by_max_band']}.")
-if os.path.exists(os.path.join(out, "all-same-p95.json")):
+every = [l.split(None, 2) for l in open(os.path.join(out, "every.txt"))] if os.path.exists(os.path.join(out, "every.txt")) else []
+if every:
     print("\n## Every part at once: the box at order 2, at the same 95th-percentile error\n")
     print("*uniform* is box-order-2's uniform bake again (`--max-edge 20`, `--bands all --ply-layout dense`, every "
-          "probe baked); *every part* is the defaults with `--max-edge auto --probe-levels 2`, first at the same paths, "
-          "then at the paths that should reach the uniform bake's p95 on both vertices and probes (the 1 / sqrt(paths) "
-          "fall of the error). Its vertices are judged against a reference of the refined mesh, its probes on every "
-          "voxel of the uniform reference's grid (interpolated voxels included). Seconds are wall time, loading and "
-          "refining included, the three bakes one after another.\n")
-    print("| bake | paths | vertices | .ply bytes | .vdb bytes | vertices median / p95 | probes median / p95 | wall s |")
-    print("|---|---|---|---|---|---|---|---|")
-    rows = [("uniform", "uniform-again", "box-order-2-uniform"), ("every part, same paths", "all-same-paths", "all-same-paths"),
-            ("every part, same p95", "all-same-p95", "all-same-p95")]
+          "probe baked); *every part* is the defaults with `--probe-levels 2` and the refinement shown, first at the same "
+          "paths, then at the paths that the 1 / sqrt(paths) fall of the error says reach the uniform bake's p95 on both "
+          "vertices and probes, and again while either is still above it. Every bake is judged at the uniform reference's "
+          "points: its vertices' radiance as the viewer shows it, interpolated over its own triangles at each vertex of the "
+          "uniform mesh (`scripts/point_errors.py --interpolate`), its probes on every voxel of the uniform grid "
+          "(interpolated voxels included). Seconds are wall time, loading and refining included, each bake alone, the faster "
+          "of two runs; *less time* is the uniform bake's over this one's.\n")
+    print("| bake | paths | vertices | .ply bytes | .vdb bytes | both files smaller by | vertices median / p95 | probes median / p95 | wall s | less time |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    uw = float(open(os.path.join(out, "uniform-again.wall")).read())
+    ub = sum(os.path.getsize(os.path.join(out, f"uniform-again.{e}")) for e in ("ply", "vdb"))
+    ev, ep = load("box-order-2-uniform.vertex-error.json"), load("box-order-2-uniform.probe-error.json")
+    rows = [("uniform", "uniform-again", "box-order-2-uniform")] + [(f"every part, `{me.strip()}`", n, n) for n, _, me in every]
     for label, bake, err in rows:
         r = load(f"{bake}.json")
         v, p = load(f"{err}.vertex-error.json"), load(f"{err}.probe-error.json")
         ply, vdb = (os.path.getsize(os.path.join(out, f"{bake}.{e}")) for e in ("ply", "vdb"))
         wall = float(open(os.path.join(out, f"{bake}.wall")).read())
-        print(f"| {label} | {r['paths']:,} | {r['output_vertices']:,} | {ply:,} | {vdb:,} | {100 * v['median']:.2f}% / {100 * v['p95']:.2f}% "
-              f"| {100 * p['median']:.2f}% / {100 * p['p95']:.2f}% | {wall:.1f} |")
+        reached = " (reached)" if bake != "uniform-again" and v["p95"] <= ev["p95"] and p["p95"] <= ep["p95"] else ""
+        print(f"| {label} | {r['paths']:,} | {r['output_vertices']:,} | {ply:,} | {vdb:,} | {ub / (ply + vdb):.2f}x "
+              f"| {100 * v['median']:.2f}% / {100 * v['p95']:.2f}%{reached} | {100 * p['median']:.2f}% / {100 * p['p95']:.2f}% "
+              f"| {wall:.1f} | {uw / wall:.2f}x |")
 targets = [l.strip() for l in open(os.path.join(out, "stops.txt")) if l.strip()] if os.path.exists(os.path.join(out, "stops.txt")) else []
 if targets:
     print("\n## Converged points stop (`--point-target-error`)\n")

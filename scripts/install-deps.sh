@@ -9,7 +9,7 @@ packages=(
   libtinyobjloader-dev libtinygltf-dev libstb-dev libcli11-dev nlohmann-json3-dev
   libopenvdb-dev libboost-iostreams-dev python3-openvdb
   libgtest-dev googletest
-  python3 python3-numpy python3-matplotlib python3-venv
+  python3 python3-numpy python3-scipy python3-matplotlib python3-venv
   libceres-dev
   clang libclang-rt-dev
   libglfw3-dev libepoxy-dev libopenexr-dev libpng-dev

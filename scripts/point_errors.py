@@ -1,11 +1,13 @@
 #!/usr/bin/python3
 """Where a bake's error is: per-vertex true error of a baked .ply against a reference .ply.
 
-    /usr/bin/python3 scripts/point_errors.py REFERENCE.ply BAKE.ply [--worst N] [--json]
+    /usr/bin/python3 scripts/point_errors.py REFERENCE.ply BAKE.ply [--worst N] [--json] [--interpolate]
 
 Both files must hold the same mesh (the same scene and --max-edge). Vertices are matched by index
 over the front copies the two files share (back copies, appended after them, depend on the run and
-are left out). Per vertex, the relative squared error sum_kc (x - r)^2 / (sum_kc r^2 + eps), eps 1e-4
+are left out). With --interpolate the meshes may differ (e.g. BAKE at --max-edge auto): BAKE's
+radiance is what a viewer shows, interpolated linearly over its triangles, read at each of
+REFERENCE's vertices on the nearest triangle that faces the same way. Per vertex, the relative squared error sum_kc (x - r)^2 / (sum_kc r^2 + eps), eps 1e-4
 of the median over lit vertices (docs/ERROR.md's floor), and over the lit vertices: the relative MSE,
 the median and 99th-percentile relative error, the share of the relative MSE the worst 1% and 10%
 carry, and the N worst vertices with their position, normal and brightness against the median.
@@ -27,6 +29,74 @@ def read_ply(path):
     return rec, coeffs.reshape(len(rec), -1)
 
 
+def read_mesh(path):
+    """Positions (N, 3), normals (N, 3), triangles (F, 3) and coefficients (N, K) of a baked .ply."""
+    faces = []
+    _, _, rec, coeffs = read_sh_arrays(path, faces)
+    if not faces:
+        sys.exit(f"point_errors: {path} has no triangle list to interpolate over")
+    pos = np.stack([rec[c] for c in "xyz"], 1).astype(np.float64)
+    nrm = np.stack([rec[c] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
+    return pos, nrm, faces[0], coeffs.reshape(len(rec), -1).astype(np.float64)
+
+
+def interpolate_at(mesh, q, qn, candidates=48):
+    """The mesh's per-vertex coefficients, interpolated linearly at the points q (M, 3) of normals qn:
+    on each point's nearest triangle among those whose corners' mean normal agrees with qn
+    (cos > 0.5), at the closest point's barycentric coordinates (clamped to the triangle). Returns
+    (M, K) coefficients and each point's distance to its triangle.
+    The candidates are the triangles of the k nearest centroids. A triangle left out has its
+    centroid at least d_k (the k-th nearest) away, so it is at least d_k - R from q, R the largest
+    distance of a corner from its centroid: where the best candidate is nearer than that, it is the
+    nearest triangle of all; elsewhere the search is repeated with 8k."""
+    from scipy.spatial import cKDTree
+    pos, nrm, tri, coeffs = mesh
+    a, b, c = pos[tri[:, 0]], pos[tri[:, 1]], pos[tri[:, 2]]
+    centroid = (a + b + c) / 3
+    reach = max(np.linalg.norm(v - centroid, axis=1).max() for v in (a, b, c))
+    fn = nrm[tri].sum(1)
+    fn /= np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-30)
+    k = min(candidates, len(tri))
+    d_k, cand = cKDTree(centroid).query(q, k=k)
+    cand, d_k = cand.reshape(len(q), -1), d_k.reshape(len(q), -1)[:, -1]
+    A, B, C = a[cand], b[cand], c[cand]  # (M, k, 3)
+    P = q[:, None, :]
+    # Closest point: the plane's projection if its barycentrics are inside, else the nearest of the
+    # three edges (each segment's clamped projection).
+    e0, e1, v = B - A, C - A, P - A
+    d00, d01, d11 = (e0 * e0).sum(-1), (e0 * e1).sum(-1), (e1 * e1).sum(-1)
+    d20, d21 = (v * e0).sum(-1), (v * e1).sum(-1)
+    den = np.maximum(d00 * d11 - d01 * d01, 1e-300)
+    w1 = (d11 * d20 - d01 * d21) / den
+    w2 = (d00 * d21 - d01 * d20) / den
+    bary = np.stack([1 - w1 - w2, w1, w2], -1)
+    inside = (bary >= 0).all(-1)
+    best_d = np.where(inside, np.linalg.norm(P - (A + w1[..., None] * e0 + w2[..., None] * e1), axis=-1), np.inf)
+    for (i, j) in ((0, 1), (1, 2), (2, 0)):
+        X, Y = (A, B, C)[i], (A, B, C)[j]
+        t = np.clip(((P - X) * (Y - X)).sum(-1) / np.maximum(((Y - X) ** 2).sum(-1), 1e-300), 0, 1)
+        d = np.linalg.norm(P - (X + t[..., None] * (Y - X)), axis=-1)
+        better = ~inside & (d < best_d)
+        best_d = np.where(better, d, best_d)
+        w = np.zeros_like(bary)
+        w[..., i], w[..., j] = 1 - t, t
+        bary = np.where(better[..., None], w, bary)
+    facing = (fn[cand] * qn[:, None, :]).sum(-1) > 0.5
+    best_d = np.where(facing, best_d, np.inf)
+    pick = np.argmin(best_d, 1)
+    rows = np.arange(len(q))
+    f, wb, dist = cand[rows, pick], bary[rows, pick], best_d[rows, pick]
+    x = (coeffs[tri[f]] * wb[:, :, None]).sum(1)
+    unsure = ~(dist <= d_k - reach)
+    if unsure.any():
+        if k == len(tri):  # every triangle was a candidate
+            if not np.isfinite(dist).all():
+                sys.exit(f"point_errors: {int((~np.isfinite(dist)).sum())} reference vertices have no triangle facing their way")
+        else:
+            x[unsure], dist[unsure] = interpolate_at(mesh, q[unsure], qn[unsure], k * 8)
+    return x, dist
+
+
 def relative_squared_errors(num, ref):
     """Per vertex sum_kc err^2 / (sum_kc r^2 + eps) for squared errors `num` (N,) against the
     coefficients `ref` (N, K): eps is 1e-4 of the median over lit vertices (docs/ERROR.md's floor),
@@ -44,22 +114,37 @@ def main():
     ap.add_argument("bake")
     ap.add_argument("--worst", type=int, default=10)
     ap.add_argument("--json", action="store_true", help="print relMSE, median, p95 and p99 as one JSON object")
+    ap.add_argument("--interpolate", action="store_true",
+                    help="BAKE's mesh may differ: read its interpolated radiance at REFERENCE's vertices")
     a = ap.parse_args()
-    (ref, ref_sh), (bake, bake_sh) = read_ply(a.reference), read_ply(a.bake)
-    if ref_sh.shape[1] != bake_sh.shape[1]:
-        sys.exit("point_errors: the two files' SH orders differ")
+    ref, ref_sh = read_ply(a.reference)
     kind = "sample_kind" in ref.dtype.names
-    # Front copies: the vertices both files have, in the same order (same mesh).
-    m = min(len(ref), len(bake))
-    same = np.ones(m, bool)
-    for c in ("x", "y", "z", "nx", "ny", "nz"):
-        same &= ref[c][:m] == bake[c][:m]
-    n = m if same.all() else int(np.argmin(same))
-    if n < m // 2:
-        sys.exit("point_errors: the two files' vertices differ: not the same mesh")
-    pos = np.stack([ref[c][:n] for c in "xyz"], 1)
-    r = ref_sh[:n].astype(np.float64)
-    x = bake_sh[:n].astype(np.float64)
+    if a.interpolate:
+        mesh = read_mesh(a.bake)
+        if mesh[3].shape[1] != ref_sh.shape[1]:
+            sys.exit("point_errors: the two files' SH orders differ")
+        # The reference's front copies: its first half when it has back copies is not known here,
+        # so every vertex counts; a back copy is matched to the triangles facing its way.
+        n = len(ref)
+        pos = np.stack([ref[c] for c in "xyz"], 1).astype(np.float64)
+        qn = np.stack([ref[c] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
+        x, _ = interpolate_at(mesh, pos, qn)
+        r = ref_sh.astype(np.float64)
+    else:
+        bake, bake_sh = read_ply(a.bake)
+        if ref_sh.shape[1] != bake_sh.shape[1]:
+            sys.exit("point_errors: the two files' SH orders differ")
+        # Front copies: the vertices both files have, in the same order (same mesh).
+        m = min(len(ref), len(bake))
+        same = np.ones(m, bool)
+        for c in ("x", "y", "z", "nx", "ny", "nz"):
+            same &= ref[c][:m] == bake[c][:m]
+        n = m if same.all() else int(np.argmin(same))
+        if n < m // 2:
+            sys.exit("point_errors: the two files' vertices differ: not the same mesh")
+        pos = np.stack([ref[c][:n] for c in "xyz"], 1)
+        r = ref_sh[:n].astype(np.float64)
+        x = bake_sh[:n].astype(np.float64)
     e2, lit, den, med = relative_squared_errors(((x - r) ** 2).sum(1), r)
     s = np.sort(e2[lit])[::-1]
     if a.json:

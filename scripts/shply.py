@@ -93,9 +93,10 @@ def read_sh_ply(path):
             "face_texture": face_texture, "texture_files": texture_files}
 
 
-def read_sh_arrays(path):
+def read_sh_arrays(path, faces=None):
     """numpy reader for large files: (order, meta, vertex record array, coefficients (N, (L+1)^2, 3)),
-    either layout. The faces are read past; needs numpy."""
+    either layout; needs numpy. The faces are read past, unless `faces` is a list: then the vertex
+    index triples of the face element (triangles only) are appended to it as one (F, 3) array."""
     import numpy as np
     npt = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "<i2", "int16": "<i2",
            "ushort": "<u2", "uint16": "<u2", "int": "<i4", "int32": "<i4", "uint": "<u4", "uint32": "<u4",
@@ -115,6 +116,14 @@ def read_sh_arrays(path):
     order = int(meta["sh_order"])
     off, vertices, coeffs = end, None, None
     for name, count, props in elements:
+        if faces is not None and name == "face" and len(props) == 1 and props[0][0] == "list":
+            p = props[0]
+            tri = np.frombuffer(data, np.dtype([("n", npt[p[1]]), ("v", npt[p[2]], (3,))]), count, off)
+            if count and not (tri["n"] == 3).all():
+                raise ValueError(f"{path}: a face that is not a triangle")
+            faces.append(tri["v"].astype(np.int64))
+            off += tri.nbytes
+            continue
         if any(p[0] == "list" for p in props):
             for _ in range(count):  # rows of lists (the faces): read past
                 for p in props:

@@ -31,6 +31,10 @@ set_tests_properties(blender.ImportsTheProbeVolume PROPERTIES SKIP_RETURN_CODE 7
 add_test(NAME python.PlyfileAndTrimeshReadTheVertexFile
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_ply_readers.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:shbake> ${PROJECT_SOURCE_DIR})
 set_tests_properties(python.PlyfileAndTrimeshReadTheVertexFile PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The benchmarks' judge of a refined mesh (scripts/point_errors.py --interpolate) against exact
+# answers on synthetic meshes (numpy and scipy from Debian, for /usr/bin/python3).
+add_test(NAME python.PointErrorsInterpolateLinearFieldsExactly
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/check_point_errors.py)
 
 # The scene loader's libFuzzer target (tests/fuzz/): built with clang in build/fuzz by the script,
 # regressions replayed, then 15 s of fuzzing from the seed corpus. Skipped (77) without clang/libFuzzer.

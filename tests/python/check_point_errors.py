@@ -1,0 +1,97 @@
+#!/usr/bin/python3
+"""scripts/point_errors.py --interpolate reads a mesh's radiance where another mesh's vertices are,
+as the viewer's linear interpolation shows it. Checked against exact answers on synthetic meshes:
+
+1. a linear field over a square, on a coarse grid of triangles, read at the vertices of a finer one
+   (and at random points): linear interpolation reproduces a linear field exactly, so the values
+   must agree to rounding (1e-12 of the field's size);
+2. two sheets in one plane facing opposite ways, each with its own field: a point reads the sheet
+   that faces its way;
+3. one large triangle among many small ones whose centroids are nearer the point than the large
+   triangle's: the point lies on the large one and must read it (the search's widening step).
+Exits non-zero with a message on the first failure.
+"""
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+from point_errors import interpolate_at  # noqa: E402
+
+TOL = 1e-12  # rounding of a few products of numbers of order 1
+
+
+def grid(n, z=0.0, normal=1.0):
+    """An n x n vertex grid over [0, 1]^2 at height z, two triangles per cell, normals (0, 0, normal)."""
+    u = np.linspace(0.0, 1.0, n)
+    x, y = np.meshgrid(u, u, indexing="ij")
+    pos = np.stack([x.ravel(), y.ravel(), np.full(n * n, z)], 1)
+    nrm = np.tile([0.0, 0.0, normal], (n * n, 1))
+    tri = []
+    for i in range(n - 1):
+        for j in range(n - 1):
+            v = i * n + j
+            t1, t2 = (v, v + n, v + n + 1), (v, v + n + 1, v + 1)
+            tri += [t1, t2] if normal > 0 else [t1[::-1], t2[::-1]]
+    return pos, nrm, np.array(tri, np.int64)
+
+
+def field(p, w):
+    """A linear field of two coefficients: w . (1, x, y, z), and twice that minus x."""
+    f = w[0] + p @ np.asarray(w[1:])
+    return np.stack([f, 2 * f - p[:, 0]], 1)
+
+
+def fail(msg):
+    sys.exit("check_point_errors: " + msg)
+
+
+def main():
+    # 1. Linear field, coarse 5 x 5 grid read at a fine 33 x 33 grid and at random points.
+    w = (2.0, 3.0, -1.0, 0.0)
+    pos, nrm, tri = grid(5)
+    mesh = (pos, nrm, tri, field(pos, w))
+    rng = np.random.default_rng(1)
+    fine, _, _ = grid(33)
+    q = np.concatenate([fine, np.column_stack([rng.random((500, 2)), np.zeros(500)])])
+    qn = np.tile([0.0, 0.0, 1.0], (len(q), 1))
+    x, dist = interpolate_at(mesh, q, qn, candidates=4)
+    err = np.abs(x - field(q, w)).max()
+    if err > TOL * 4 or dist.max() > TOL:
+        fail(f"linear field: largest error {err:.3g}, largest distance {dist.max():.3g}")
+
+    # 2. Two sheets facing opposite ways in one plane.
+    p2, n2, t2 = grid(4, normal=-1.0)
+    w2 = (-5.0, 0.5, 7.0, 0.0)
+    both = (np.concatenate([pos, p2]), np.concatenate([nrm, n2]), np.concatenate([tri, t2 + len(pos)]),
+            np.concatenate([field(pos, w), field(p2, w2)]))
+    up, _ = interpolate_at(both, q, qn)
+    down, _ = interpolate_at(both, q, -qn)
+    e_up, e_down = np.abs(up - field(q, w)).max(), np.abs(down - field(q, w2)).max()
+    if e_up > TOL * 10 or e_down > TOL * 10:
+        fail(f"two sheets: the up-facing points are off by {e_up:.3g}, the down-facing by {e_down:.3g}")
+
+    # 3. A large triangle (0,0)-(100,0)-(0,100) at z = 0, and 200 small ones at z = 0.01 just
+    #    above the point (1, 1, 0): their centroids are far nearer it than the large one's (33, 33).
+    big = np.array([[0.0, 0, 0], [100, 0, 0], [0, 100, 0]])
+    small = []
+    for s in range(200):
+        c = np.array([1.0 + 0.01 * (s % 20), 1.0 + 0.01 * (s // 20), 0.01 + 0.001 * s])
+        small += [c, c + [0.004, 0, 0], c + [0, 0.004, 0]]
+    p3 = np.concatenate([big, np.array(small)])
+    t3 = np.arange(len(p3)).reshape(-1, 3)
+    n3 = np.tile([0.0, 0.0, 1.0], (len(p3), 1))
+    w3 = (1.0, 0.25, 0.5, 0.0)
+    c3 = field(p3, w3)
+    c3[3:] = 1e3  # the small triangles' values: far from the large one's field
+    qp = np.array([[1.0, 1.0, 0.0], [2.0, 1.5, 0.0]])
+    x3, d3 = interpolate_at((p3, n3, t3, c3), qp, np.tile([0.0, 0.0, 1.0], (2, 1)), candidates=8)
+    e3 = np.abs(x3 - field(qp, w3)).max()
+    if e3 > TOL * 100 or d3.max() > TOL:
+        fail(f"large triangle among small ones: off by {e3:.3g}, at distance {d3.max():.3g}")
+    print("check_point_errors: linear fields reproduced to", f"{max(err, e_up, e_down, e3):.2g}")
+
+
+if __name__ == "__main__":
+    main()
