@@ -6,10 +6,13 @@
 # (--bands all, another seed) from the files. Cases: the built-in Cornell box with its back wall
 # made Phong (Kd 0.35, Ks 0.35, Ns 50) at orders 2 and 4, --max-edge 20 --voxel 50 (the efficiency
 # issue's settings); Dabrovic Sponza from ../shared under sun and sky (scripts/bake-sponza.sh's
-# lights), order 2, --max-edge 1 --voxel 1, where ../shared is present. Writes
+# lights), order 2, --max-edge 1 --voxel 1, where ../shared is present. Then, for the box at order
+# 2 and for Sponza, every part at once (refinement, probe levels, bands) at the uniform bake's
+# 95th-percentile error, and the box with converged points stopping. Writes
 # docs/bench-leave-out.md. Uses build/.
 # Usage: bash bench/leave_out.sh [OUTDIR]   (default /tmp/shbake-leave-out)
-#   environment: BOX_PATHS (1500), BOX_REF_PATHS (12000), SPONZA_PATHS (600), SPONZA_REF_PATHS (4800)
+#   environment: BOX_PATHS (1500), BOX_REF_PATHS (12000), SPONZA_PATHS (600), SPONZA_REF_PATHS (4800),
+#   EVERY_REFINE and SPONZA_EVERY_REFINE (the refinements tried, comma-separated), STOP_TARGETS
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-/tmp/shbake-leave-out}
@@ -43,17 +46,17 @@ for L in 2 4; do
   run_case "box-order-$L" "$out/phong-wall.obj" "${BOX_PATHS:-1500}" "${BOX_REF_PATHS:-12000}" --order "$L" --max-edge 20 --voxel 50
 done
 
-# Every part at once on the box at order 2: bands, the sparse PLY, --max-edge auto[:COARSE] and
-# --probe-levels 2, against the uniform files of before (box-order-2-uniform, above) at the same
-# 95th-percentile point error: first at the same paths, then at the paths that the 1 / sqrt(paths)
-# fall of the error says reach the uniform bake's p95 on both the vertices and the probes, and
-# again (up to three tries) while either p95 is still above the uniform one's: a coarse mesh's
-# interpolation error does not fall with the paths. Every bake is judged at the same points as the
-# uniform one, against its reference: the vertices' radiance as the viewer shows it, interpolated
-# over the refined mesh's triangles at each of the uniform reference's vertices
-# (point_errors.py --interpolate), the probes on every voxel of the uniform reference's grid (the
-# interpolated ones included). Seconds are wall time, loading and refining included, each bake alone, the
-# faster of two runs (this machine's speed drifts by up to 1.5x within minutes).
+# Every part at once: bands, the sparse PLY, --max-edge auto[:COARSE[:FINE]] and --probe-levels 2,
+# against the uniform files of before (a case's uniform bake, above) at the same 95th-percentile
+# point error: first at the same paths, then at the paths that the 1 / sqrt(paths) fall of the
+# error says reach the uniform bake's p95 on both the vertices and the probes, and again (up to
+# three tries) while either p95 is still above the uniform one's: a coarse mesh's interpolation
+# error does not fall with the paths. Every bake, the uniform one included, is judged at the same
+# points, against the case's reference: the vertices' radiance as the viewer shows it, interpolated
+# over the bake's own triangles at each of the reference's vertices (point_errors.py --interpolate),
+# the probes on every voxel of the reference's grid (the interpolated ones included). Seconds are
+# wall time, loading and refining included, each bake alone, the faster of two runs (this
+# machine's speed drifts by up to 1.5x within minutes).
 timed() {  # timed NAME ARGS...: runs shbake ARGS twice (the same seed: the same files), writes the faster's wall seconds to $out/NAME.wall
   local name=$1 t0 t1 t2
   shift
@@ -64,42 +67,50 @@ timed() {  # timed NAME ARGS...: runs shbake ARGS twice (the same seed: the same
   t2=$(date +%s.%N)
   /usr/bin/python3 -c "import sys; a, b, c = map(float, sys.argv[1:]); print(min(b - a, c - b))" "$t0" "$t1" "$t2" > "$out/$name.wall"
 }
-timed uniform-again "$out/phong-wall.obj" --out "$out/uniform-again.ply" --out "$out/uniform-again.vdb" --paths "${BOX_PATHS:-1500}" --seed 7 \
-  --bands all --ply-layout dense --quiet --report "$out/uniform-again.json" --order 2 --max-edge 20 --voxel 50
-all_case() {  # all_case NAME PATHS REFINE_ARGS (word-split: the --max-edge value and any --refine-* options)
-  timed "$1" "$out/phong-wall.obj" --out "$out/$1.ply" --out "$out/$1.vdb" --paths "$2" --seed 7 --quiet --report "$out/$1.json" \
-    --order 2 --probe-levels 2 --voxel 50 --max-edge $3
-  /usr/bin/python3 scripts/point_errors.py "$out/box-order-2-ref.ply" "$out/$1.ply" --json --interpolate > "$out/$1.vertex-error.json"
-  /usr/bin/python3 scripts/probe_errors.py "$out/box-order-2-ref.vdb" "$out/$1.vdb" --json > "$out/$1.probe-error.json"
-  echo "$1 $2 --max-edge $3" >> "$out/every.txt"
+judge() {  # judge CASE NAME: NAME's errors against CASE's reference, at the reference's points
+  /usr/bin/python3 scripts/point_errors.py "$out/$1-ref.ply" "$out/$2.ply" --json --interpolate > "$out/$2.vertex-error.json"
+  /usr/bin/python3 scripts/probe_errors.py "$out/$1-ref.vdb" "$out/$2.vdb" --json > "$out/$2.probe-error.json"
 }
-next_paths() {  # next_paths NAME PATHS: the paths that the 1 / sqrt(paths) fall says reach the uniform p95 (0: reached)
-  /usr/bin/python3 - "$out" "$1" "$2" <<'PY'
+next_paths() {  # next_paths CASE NAME PATHS: the paths that the 1 / sqrt(paths) fall says reach CASE's uniform p95 (0: reached)
+  /usr/bin/python3 - "$out" "$1" "$2" "$3" <<'PY'
 import json, math, os, sys
-out, name, paths = sys.argv[1], sys.argv[2], int(sys.argv[3])
+out, case, name, paths = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
 j = lambda n: json.load(open(os.path.join(out, n)))
-r = max(j(f"{name}.vertex-error.json")["p95"] / j("box-order-2-uniform.vertex-error.json")["p95"],
-        j(f"{name}.probe-error.json")["p95"] / j("box-order-2-uniform.probe-error.json")["p95"])
+r = max(j(f"{name}.vertex-error.json")["p95"] / j(f"{case}-uniform-again.vertex-error.json")["p95"],
+        j(f"{name}.probe-error.json")["p95"] / j(f"{case}-uniform-again.probe-error.json")["p95"])
 print(0 if r <= 1 else math.ceil(paths * r * r * 1.05 / 100) * 100)
 PY
 }
-: > "$out/every.txt"
-# EVERY_REFINE: the refinements tried, separated by commas.
-IFS=, read -r -a refinements <<< "${EVERY_REFINE:-auto,auto:70,auto:70 --refine-samples 128 --refine-gathers 64}"
-n=0
-for me in "${refinements[@]}"; do
-  n=$((n + 1))
-  tag=$n
-  echo "== box, every part at --max-edge $me: the same paths"
-  all_case "every-$tag-0" "${BOX_PATHS:-1500}" "$me"
-  p=${BOX_PATHS:-1500}
-  for try in 1 2 3; do
-    p=$(next_paths "every-$tag-$((try - 1))" "$p")
-    [ "$p" = 0 ] && break
-    echo "== box, every part at --max-edge $me: $p paths"
-    all_case "every-$tag-$try" "$p" "$me"
+# every_part CASE SCENE PATHS UNIFORM_MAX_EDGE REFINEMENTS ARGS...: REFINEMENTS separated by commas,
+# each the --max-edge value and any --refine-* options; ARGS common to every bake.
+every_part() {
+  local case=$1 scene=$2 paths=$3 uniform_edge=$4 refinements me n=0 p try
+  IFS=, read -r -a refinements <<< "$5"
+  shift 5
+  echo "== $case, every part: the uniform bake again, timed"
+  timed "$case-uniform-again" "$scene" --out "$out/$case-uniform-again.ply" --out "$out/$case-uniform-again.vdb" --paths "$paths" --seed 7 \
+    --bands all --ply-layout dense --quiet --report "$out/$case-uniform-again.json" --max-edge "$uniform_edge" "$@"
+  judge "$case" "$case-uniform-again"
+  for me in "${refinements[@]}"; do
+    n=$((n + 1))
+    p=$paths
+    for try in 0 1 2 3; do
+      if [ "$try" -gt 0 ]; then
+        p=$(next_paths "$case" "$case-every-$n-$((try - 1))" "$p")
+        [ "$p" = 0 ] && break
+      fi
+      echo "== $case, every part at --max-edge $me: $p paths"
+      # shellcheck disable=SC2086  # $me is the --max-edge value and its --refine-* options
+      timed "$case-every-$n-$try" "$scene" --out "$out/$case-every-$n-$try.ply" --out "$out/$case-every-$n-$try.vdb" --paths "$p" --seed 7 \
+        --quiet --report "$out/$case-every-$n-$try.json" --probe-levels 2 "$@" --max-edge $me
+      judge "$case" "$case-every-$n-$try"
+      echo "$case $case-every-$n-$try $p --max-edge $me" >> "$out/every.txt"
+    done
   done
-done
+}
+: > "$out/every.txt"
+every_part box-order-2 "$out/phong-wall.obj" "${BOX_PATHS:-1500}" 20 \
+  "${EVERY_REFINE:-auto,auto:70,auto:70 --refine-samples 128 --refine-gathers 64}" --order 2 --voxel 50
 
 # Converged points stop (--point-target-error, issue 18 item 2): the box at order 2, from the same
 # seed and paths as above, without stops (target 0) and at each target, one after another so that
@@ -118,6 +129,8 @@ done
 sponza=$shared/scenes/dabrovic-sponza/sponza.obj
 if [ -f "$sponza" ]; then
   run_case sponza "$sponza" "${SPONZA_PATHS:-600}" "${SPONZA_REF_PATHS:-4800}" --order 2 --max-edge 1 --voxel 1 \
+    --sun 0.35,1,0.25,6,5.6,5 --sky 0.25,0.35,0.55
+  every_part sponza "$sponza" "${SPONZA_PATHS:-600}" 1 "${SPONZA_EVERY_REFINE:-auto,auto:2.2:0.55}" --order 2 --voxel 1 \
     --sun 0.35,1,0.25,6,5.6,5 --sky 0.25,0.35,0.55
 else
   echo "leave_out.sh: $sponza not found: Sponza left out"
@@ -157,32 +170,35 @@ for c in cases:
     b = load(f"{name}-leave-out.json")["bands"]
     print(f"- {name}: `{args}`, {paths} paths ({ref_paths} for the reference); points by the highest band stored: "
           f"vertices {b['vertices']['points_by_max_band']}, probes {b['probes']['points_by_max_band']}.")
-every = [l.split(None, 2) for l in open(os.path.join(out, "every.txt"))] if os.path.exists(os.path.join(out, "every.txt")) else []
+every = [l.split(None, 3) for l in open(os.path.join(out, "every.txt"))] if os.path.exists(os.path.join(out, "every.txt")) else []
 if every:
-    print("\n## Every part at once: the box at order 2, at the same 95th-percentile error\n")
-    print("*uniform* is box-order-2's uniform bake again (`--max-edge 20`, `--bands all --ply-layout dense`, every "
-          "probe baked); *every part* is the defaults with `--probe-levels 2` and the refinement shown, first at the same "
+    print("\n## Every part at once, at the same 95th-percentile error\n")
+    print("*uniform* is the case's uniform bake again (`--bands all --ply-layout dense`, every probe baked, the case's "
+          "`--max-edge`); *every part* is the defaults with `--probe-levels 2` and the refinement shown, first at the same "
           "paths, then at the paths that the 1 / sqrt(paths) fall of the error says reach the uniform bake's p95 on both "
-          "vertices and probes, and again while either is still above it. Every bake is judged at the uniform reference's "
-          "points: its vertices' radiance as the viewer shows it, interpolated over its own triangles at each vertex of the "
-          "uniform mesh (`scripts/point_errors.py --interpolate`), its probes on every voxel of the uniform grid "
-          "(interpolated voxels included). Seconds are wall time, loading and refining included, each bake alone, the faster "
-          "of two runs; *less time* is the uniform bake's over this one's.\n")
-    print("| bake | paths | vertices | .ply bytes | .vdb bytes | both files smaller by | vertices median / p95 | probes median / p95 | wall s | less time |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    uw = float(open(os.path.join(out, "uniform-again.wall")).read())
-    ub = sum(os.path.getsize(os.path.join(out, f"uniform-again.{e}")) for e in ("ply", "vdb"))
-    ev, ep = load("box-order-2-uniform.vertex-error.json"), load("box-order-2-uniform.probe-error.json")
-    rows = [("uniform", "uniform-again", "box-order-2-uniform")] + [(f"every part, `{me.strip()}`", n, n) for n, _, me in every]
-    for label, bake, err in rows:
-        r = load(f"{bake}.json")
-        v, p = load(f"{err}.vertex-error.json"), load(f"{err}.probe-error.json")
-        ply, vdb = (os.path.getsize(os.path.join(out, f"{bake}.{e}")) for e in ("ply", "vdb"))
-        wall = float(open(os.path.join(out, f"{bake}.wall")).read())
-        reached = " (reached)" if bake != "uniform-again" and v["p95"] <= ev["p95"] and p["p95"] <= ep["p95"] else ""
-        print(f"| {label} | {r['paths']:,} | {r['output_vertices']:,} | {ply:,} | {vdb:,} | {ub / (ply + vdb):.2f}x "
-              f"| {100 * v['median']:.2f}% / {100 * v['p95']:.2f}%{reached} | {100 * p['median']:.2f}% / {100 * p['p95']:.2f}% "
-              f"| {wall:.1f} | {uw / wall:.2f}x |")
+          "vertices and probes, and again while either is still above it. Every bake, the uniform one included, is judged "
+          "at the case's reference's points: its vertices' radiance as the viewer shows it, interpolated over its own "
+          "triangles at each vertex of the reference (`scripts/point_errors.py --interpolate`; every vertex of the "
+          "reference, its back copies included), its probes on every voxel of the reference's grid (interpolated voxels "
+          "included). Seconds are wall time, loading and refining included, each bake alone, the faster of two runs; *less "
+          "time* is the uniform bake's over this one's.\n")
+    print("| case | bake | paths | vertices | .ply bytes | .vdb bytes | both files smaller by | vertices median / p95 | probes median / p95 | wall s | less time |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for case in dict.fromkeys(e[0] for e in every):
+        uni = f"{case}-uniform-again"
+        uw = float(open(os.path.join(out, f"{uni}.wall")).read())
+        ub = sum(os.path.getsize(os.path.join(out, f"{uni}.{e}")) for e in ("ply", "vdb"))
+        ev, ep = load(f"{uni}.vertex-error.json"), load(f"{uni}.probe-error.json")
+        rows = [("uniform", uni)] + [(f"every part, `{me.strip()}`", n) for c, n, _, me in every if c == case]
+        for label, bake in rows:
+            r = load(f"{bake}.json")
+            v, p = load(f"{bake}.vertex-error.json"), load(f"{bake}.probe-error.json")
+            ply, vdb = (os.path.getsize(os.path.join(out, f"{bake}.{e}")) for e in ("ply", "vdb"))
+            wall = float(open(os.path.join(out, f"{bake}.wall")).read())
+            reached = " (reached)" if bake != uni and v["p95"] <= ev["p95"] and p["p95"] <= ep["p95"] else ""
+            print(f"| {case} | {label} | {r['paths']:,} | {r['output_vertices']:,} | {ply:,} | {vdb:,} | {ub / (ply + vdb):.2f}x "
+                  f"| {100 * v['median']:.2f}% / {100 * v['p95']:.2f}%{reached} | {100 * p['median']:.2f}% / {100 * p['p95']:.2f}% "
+                  f"| {wall:.1f} | {uw / wall:.2f}x |")
 targets = [l.strip() for l in open(os.path.join(out, "stops.txt")) if l.strip()] if os.path.exists(os.path.join(out, "stops.txt")) else []
 if targets:
     print("\n## Converged points stop (`--point-target-error`)\n")

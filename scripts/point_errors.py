@@ -7,7 +7,7 @@ Both files must hold the same mesh (the same scene and --max-edge). Vertices are
 over the front copies the two files share (back copies, appended after them, depend on the run and
 are left out). With --interpolate the meshes may differ (e.g. BAKE at --max-edge auto): BAKE's
 radiance is what a viewer shows, interpolated linearly over its triangles, read at each of
-REFERENCE's vertices on the nearest triangle that faces the same way. Per vertex, the relative squared error sum_kc (x - r)^2 / (sum_kc r^2 + eps), eps 1e-4
+REFERENCE's front vertices on the nearest triangle that faces the same way. Per vertex, the relative squared error sum_kc (x - r)^2 / (sum_kc r^2 + eps), eps 1e-4
 of the median over lit vertices (docs/ERROR.md's floor), and over the lit vertices: the relative MSE,
 the median and 99th-percentile relative error, the share of the relative MSE the worst 1% and 10%
 carry, and the N worst vertices with their position, normal and brightness against the median.
@@ -40,7 +40,24 @@ def read_mesh(path):
     return pos, nrm, faces[0], coeffs.reshape(len(rec), -1).astype(np.float64)
 
 
-def interpolate_at(mesh, q, qn, candidates=48):
+def back_copies(rec):
+    """True for each vertex that repeats an earlier one's position with the exactly opposite normal."""
+    seen, back = set(), np.zeros(len(rec), bool)
+    cols = [rec[c] for c in ("x", "y", "z", "nx", "ny", "nz")]
+    for j, (x, y, z, nx, ny, nz) in enumerate(zip(*cols)):
+        if (x, y, z, -nx, -ny, -nz) in seen:
+            back[j] = True
+        seen.add((x, y, z, nx, ny, nz))
+    return back
+
+
+def interpolate_at(mesh, q, qn, candidates=48, chunk=4096):
+    """interpolate_at_chunk over `chunk` points at a time (its arrays are points x candidates)."""
+    parts = [interpolate_at_chunk(mesh, q[i:i + chunk], qn[i:i + chunk], candidates) for i in range(0, len(q), chunk)]
+    return np.concatenate([x for x, _ in parts]), np.concatenate([d for _, d in parts])
+
+
+def interpolate_at_chunk(mesh, q, qn, candidates):
     """The mesh's per-vertex coefficients, interpolated linearly at the points q (M, 3) of normals qn:
     on each point's nearest triangle among those whose corners' mean normal agrees with qn
     (cos > 0.5), at the closest point's barycentric coordinates (clamped to the triangle). Returns
@@ -48,7 +65,9 @@ def interpolate_at(mesh, q, qn, candidates=48):
     The candidates are the triangles of the k nearest centroids. A triangle left out has its
     centroid at least d_k (the k-th nearest) away, so it is at least d_k - R from q, R the largest
     distance of a corner from its centroid: where the best candidate is nearer than that, it is the
-    nearest triangle of all; elsewhere the search is repeated with 8k."""
+    nearest triangle of all. So is one that q lies on (distance under 1e-5 of the mesh's size: the
+    two meshes are subdivisions of one scene, written in single precision). Elsewhere the search is
+    repeated with 8k candidates, up to 4,096, and then the best one found is taken."""
     from scipy.spatial import cKDTree
     pos, nrm, tri, coeffs = mesh
     a, b, c = pos[tri[:, 0]], pos[tri[:, 1]], pos[tri[:, 2]]
@@ -87,13 +106,14 @@ def interpolate_at(mesh, q, qn, candidates=48):
     rows = np.arange(len(q))
     f, wb, dist = cand[rows, pick], bary[rows, pick], best_d[rows, pick]
     x = (coeffs[tri[f]] * wb[:, :, None]).sum(1)
-    unsure = ~(dist <= d_k - reach)
+    size = np.linalg.norm(pos.max(0) - pos.min(0))
+    unsure = ~((dist <= d_k - reach) | (dist <= 1e-5 * size))
     if unsure.any():
-        if k == len(tri):  # every triangle was a candidate
+        if k == len(tri) or k >= 4096:  # every triangle was a candidate, or enough were
             if not np.isfinite(dist).all():
                 sys.exit(f"point_errors: {int((~np.isfinite(dist)).sum())} reference vertices have no triangle facing their way")
         else:
-            x[unsure], dist[unsure] = interpolate_at(mesh, q[unsure], qn[unsure], k * 8)
+            x[unsure], dist[unsure] = interpolate_at(mesh, q[unsure], qn[unsure], k * 8, max(1, 4096 * 48 // (k * 8)))
     return x, dist
 
 
@@ -120,16 +140,28 @@ def main():
     ref, ref_sh = read_ply(a.reference)
     kind = "sample_kind" in ref.dtype.names
     if a.interpolate:
-        mesh = read_mesh(a.bake)
+        mesh, mesh_rec = read_mesh(a.bake), read_ply(a.bake)[0]
         if mesh[3].shape[1] != ref_sh.shape[1]:
             sys.exit("point_errors: the two files' SH orders differ")
-        # The reference's front copies: its first half when it has back copies is not known here,
-        # so every vertex counts; a back copy is matched to the triangles facing its way.
-        n = len(ref)
-        pos = np.stack([ref[c] for c in "xyz"], 1).astype(np.float64)
-        qn = np.stack([ref[c] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
-        x, _ = interpolate_at(mesh, pos, qn)
-        r = ref_sh.astype(np.float64)
+        # The reference's front copies, as without --interpolate: its back copies (a vertex at an
+        # earlier one's position with the exactly opposite normal, appended after every front
+        # vertex) depend on the run and are left out.
+        front = ~back_copies(ref)
+        pos = np.stack([ref[c][front] for c in "xyz"], 1).astype(np.float64)
+        qn = np.stack([ref[c][front] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
+        # Where the bake has a vertex at the same position with the same normal, that vertex's own
+        # value (what the viewer shows there, and exact where the two meshes are the same);
+        # elsewhere the interpolation.
+        index = {}
+        for j, key in enumerate(zip(*(np.asarray(mesh_rec[c]) for c in ("x", "y", "z", "nx", "ny", "nz")))):
+            index.setdefault(key, j)
+        cols = [ref[c][front] for c in ("x", "y", "z", "nx", "ny", "nz")]
+        same = np.array([index.get(key, -1) for key in zip(*cols)], np.int64)
+        x = np.empty((len(pos), mesh[3].shape[1]))
+        x[same >= 0] = mesh[3][same[same >= 0]]
+        if (same < 0).any():
+            x[same < 0], _ = interpolate_at(mesh, pos[same < 0], qn[same < 0])
+        r = ref_sh[front].astype(np.float64)
     else:
         bake, bake_sh = read_ply(a.bake)
         if ref_sh.shape[1] != bake_sh.shape[1]:

@@ -8,11 +8,18 @@ as the viewer's linear interpolation shows it. Checked against exact answers on 
 2. two sheets in one plane facing opposite ways, each with its own field: a point reads the sheet
    that faces its way;
 3. one large triangle among many small ones whose centroids are nearer the point than the large
-   triangle's: the point lies on the large one and must read it (the search's widening step).
+   triangle's: the point lies on the large one and must read it (the search's widening step);
+4. the whole command on two PLY files written here: a fine reference with back copies (the same
+   positions, opposite normals, other values) and a coarse bake of the same linear field: the
+   relative MSE must be zero to rounding, over the reference's front vertices alone.
 Exits non-zero with a message on the first failure.
 """
+import json
 import os
+import struct
+import subprocess
 import sys
+import tempfile
 
 import numpy as np
 
@@ -41,6 +48,20 @@ def field(p, w):
     """A linear field of two coefficients: w . (1, x, y, z), and twice that minus x."""
     f = w[0] + p @ np.asarray(w[1:])
     return np.stack([f, 2 * f - p[:, 0]], 1)
+
+
+def write_ply(path, pos, nrm, tri, c0):
+    """A shbake-style PLY of order 0: positions, normals, band 0 per channel, triangles."""
+    head = ["ply", "format binary_little_endian 1.0", "comment shbake_format 2", "comment sh_order 0",
+            f"element vertex {len(pos)}"] + [f"property float {n}" for n in ("x", "y", "z", "nx", "ny", "nz")]
+    head += [f"property float sh_{ch}_0" for ch in "rgb"]
+    head += [f"element face {len(tri)}", "property list uchar int vertex_indices", "end_header"]
+    with open(path, "wb") as f:
+        f.write(("\n".join(head) + "\n").encode("ascii"))
+        for p, n, c in zip(pos, nrm, c0):
+            f.write(struct.pack("<9f", *p, *n, *c))
+        for t in tri:
+            f.write(struct.pack("<B3i", 3, *t))
 
 
 def fail(msg):
@@ -90,7 +111,27 @@ def main():
     e3 = np.abs(x3 - field(qp, w3)).max()
     if e3 > TOL * 100 or d3.max() > TOL:
         fail(f"large triangle among small ones: off by {e3:.3g}, at distance {d3.max():.3g}")
-    print("check_point_errors: linear fields reproduced to", f"{max(err, e_up, e_down, e3):.2g}")
+
+    # 4. The command: values exact in single precision (multiples of 1/64 over a grid of step 1/8
+    #    read from a grid of step 1/2), so the interpolation reproduces them to rounding.
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "point_errors.py")
+    lin = lambda p: np.stack([1 + p[:, 0] + 0.5 * p[:, 1], 2 + 0.25 * p[:, 0], 3 - p[:, 1]], 1)
+    fp, fnrm, ftri = grid(9)
+    bp, bnrm, btri = grid(3)
+    with tempfile.TemporaryDirectory() as d:
+        ref_path, bake_path = os.path.join(d, "ref.ply"), os.path.join(d, "bake.ply")
+        # The reference: front vertices, then their back copies with other values and flipped faces.
+        write_ply(ref_path, np.concatenate([fp, fp]), np.concatenate([fnrm, -fnrm]),
+                  np.concatenate([ftri, ftri[:, ::-1] + len(fp)]), np.concatenate([lin(fp), 50 + lin(fp)]))
+        write_ply(bake_path, bp, bnrm, btri, lin(bp))
+        res = subprocess.run([sys.executable, script, ref_path, bake_path, "--interpolate", "--json"],
+                             capture_output=True, text=True)
+        if res.returncode != 0:
+            fail("point_errors.py --interpolate failed: " + res.stderr.strip())
+        out = json.loads(res.stdout)
+        if out["vertices"] != len(fp) or not out["rel_mse"] < 1e-12:
+            fail(f"the command: {out['vertices']} vertices judged (expected {len(fp)} front vertices), relMSE {out['rel_mse']:.3g}")
+    print("check_point_errors: linear fields reproduced to", f"{max(err, e_up, e_down, e3):.2g}; the command's relMSE {out['rel_mse']:.2g}")
 
 
 if __name__ == "__main__":
