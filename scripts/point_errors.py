@@ -7,8 +7,9 @@ Both files must hold the same mesh (the same scene and --max-edge). Vertices are
 over the front copies the two files share (back copies, appended after them, depend on the run and
 are left out). With --interpolate the meshes may differ (e.g. BAKE at --max-edge auto): BAKE's
 radiance is what a viewer shows, interpolated linearly over its triangles, read at each of
-REFERENCE's front vertices on the nearest triangle that faces the same way. Per vertex, the relative squared error sum_kc (x - r)^2 / (sum_kc r^2 + eps), eps 1e-4
-of the median over lit vertices (docs/ERROR.md's floor), and over the lit vertices: the relative MSE,
+REFERENCE's front vertices on the nearest triangle that faces the same way (BAKE's own vertex
+where it has one there). Per vertex, the relative squared error sum_kc (x - r)^2 / (sum_kc r^2 +
+eps), eps 1e-4 of the median over lit vertices (docs/ERROR.md's floor), and over the lit vertices: the relative MSE,
 the median and 99th-percentile relative error, the share of the relative MSE the worst 1% and 10%
 carry, and the N worst vertices with their position, normal and brightness against the median.
 """
@@ -146,7 +147,8 @@ def main():
         # The reference's front copies, as without --interpolate: its back copies (a vertex at an
         # earlier one's position with the exactly opposite normal, appended after every front
         # vertex) depend on the run and are left out.
-        front = ~back_copies(ref)
+        sel = np.flatnonzero(~back_copies(ref))
+        front = sel
         pos = np.stack([ref[c][front] for c in "xyz"], 1).astype(np.float64)
         qn = np.stack([ref[c][front] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
         # Where the bake has a vertex at the same position with the same normal, that vertex's own
@@ -174,6 +176,7 @@ def main():
         n = m if same.all() else int(np.argmin(same))
         if n < m // 2:
             sys.exit("point_errors: the two files' vertices differ: not the same mesh")
+        sel = np.arange(n)
         pos = np.stack([ref[c][:n] for c in "xyz"], 1)
         r = ref_sh[:n].astype(np.float64)
         x = bake_sh[:n].astype(np.float64)
@@ -183,14 +186,14 @@ def main():
         print(json.dumps({"vertices": int(lit.sum()), "rel_mse": float(s.mean()), "median": float(np.sqrt(np.median(s))),
                           "p95": float(np.sqrt(np.quantile(s, 0.95))), "p99": float(np.sqrt(np.quantile(s, 0.99)))}))
         return
-    print(f"{lit.sum()} lit vertices of {n}: relMSE {s.mean():.3g}, median relative error {100 * np.sqrt(np.median(s)):.2f}%, "
+    print(f"{lit.sum()} lit vertices of {len(sel)}: relMSE {s.mean():.3g}, median relative error {100 * np.sqrt(np.median(s)):.2f}%, "
           f"99th percentile {100 * np.sqrt(np.quantile(s, 0.99)):.2f}%; the worst 1% carry {s[: len(s) // 100].sum() / s.sum():.0%} "
           f"of the relMSE, the worst 10% {s[: len(s) // 10].sum() / s.sum():.0%}")
-    normal = np.stack([ref[c][:n] for c in ("nx", "ny", "nz")], 1)
+    normal = np.stack([ref[c][sel] for c in ("nx", "ny", "nz")], 1)
     print("worst vertices: position, normal, brightness (squared norm over the median), relative error")
     for j in np.argsort(-e2)[: a.worst]:
         print(f"  ({pos[j][0]:.1f}, {pos[j][1]:.1f}, {pos[j][2]:.1f})  n ({normal[j][0]:.2f}, {normal[j][1]:.2f}, {normal[j][2]:.2f})"
-              f"  {den[j] / med:.3g}  {100 * np.sqrt(e2[j]):.1f}%" + (f"  kind {ref['sample_kind'][j]}" if kind else ""))
+              f"  {den[j] / med:.3g}  {100 * np.sqrt(e2[j]):.1f}%" + (f"  kind {ref['sample_kind'][sel[j]]}" if kind else ""))
 
 
 if __name__ == "__main__":
