@@ -97,7 +97,7 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
       ->capture_default_str();
   app.add_option("--max-edge", o.max_edge,
                  "Subdivide the mesh until no edge is longer than this (scene units; 0: as loaded), or auto[:COARSE[:FINE]]: "
-                 "to COARSE (default 1/16 of the longest side), then finer where the light (direct and first bounce) varies, down to FINE "
+                 "to COARSE (default 1/8 of the longest side), then finer where the light (direct and first bounce) varies, down to FINE "
                  "(default COARSE/16)")
       ->default_str("0");
   app.add_option("--refine-tolerance", o.job.refine.tolerance,

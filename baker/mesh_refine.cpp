@@ -201,7 +201,7 @@ RefineStats refine_mesh(Scene& scene, const LightSpecs& specs, const RefineParam
   RefineStats st;
   st.ran = true;
   const Vec3 extent = scene.bounds.hi - scene.bounds.lo;
-  st.coarse = params.coarse > 0 ? params.coarse : std::max({extent.x, extent.y, extent.z}) / 16.0;
+  st.coarse = params.coarse > 0 ? params.coarse : std::max({extent.x, extent.y, extent.z}) / 8.0;
   st.fine = params.fine > 0 ? std::min(params.fine, st.coarse) : st.coarse / 16.0;
   subdivide_scene(scene, st.coarse);
   st.coarse_triangles = scene.triangles.size();

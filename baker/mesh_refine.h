@@ -15,7 +15,7 @@ namespace shbake {
 /// what the viewer's linear interpolation of their corners shows, down to edges of `fine`.
 struct RefineParams {
   bool enabled = false;
-  double coarse = 0;  // 0: 1/16 of the scene's longest side
+  double coarse = 0;  // 0: 1/8 of the scene's longest side
   double fine = 0;    // 0: coarse / 16
   /// A triangle is split where, at one of its test points, the irradiance departs from the
   /// linear interpolation of its corners by more than this share of the largest value it shows.
