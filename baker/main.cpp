@@ -112,6 +112,10 @@ void add_bake_options(CLI::App& app, BakeCli& o, bool check_scene = true) {
                  "--max-edge auto: directions per side of each test point for the light after one bounce (0: direct light only)")
       ->check(cli::between(0, 4096))
       ->capture_default_str();
+  app.add_option("--refine-cover", o.job.refine.cover,
+                 "--max-edge auto: split also where something stands on a face (a wall on a floor), whose covered part is dark (1: on, 0: off; "
+                 "off by default: what it refines is hidden)")
+      ->capture_default_str();
   o.paths_opt = app.add_option("--paths", o.job.params.paths, "Stop after this many light paths");
   app.add_option("--time", o.job.params.seconds, "Stop after this many seconds (default 10 when --paths is not given)")->check(cli::positive());
   app.add_option("--target-error", o.job.params.target_error,

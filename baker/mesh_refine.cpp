@@ -24,8 +24,15 @@
 // shadow boundary is a step of E at all samples at once. A split triangle is cut into four similar
 // ones (every edge halved); triangles beside it whose two edges were halved have their third
 // halved too, so that repeated rounds do not make slivers. No edge shorter than `fine` is halved.
+// With `cover` (--refine-cover 1), a triangle is split too where one of the 18 segments between
+// neighbouring lattice points, traced just off either side of the face, meets another surface:
+// something stands on the face there (a wall on a floor, a block on a ledge) and covers a dark part
+// of it that the lattice's points may all miss. Such a split needs the triangle's largest E above
+// the floor (a covered part of a dark triangle changes nothing). It is off by default: the covered
+// part is hidden, and the dark vertices the split puts there darken the visible face around them.
 // What this leaves coarse it cannot see: indirect detail beyond one bounce, and light that varies
-// between two lattice points only (a shadow thinner than a third of a triangle).
+// between two lattice points only (a shadow thinner than a third of a triangle, a cover that
+// crosses none of the segments).
 #include "mesh_refine.h"
 
 #include <algorithm>
@@ -59,8 +66,10 @@ constexpr int kMaxRounds = 32;
 struct Lattice {
   double b[kLatticePoints][3];
   bool corner[kLatticePoints];
+  /// The lattice's segments: pairs of neighbouring points (one step of i, j or k), 18 in all.
+  std::vector<std::array<int, 2>> segments;
   Lattice() {
-    int p = 0;
+    int p = 0, index[kLatticeSteps + 1][kLatticeSteps + 1];
     for (int i = 0; i <= kLatticeSteps; ++i)
       for (int j = 0; j <= kLatticeSteps - i; ++j, ++p) {
         const int k = kLatticeSteps - i - j;
@@ -68,6 +77,13 @@ struct Lattice {
         b[p][1] = double(j) / kLatticeSteps;
         b[p][2] = double(k) / kLatticeSteps;
         corner[p] = i == kLatticeSteps || j == kLatticeSteps || k == kLatticeSteps;
+        index[i][j] = p;
+      }
+    for (int i = 0; i <= kLatticeSteps; ++i)
+      for (int j = 0; j <= kLatticeSteps - i; ++j) {
+        if (i + j < kLatticeSteps) segments.push_back({index[i][j], index[i + 1][j]});      // k -> i
+        if (i + j < kLatticeSteps) segments.push_back({index[i][j], index[i][j + 1]});      // k -> j
+        if (i > 0) segments.push_back({index[i][j], index[i - 1][j + 1]});                  // i -> j
       }
   }
 };
@@ -76,6 +92,7 @@ struct Lattice {
 /// and the largest E it showed on either side.
 struct TriangleTest {
   double departure = 0, peak = 0;
+  bool covered = false;  // something stands on a side of the face, across a lattice segment
   uint64_t rays = 0;
 };
 
@@ -102,7 +119,7 @@ struct Moments {
 };
 
 TriangleTest test_triangle(const TraceContext& ctx, const Scene& scene, uint32_t t, const Lattice& lattice,
-                           const SampleSet& samples, double tolerance) {
+                           const SampleSet& samples, double tolerance, bool with_cover) {
   const auto& tri = scene.triangles[t];
   const Vec3 a = scene.positions[tri[0]], b = scene.positions[tri[1]], c = scene.positions[tri[2]];
   const Vec3 n = glm::normalize(scene.triangle_cross(t));
@@ -121,9 +138,27 @@ TriangleTest test_triangle(const TraceContext& ctx, const Scene& scene, uint32_t
   rays.reserve(kLatticePoints * (K + 2 * G));
   pending.reserve(rays.capacity());
   TriangleTest out;
+  Vec3 points[kLatticePoints];
   for (int p = 0; p < kLatticePoints; ++p) {
     const Vec3 on = lattice.b[p][0] * a + lattice.b[p][1] * b + lattice.b[p][2] * c;
-    const Vec3 x = centroid + (1.0 - kInset) * (on - centroid);
+    points[p] = centroid + (1.0 - kInset) * (on - centroid);
+  }
+  // Cover: a segment between neighbouring test points, just off a side of the face, that meets
+  // another surface crosses something standing on (or through) the face there, a wall on a floor
+  // or a block on a ledge. The part it covers is dark, which the lattice's ten points may all miss
+  // (a strip thinner than a third of the triangle); the segments see it wherever it crosses them.
+  std::vector<ShadowRay> cover;
+  cover.reserve(2 * lattice.segments.size());
+  for (int sd = 0; sd < (with_cover ? 2 : 0); ++sd)
+    for (const auto& seg : lattice.segments) {
+      const Vec3 off = (sd == 0 ? eps : -eps) * n;
+      cover.push_back(shadow_ray_between(ctx, points[seg[0]] + off, points[seg[1]] + off));
+    }
+  if (!cover.empty()) ctx.tracer.occluded(cover);
+  out.rays += cover.size();
+  for (const auto& r : cover) out.covered = out.covered || r.blocked;
+  for (int p = 0; p < kLatticePoints; ++p) {
+    const Vec3 x = points[p];
     // Direct: E_d = (1/K) sum_j Le cos / p, on the side the sample's direction lies.
     for (size_t j = 0; j < K; ++j) {
       const LightSample s = ctx.lights.sample(x, samples.light[j][0], samples.light[j][1], samples.light[j][2]);
@@ -233,7 +268,7 @@ RefineStats refine_mesh(Scene& scene, const LightSpecs& specs, const RefineParam
     std::vector<TriangleTest> tests(candidates.size());
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i < r.end(); ++i) tests[i] = test_triangle(ctx, scene, candidates[i], lattice, samples, params.tolerance);
+        for (size_t i = r.begin(); i < r.end(); ++i) tests[i] = test_triangle(ctx, scene, candidates[i], lattice, samples, params.tolerance, params.cover);
       });
     });
     st.tested += candidates.size();
@@ -253,8 +288,11 @@ RefineStats refine_mesh(Scene& scene, const LightSpecs& specs, const RefineParam
     size_t split = 0;
     for (size_t i = 0; i < candidates.size(); ++i) {
       const uint32_t t = candidates[i];
-      if (tests[i].departure > st.floor && tests[i].departure > 0) {
+      const bool for_light = tests[i].departure > st.floor && tests[i].departure > 0;
+      const bool for_cover = tests[i].covered && tests[i].peak > st.floor;
+      if (for_light || for_cover) {
         ++split;
+        if (!for_light) ++st.split_for_cover;
         const auto& tri = scene.triangles[t];
         for (int j = 0; j < 3; ++j)
           if (long_edge(tri[j], tri[(j + 1) % 3])) marked.insert(edge_key(tri[j], tri[(j + 1) % 3]));
@@ -305,14 +343,14 @@ std::string refine_setting(const RefineParams& params) {
   s += ':';
   s += format_double(params.fine);
   s += ", tolerance " + format_double(params.tolerance) + ", " + std::to_string(params.light_samples) + " light samples, " +
-       std::to_string(params.gathers) + " gathers";
+       std::to_string(params.gathers) + " gathers" + (params.cover ? ", cover test" : "");
   return s;
 }
 
 std::string refine_description(const RefineParams& params, const RefineStats& stats) {
   return "auto: coarse " + format_double(stats.coarse) + ", fine " + format_double(stats.fine) + ", tolerance " +
          format_double(params.tolerance) + ", " + std::to_string(params.light_samples) + " light samples, " +
-         std::to_string(params.gathers) + " gathers per side";
+         std::to_string(params.gathers) + " gathers per side" + (params.cover ? ", cover test" : "");
 }
 
 }  // namespace shbake

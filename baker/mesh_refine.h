@@ -12,7 +12,8 @@ namespace shbake {
 
 /// What `--max-edge auto[:COARSE[:FINE]]` does: subdivide every edge to at most `coarse`, then, round
 /// by round, split the triangles across which the light (direct, and after one bounce) departs from
-/// what the viewer's linear interpolation of their corners shows, down to edges of `fine`.
+/// what the viewer's linear interpolation of their corners shows, or on which something stands that
+/// the interpolation would show lit, down to edges of `fine`.
 struct RefineParams {
   bool enabled = false;
   double coarse = 0;  // 0: 1/8 of the scene's longest side
@@ -25,6 +26,11 @@ struct RefineParams {
   /// Gathers per side of each test point for the light that arrives after one bounce (0: direct
   /// light alone), the same directions at every point.
   int gathers = 16;
+  /// Split also where something stands on a face (a segment between test points, traced just off
+  /// the face, meets another surface): the covered part is dark. Off by default: what it refines is
+  /// hidden under what stands there, and the dark vertices it adds there darken the visible face
+  /// around them (docs/LEAVE-OUT.md).
+  bool cover = false;
   /// The samples' scramble. Not the bake's --seed: bakes of other seeds (a --reference, the
   /// partials of a farm) must refine to the same mesh.
   uint64_t seed = 0;
@@ -39,6 +45,7 @@ struct RefineStats {
   size_t coarse_vertices = 0;
   size_t triangles = 0, vertices = 0;  // at the end
   size_t tested = 0, split_for_light = 0;  // triangle tests, and those that split
+  size_t split_for_cover = 0;     // of those, split only for something standing on them
   uint64_t shadow_rays = 0;
   double floor = 0;               // the irradiance below which departures never split
   double seconds = 0;

@@ -130,6 +130,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
                    {"vertices", rs.vertices},
                    {"triangles_tested", rs.tested},
                    {"triangles_split", rs.split_for_light},
+                   {"triangles_split_covered", rs.split_for_cover},
                    {"shadow_rays", rs.shadow_rays},
                    {"irradiance_floor", rs.floor},
                    {"seconds", rs.seconds}};

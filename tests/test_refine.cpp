@@ -135,6 +135,69 @@ TEST(Refine, SplitsAcrossAShadowBoundaryAndNowhereElse) {
   }
 }
 
+// --refine-cover 1: a thin wall standing on the floor under the sun overhead: the strip it covers (kWall wide,
+// narrower than the lattice's step on every coarse triangle, so most of their ten test points miss
+// it) is dark, and the viewer would show it lit. The segments between the test points, traced just
+// above the floor, meet the wall: every floor triangle across the strip is refined to FINE, and
+// those 1.5 COARSE away are left as the subdivision made them.
+TEST(Refine, SplitsWhereSomethingStandsOnTheFace) {
+  constexpr double kWallX = 0.37, kWall = 0.02, kWallZ = 3.0;  // the strip |x - kWallX| < kWall / 2, |z| < kWallZ
+  Scene s = floor_scene(false);
+  {
+    const Vec3 lo(kWallX - kWall / 2, 0.0, -kWallZ), hi(kWallX + kWall / 2, 0.5, kWallZ);
+    auto face = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d) {  // counter-clockwise seen from outside
+      const uint32_t i = uint32_t(s.positions.size());
+      for (const Vec3& q : {a, b, c, d}) {
+        s.positions.push_back(q);
+        s.bounds.extend(q);
+      }
+      s.triangles.push_back({i, i + 1, i + 2});
+      s.triangles.push_back({i, i + 2, i + 3});
+      s.triangle_material.insert(s.triangle_material.end(), 2, 0);
+    };
+    const Vec3 p000 = lo, p100(hi.x, lo.y, lo.z), p010(lo.x, hi.y, lo.z), p110(hi.x, hi.y, lo.z);
+    const Vec3 p001(lo.x, lo.y, hi.z), p101(hi.x, lo.y, hi.z), p011(lo.x, hi.y, hi.z), p111 = hi;
+    face(p010, p011, p111, p110);  // top, +y
+    face(p000, p100, p101, p001);  // bottom, -y, on the floor
+    face(p000, p001, p011, p010);  // -x
+    face(p100, p110, p111, p101);  // +x
+    face(p000, p010, p110, p100);  // -z
+    face(p001, p101, p111, p011);  // +z
+  }
+  RefineParams with_cover = params();
+  with_cover.cover = true;
+  const RefineStats st = refine_mesh(s, sun_above(), with_cover);
+  EXPECT_GT(st.split_for_cover, 0u);
+  auto on_floor = [&](size_t t) {
+    for (int j = 0; j < 3; ++j)
+      if (s.positions[s.triangles[t][j]].y != 0.0) return false;
+    return glm::cross(s.positions[s.triangles[t][1]] - s.positions[s.triangles[t][0]],
+                      s.positions[s.triangles[t][2]] - s.positions[s.triangles[t][0]]).y > 0;
+  };
+  size_t across = 0, far = 0;
+  for (size_t t = 0; t < s.triangles.size(); ++t) {
+    if (!on_floor(t)) continue;
+    double x0 = 1e9, x1 = -1e9, z0 = 1e9, z1 = -1e9;
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 q = s.positions[s.triangles[t][j]];
+      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), z0 = std::min(z0, q.z), z1 = std::max(z1, q.z);
+    }
+    // A triangle inside the strip's z range that has corners on both sides of the wall (or in it).
+    if (z0 > -kWallZ + kCoarse && z1 < kWallZ - kCoarse && x0 < kWallX - kWall / 2 && x1 > kWallX + kWall / 2) {
+      ++across;
+      EXPECT_LE(longest_edge(s, t), kFine * 1.01) << "floor triangle " << t << " across the wall, x " << x0 << " to " << x1;
+    }
+    const double dx = std::max({0.0, kWallX - kWall / 2 - x1, x0 - kWallX - kWall / 2});
+    const double dz = std::max({0.0, -kWallZ - z1, z0 - kWallZ});
+    if (std::hypot(dx, dz) > 1.5 * kCoarse) {
+      ++far;
+      EXPECT_GT(longest_edge(s, t), 0.5 * kCoarse) << "floor triangle " << t << " far from the wall was split";
+    }
+  }
+  EXPECT_GT(across, size_t(2 * (2 * kWallZ - 2 * kCoarse) / kFine)) << "the wall's length over the finest edge, on each side";
+  EXPECT_GT(far, 20u);
+}
+
 // A plane the sun lights evenly has no departure from linear anywhere: nothing is split.
 TEST(Refine, LeavesAUniformlyLitPlaneAlone) {
   Scene s = floor_scene(false);
