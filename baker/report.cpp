@@ -115,7 +115,9 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["stopped_by"] = st.stopped_by;
   if (job.params.target_error > 0) r["target_error"] = job.params.target_error;
   r["order"] = job.params.order;
-  if (job.refine.enabled) {
+  if (job.refine.enabled && !o.setup.refine.ran) {
+    r["max_edge"] = "auto, not run: no vertices to bake";
+  } else if (job.refine.enabled) {
     const RefineStats& rs = o.setup.refine;
     r["max_edge"] = max_edge_text(job, rs);
     r["refine"] = {{"coarse", rs.coarse},

@@ -32,10 +32,13 @@ void load_and_place(const BakeJob& job, const BakeCallbacks& cb, BakeOutcome& ou
   if (given.sky && !given.sky->map_path.empty() && !job.scene_dir.empty() && std::filesystem::path(given.sky->map_path).is_relative())
     given.sky->map_path = (std::filesystem::path(job.scene_dir) / given.sky->map_path).string();
   const LightSpecs specs = merge_lights(file.lights, given);
-  if (job.refine.enabled)
-    out.setup.refine = refine_mesh(scene, specs, job.refine, job.params.threads, cb.refining);
-  else if (job.max_edge > 0)
+  // The refinement only places vertices (the tests' rays, and every ray of the bake, meet the same
+  // surfaces on the refined mesh), so a bake without vertices leaves it out.
+  if (job.refine.enabled) {
+    if (job.vertices) out.setup.refine = refine_mesh(scene, specs, job.refine, job.params.threads, cb.refining);
+  } else if (job.max_edge > 0) {
     subdivide_scene(scene, job.max_edge);
+  }
   if (cb.warning)
     for (const auto& w : scene.warnings) cb.warning(w);
   out.tracer = std::make_unique<RayTracer>(scene);

@@ -237,6 +237,18 @@ TEST(Refine, CommandLine) {
   EXPECT_EQ(j["triangles"].get<size_t>(), j["refine"]["triangles"].get<size_t>());
   const ShMesh mesh = read_sh_ply(ply.string());
   EXPECT_EQ(mesh.meta("max_edge").rfind("auto: coarse 70, fine 4.375, tolerance 0.1", 0), 0u) << mesh.meta("max_edge");
+  // Probes alone: the refinement, which only places vertices, is left out and the report says so.
+  {
+    const fs::path vdb = dir / "probes.vdb", probe_report = dir / "probes.json";
+    const auto p = test::run_command(bin + " bake " + box + " --max-edge auto:70 --voxel 100 --paths 64 --quiet --out " + vdb.string() +
+                                         " --report " + probe_report.string(),
+                                     dir / "log");
+    ASSERT_EQ(p.code, 0) << p.output;
+    const nlohmann::json pj = nlohmann::json::parse(std::ifstream(probe_report));
+    EXPECT_FALSE(pj.contains("refine")) << pj.dump();
+    EXPECT_EQ(pj["max_edge"].get<std::string>(), "auto, not run: no vertices to bake");
+    EXPECT_LT(pj["triangles"].get<size_t>(), j["refine"]["coarse_triangles"].get<size_t>()) << "the mesh as loaded";
+  }
   for (const char* bad : {"auto:0", "auto:10:20", "auto:", "auto:x", "automatic", "-1", "auto:5:0"}) {
     const auto b = test::run_command(bin + " bake " + box + " --max-edge " + bad + " --paths 8 --quiet --out " + ply.string(), dir / "log");
     EXPECT_EQ(b.code, 2) << bad << ": " << b.output;
