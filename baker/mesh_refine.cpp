@@ -29,7 +29,7 @@
 // something stands on the face there (a wall on a floor, a block on a ledge) and covers a dark part
 // of it that the lattice's points may all miss. Such a split needs the triangle's largest E above
 // the floor (a covered part of a dark triangle changes nothing). It is off by default: the covered
-// part is hidden, and the dark vertices the split puts there darken the visible face around them.
+// part is hidden, and the dark vertices the split puts there can darken the visible face around them.
 // What this leaves coarse it cannot see: indirect detail beyond one bounce, and light that varies
 // between two lattice points only (a shadow thinner than a third of a triangle, a cover that
 // crosses none of the segments).
@@ -148,7 +148,7 @@ TriangleTest test_triangle(const TraceContext& ctx, const Scene& scene, uint32_t
   // or a block on a ledge. The part it covers is dark, which the lattice's ten points may all miss
   // (a strip thinner than a third of the triangle); the segments see it wherever it crosses them.
   std::vector<ShadowRay> cover;
-  cover.reserve(2 * lattice.segments.size());
+  if (with_cover) cover.reserve(2 * lattice.segments.size());
   for (int sd = 0; sd < (with_cover ? 2 : 0); ++sd)
     for (const auto& seg : lattice.segments) {
       const Vec3 off = (sd == 0 ? eps : -eps) * n;

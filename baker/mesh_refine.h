@@ -12,8 +12,8 @@ namespace shbake {
 
 /// What `--max-edge auto[:COARSE[:FINE]]` does: subdivide every edge to at most `coarse`, then, round
 /// by round, split the triangles across which the light (direct, and after one bounce) departs from
-/// what the viewer's linear interpolation of their corners shows, or on which something stands that
-/// the interpolation would show lit, down to edges of `fine`.
+/// what the viewer's linear interpolation of their corners shows (with `cover`, also those on which
+/// something stands that the interpolation would show lit), down to edges of `fine`.
 struct RefineParams {
   bool enabled = false;
   double coarse = 0;  // 0: 1/8 of the scene's longest side
@@ -28,8 +28,8 @@ struct RefineParams {
   int gathers = 16;
   /// Split also where something stands on a face (a segment between test points, traced just off
   /// the face, meets another surface): the covered part is dark. Off by default: what it refines is
-  /// hidden under what stands there, and the dark vertices it adds there darken the visible face
-  /// around them (docs/LEAVE-OUT.md).
+  /// hidden under what stands there, and the dark vertices it adds there can darken the visible
+  /// face around them (docs/LEAVE-OUT.md).
   bool cover = false;
   /// The samples' scramble. Not the bake's --seed: bakes of other seeds (a --reference, the
   /// partials of a farm) must refine to the same mesh.

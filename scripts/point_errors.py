@@ -31,14 +31,15 @@ def read_ply(path):
 
 
 def read_mesh(path):
-    """Positions (N, 3), normals (N, 3), triangles (F, 3) and coefficients (N, K) of a baked .ply."""
+    """A baked .ply as (positions (N, 3), normals (N, 3), triangles (F, 3), coefficients (N, K)) and
+    its vertex records."""
     faces = []
     _, _, rec, coeffs = read_sh_arrays(path, faces)
     if not faces:
         sys.exit(f"point_errors: {path} has no triangle list to interpolate over")
     pos = np.stack([rec[c] for c in "xyz"], 1).astype(np.float64)
     nrm = np.stack([rec[c] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
-    return pos, nrm, faces[0], coeffs.reshape(len(rec), -1).astype(np.float64)
+    return (pos, nrm, faces[0], coeffs.reshape(len(rec), -1).astype(np.float64)), rec
 
 
 def back_copies(rec):
@@ -141,29 +142,28 @@ def main():
     ref, ref_sh = read_ply(a.reference)
     kind = "sample_kind" in ref.dtype.names
     if a.interpolate:
-        mesh, mesh_rec = read_mesh(a.bake), read_ply(a.bake)[0]
+        mesh, mesh_rec = read_mesh(a.bake)
         if mesh[3].shape[1] != ref_sh.shape[1]:
             sys.exit("point_errors: the two files' SH orders differ")
         # The reference's front copies, as without --interpolate: its back copies (a vertex at an
         # earlier one's position with the exactly opposite normal, appended after every front
         # vertex) depend on the run and are left out.
         sel = np.flatnonzero(~back_copies(ref))
-        front = sel
-        pos = np.stack([ref[c][front] for c in "xyz"], 1).astype(np.float64)
-        qn = np.stack([ref[c][front] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
+        pos = np.stack([ref[c][sel] for c in "xyz"], 1).astype(np.float64)
+        qn = np.stack([ref[c][sel] for c in ("nx", "ny", "nz")], 1).astype(np.float64)
         # Where the bake has a vertex at the same position with the same normal, that vertex's own
         # value (what the viewer shows there, and exact where the two meshes are the same);
         # elsewhere the interpolation.
         index = {}
         for j, key in enumerate(zip(*(np.asarray(mesh_rec[c]) for c in ("x", "y", "z", "nx", "ny", "nz")))):
             index.setdefault(key, j)
-        cols = [ref[c][front] for c in ("x", "y", "z", "nx", "ny", "nz")]
+        cols = [ref[c][sel] for c in ("x", "y", "z", "nx", "ny", "nz")]
         same = np.array([index.get(key, -1) for key in zip(*cols)], np.int64)
         x = np.empty((len(pos), mesh[3].shape[1]))
         x[same >= 0] = mesh[3][same[same >= 0]]
         if (same < 0).any():
             x[same < 0], _ = interpolate_at(mesh, pos[same < 0], qn[same < 0])
-        r = ref_sh[front].astype(np.float64)
+        r = ref_sh[sel].astype(np.float64)
     else:
         bake, bake_sh = read_ply(a.bake)
         if ref_sh.shape[1] != bake_sh.shape[1]:

@@ -25,23 +25,27 @@ namespace {
 constexpr double kHalf = 2.3;
 constexpr double kCoarse = 1.0, kFine = kCoarse / 16;
 
+/// Appends the quad a b c d (counter-clockwise seen from the side it faces) as two triangles of
+/// material 0.
+void add_quad(Scene& s, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const uint32_t i = uint32_t(s.positions.size());
+  for (const Vec3& q : {a, b, c, d}) {
+    s.positions.push_back(q);
+    s.bounds.extend(q);
+  }
+  s.triangles.push_back({i, i + 1, i + 2});
+  s.triangles.push_back({i, i + 2, i + 3});
+  s.triangle_material.insert(s.triangle_material.end(), 2, 0);
+}
+
 Scene floor_scene(bool occluder) {
   Scene s;
   Material grey;
   grey.name = "grey";
   grey.kd = Vec3(0.5);
   s.materials.push_back(grey);
-  auto quad = [&](double h, double y) {
-    const uint32_t b = uint32_t(s.positions.size());
-    for (const Vec3& p : {Vec3(-h, y, -h), Vec3(-h, y, h), Vec3(h, y, h), Vec3(h, y, -h)}) {
-      s.positions.push_back(p);
-      s.bounds.extend(p);
-    }
-    // Counter-clockwise seen from +y: both faces up.
-    s.triangles.push_back({b, b + 1, b + 2});
-    s.triangles.push_back({b, b + 2, b + 3});
-    s.triangle_material.insert(s.triangle_material.end(), 2, 0);
-  };
+  // Counter-clockwise seen from +y: both faces up.
+  auto quad = [&](double h, double y) { add_quad(s, Vec3(-h, y, -h), Vec3(-h, y, h), Vec3(h, y, h), Vec3(h, y, -h)); };
   quad(5.0, 0.0);
   if (occluder) quad(kHalf, 1.0);
   return s;
@@ -145,16 +149,7 @@ TEST(Refine, SplitsWhereSomethingStandsOnTheFace) {
   Scene s = floor_scene(false);
   {
     const Vec3 lo(kWallX - kWall / 2, 0.0, -kWallZ), hi(kWallX + kWall / 2, 0.5, kWallZ);
-    auto face = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d) {  // counter-clockwise seen from outside
-      const uint32_t i = uint32_t(s.positions.size());
-      for (const Vec3& q : {a, b, c, d}) {
-        s.positions.push_back(q);
-        s.bounds.extend(q);
-      }
-      s.triangles.push_back({i, i + 1, i + 2});
-      s.triangles.push_back({i, i + 2, i + 3});
-      s.triangle_material.insert(s.triangle_material.end(), 2, 0);
-    };
+    auto face = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d) { add_quad(s, a, b, c, d); };  // counter-clockwise seen from outside
     const Vec3 p000 = lo, p100(hi.x, lo.y, lo.z), p010(lo.x, hi.y, lo.z), p110(hi.x, hi.y, lo.z);
     const Vec3 p001(lo.x, lo.y, hi.z), p101(hi.x, lo.y, hi.z), p011(lo.x, hi.y, hi.z), p111 = hi;
     face(p010, p011, p111, p110);  // top, +y
