@@ -351,6 +351,13 @@ class BakeRun {
     const uint32_t pilot_paths = std::max<uint32_t>(1, batch_paths / 2);
     const uint64_t pilot_seed = splitmix64(params_.seed ^ 0x0D1CE5EEDULL);
     std::vector<uint64_t> ids;
+    // Only the points whose pilot figures are read take part (Estimator::set_pilot_mode): the
+    // point stops read every point's.
+    estimator_->set_pilot_mode(true, params_.point_target_error > 0);
+    struct PilotModeOff {
+      Estimator& e;
+      ~PilotModeOff() { e.set_pilot_mode(false, false); }
+    } off{*estimator_};
     for (int round = 0; round < rounds; ++round) {
       ExactStatistics pilot(slots_, scale_exponent_);
       for (uint64_t b = 0; b < kPilotBatches; b += window_ * coll_.size()) {

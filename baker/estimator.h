@@ -79,6 +79,10 @@ class Estimator {
   /// Pilot rounds adapt() wants before the bake (0: none); each round's adapt() sees the pilot run
   /// under the previous round's allocation.
   virtual int pilot_rounds() const { return 0; }
+  /// While on, the batches run are a pilot's: an estimator may leave out the points whose pilot
+  /// figures its adapt() never reads (they add exactly 0 to their slots and cost nothing), unless
+  /// `every_point`, when the caller reads every point's (BakeParams::point_target_error).
+  virtual void set_pilot_mode(bool /*on*/, bool /*every_point*/) {}
   bool adapts() const { return pilot_rounds() > 0; }
 };
 

@@ -63,7 +63,9 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
   // is (a rotated lattice: one draw per node, not one per connection).
   const double unlit_u = side_share_.empty() ? 0.0 : rng.uniform();
   const uint32_t count = active ? static_cast<uint32_t>(active->size()) : static_cast<uint32_t>(pts_.size());
-  for (uint32_t a = first; a < count; a += stride_) {
+  // From the first point a pilot measures (set_pilot_mode): point first_point_ + a is taken when
+  // a is first modulo the stride, each with probability 1 / stride as before.
+  for (uint32_t a = (active ? 0 : first_point_) + first; a < count; a += stride_) {
     const uint32_t i = active ? (*active)[a] : a;
     const bool probe = pts_.is_probe(i);
     if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
@@ -426,7 +428,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   const bool stops = !stop_.empty();
   if (stops) {
     active.clear();
-    for (uint32_t i = 0; i < pts_.size(); ++i)
+    for (uint32_t i = first_point_; i < pts_.size(); ++i)
       if (batch < stop_[i]) active.push_back(i);
   }
   // Randomized QMC emission and first bounce (light_path.h).
@@ -443,7 +445,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   // batch), or that light would be lost.
   const bool far = has_mirrors_ || ctx_.lights.has_infinite();
   if (kernel_.gathers_per_path > 0 || far) {
-    for (uint32_t i = 0; i < pts_.size(); ++i) {
+    for (uint32_t i = first_point_; i < pts_.size(); ++i) {
       if (stops && batch >= stop_[i]) continue;          // stopped: takes no part in this batch
       if (!std::isfinite(clamp_b(i)) && !far) continue;  // no clamp, nothing to compensate
       if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;

@@ -133,6 +133,17 @@ class LocalEstimator final : public Estimator {
   /// choice of unlit sides: for tests of the weights on sides that are lit.
   void set_side_shares(std::vector<float> shares);
 
+  /// A pilot of the default settings measures the probes alone: adapt() boosts only their gathers,
+  /// so the vertices' connections and gathers in it could change nothing (on Dabrovic Sponza under
+  /// sun and sky, 600 paths, they were 12% of the bake's rays). The vertices take part where
+  /// adapt() reads them: boost_vertices, connection_roulette, unlit_side_share.
+  void set_pilot_mode(bool on, bool every_point) override {
+    const bool vertices_read = kernel_.boost_vertices || kernel_.connection_roulette > 0 || kernel_.unlit_side_share < 1;
+    first_point_ = on && !every_point && !vertices_read ? pts_.surface_count : 0;
+  }
+  /// The first point batches make (set_pilot_mode; 0: every point).
+  uint32_t first_point() const { return first_point_; }
+
   bool stops_points() const override { return true; }
   void set_point_stops(std::vector<uint64_t> stop) override { stop_ = std::move(stop); }
 
@@ -166,6 +177,7 @@ class LocalEstimator final : public Estimator {
   std::vector<float> boost_;        // per point; empty: 1 everywhere
   bool unlit_decided_ = false;
   size_t unlit_sides_ = 0;
+  uint32_t first_point_ = 0;        // points below it take no part in a batch (set_pilot_mode)
   std::vector<uint64_t> stop_;      // per point: the first batch id it takes no part in; empty: none stop
   std::vector<float> side_share_;   // per point side (2 i + side): the share of its connections and gathers traced; empty: 1
   std::vector<float> roulette_;     // connection roulette threshold t per point side (2 i + side); empty or 0: off

@@ -39,7 +39,8 @@ nlohmann::json pilot_json(const BakeStats& st) {
           {"roulette_sides", st.adaptation.roulette_sides},
           {"unlit_sides", st.adaptation.unlit_sides},
           {"definition",
-           "a pilot of light paths, thrown away, measures each point side's error and received light; with "
+           "a pilot of light paths, thrown away, measures each point side's error and received light (the probes' "
+           "alone unless one of the vertices' settings below reads theirs); with "
            "--connection-roulette, each lit side's roulette threshold is kappa times its received C_0 per path; with "
            "--max-gather-boost, probes above the median error get up to that many times the gathers, and the worst are "
            "estimated by their gathers alone; with --unlit-sides, a surface point side that received nothing while its "

@@ -74,6 +74,49 @@ TEST(ErrorReport, AdaptiveLocalEstimateMatchesTrueErrorOnFurnace) {
   check_estimated_against_true(EstimatorKind::Local, 30000, kAdaptiveGatherBoost);
 }
 
+// The pilot of the adaptive probes measures the probes alone (LocalEstimator::set_pilot_mode): the
+// vertices' figures from it are never read, so their connections and gathers in it could change
+// nothing. A bake of vertices and probes then runs the very pilot a bake of its probes alone runs,
+// ray for ray, with the same allocation (the points are independent, and the vertices draw no
+// random number in it). Where the pilot
+// is read at every point (--point-target-error), the vertices do take part: 1.9x the rays here.
+TEST(ErrorReport, ThePilotMeasuresOnlyThePointsItAdapts) {
+  BakeParams params;
+  params.order = 2;
+  params.paths = 2000;
+  params.seed = 5;
+  test::BakeSpec spec;
+  spec.max_edge = kErrorMaxEdge;
+  spec.voxel = kErrorVoxel;
+  spec.max_gather_boost = kAdaptiveGatherBoost;
+  const std::string furnace = test::source_dir() + kFurnace090;
+  const test::BakedScene both = test::bake_file(furnace, spec, params);
+  spec.vertices = false;
+  const test::BakedScene probes = test::bake_file(furnace, spec, params);
+  ASSERT_GT(both.points->surface_count, 0u);
+  ASSERT_EQ(probes.points->surface_count, 0u);
+  const BakeStats &a = both.result.stats, &b = probes.result.stats;
+  ASSERT_GT(b.pilot.paths, 0u) << "no pilot ran: the test would test nothing";
+  EXPECT_EQ(a.pilot.paths, b.pilot.paths);
+  EXPECT_EQ(a.pilot.shadow_rays, b.pilot.shadow_rays);
+  EXPECT_EQ(a.pilot.gather_rays, b.pilot.gather_rays);
+  EXPECT_EQ(a.adaptation.boosted, b.adaptation.boosted);
+  EXPECT_EQ(a.adaptation.gathers_only, b.adaptation.gathers_only);
+  EXPECT_DOUBLE_EQ(a.adaptation.mean_boost, b.adaptation.mean_boost);
+  // The kept batches still bake every vertex.
+  EXPECT_GT(a.counts.shadow_rays + a.counts.gather_rays, b.counts.shadow_rays + b.counts.gather_rays);
+  // Point stops read every point's pilot error: the vertices take part.
+  BakeParams stops = params;
+  stops.point_target_error = 0.5;
+  spec.vertices = true;
+  const test::BakedScene read_all = test::bake_file(furnace, spec, stops);
+  EXPECT_EQ(read_all.result.stats.pilot.paths, b.pilot.paths);
+  EXPECT_GT(read_all.result.stats.pilot.shadow_rays + read_all.result.stats.pilot.gather_rays, 3 * (b.pilot.shadow_rays + b.pilot.gather_rays) / 2);
+  std::printf("  pilot rays: %llu with the vertices and probes, %llu with the probes alone, %llu when every point's error is read\n",
+              (unsigned long long)(a.pilot.rays()), (unsigned long long)(b.pilot.rays()),
+              (unsigned long long)(read_all.result.stats.pilot.rays()));
+}
+
 namespace {
 // Per point side of a bake against an exact uniform reference: its estimated relative error
 // (point_side_error) and its true one, sqrt(sum_kc (x - r)^2 / (sum_kc r^2 + eps)).
