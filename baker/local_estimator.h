@@ -141,8 +141,6 @@ class LocalEstimator final : public Estimator {
     const bool vertices_read = kernel_.boost_vertices || kernel_.connection_roulette > 0 || kernel_.unlit_side_share < 1;
     first_point_ = on && !every_point && !vertices_read ? pts_.surface_count : 0;
   }
-  /// The first point batches make (set_pilot_mode; 0: every point).
-  uint32_t first_point() const { return first_point_; }
 
   bool stops_points() const override { return true; }
   void set_point_stops(std::vector<uint64_t> stop) override { stop_ = std::move(stop); }

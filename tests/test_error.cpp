@@ -78,8 +78,8 @@ TEST(ErrorReport, AdaptiveLocalEstimateMatchesTrueErrorOnFurnace) {
 // vertices' figures from it are never read, so their connections and gathers in it could change
 // nothing. A bake of vertices and probes then runs the very pilot a bake of its probes alone runs,
 // ray for ray, with the same allocation (the points are independent, and the vertices draw no
-// random number in it). Where the pilot
-// is read at every point (--point-target-error), the vertices do take part: 1.9x the rays here.
+// random number in it). Where the pilot is read at every point (--point-target-error), the
+// vertices do take part: 1.9x the rays here.
 TEST(ErrorReport, ThePilotMeasuresOnlyThePointsItAdapts) {
   BakeParams params;
   params.order = 2;

@@ -149,15 +149,15 @@ TEST(Refine, SplitsWhereSomethingStandsOnTheFace) {
   Scene s = floor_scene(false);
   {
     const Vec3 lo(kWallX - kWall / 2, 0.0, -kWallZ), hi(kWallX + kWall / 2, 0.5, kWallZ);
-    auto face = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d) { add_quad(s, a, b, c, d); };  // counter-clockwise seen from outside
+    // Each face counter-clockwise seen from outside.
     const Vec3 p000 = lo, p100(hi.x, lo.y, lo.z), p010(lo.x, hi.y, lo.z), p110(hi.x, hi.y, lo.z);
     const Vec3 p001(lo.x, lo.y, hi.z), p101(hi.x, lo.y, hi.z), p011(lo.x, hi.y, hi.z), p111 = hi;
-    face(p010, p011, p111, p110);  // top, +y
-    face(p000, p100, p101, p001);  // bottom, -y, on the floor
-    face(p000, p001, p011, p010);  // -x
-    face(p100, p110, p111, p101);  // +x
-    face(p000, p010, p110, p100);  // -z
-    face(p001, p101, p111, p011);  // +z
+    add_quad(s, p010, p011, p111, p110);  // top, +y
+    add_quad(s, p000, p100, p101, p001);  // bottom, -y, on the floor
+    add_quad(s, p000, p001, p011, p010);  // -x
+    add_quad(s, p100, p110, p111, p101);  // +x
+    add_quad(s, p000, p010, p110, p100);  // -z
+    add_quad(s, p001, p101, p111, p011);  // +z
   }
   RefineParams with_cover = params();
   with_cover.cover = true;
