@@ -32,6 +32,13 @@ int random_count(double e, Pcg32& rng) {
   if (frac > 0 && rng.uniform() < frac) ++n;
   return n;
 }
+
+/// random_count with the uniform given: floor(e), plus one when u < frac(e) (shared gather numbers).
+int shared_count(double e, double u) {
+  int n = static_cast<int>(std::floor(e));
+  if (u < e - n) ++n;
+  return n;
+}
 }  // namespace
 
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
@@ -445,6 +452,25 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   // batch), or that light would be lost.
   const bool far = has_mirrors_ || ctx_.lights.has_infinite();
   if (kernel_.gathers_per_path > 0 || far) {
+    // Shared gather numbers (KernelParams::shared_gather_numbers). The g-th gather of side s of
+    // every point takes the same numbers in a batch: the Sobol' directions' digital shift, the
+    // uniform that rounds the gather count, and the stream Pcg32(gather_seed, 2 g + s) for its light
+    // sample and the path it traces on. Seen from one point nothing changes: its shift is uniform,
+    // its count has mean `expected`, its stream is a fresh PCG32 stream, and all of them are drawn
+    // anew for each batch, so its batch means stay independent and identically distributed with
+    // the same mean; only the errors of different points become correlated, most where their
+    // gathers run alike (the same normal, nearby): the smooth error of a wall instead of the
+    // independent noise of each of its vertices, which the viewer draws as streaks along long,
+    // thin triangles (the fans under Sponza's arches, docs/LEAVE-OUT.md).
+    const bool shared = kernel_.shared_gather_numbers;
+    uint32_t batch_shift[2] = {0, 0};
+    double count_u = 0;
+    uint64_t gather_seed = 0;
+    if (shared) {
+      batch_shift[0] = rng.next_u32(), batch_shift[1] = rng.next_u32();
+      count_u = rng.uniform();
+      gather_seed = (uint64_t(rng.next_u32()) << 32) | rng.next_u32();
+    }
     for (uint32_t i = first_point_; i < pts_.size(); ++i) {
       if (stops && batch >= stop_[i]) continue;          // stopped: takes no part in this batch
       if (!std::isfinite(clamp_b(i)) && !far) continue;  // no clamp, nothing to compensate
@@ -457,7 +483,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
       // Sponza at --max-edge 0.5, 0.7 paths/s, spent 80% of its rays in gathers).
       double expected = kernel_.gathers_per_path * gather_boost(i) * paths;
       if (!(expected > 0)) expected = 1;
-      const int gathers = random_count(expected, rng);
+      const int gathers = shared ? shared_count(expected, count_u) : random_count(expected, rng);
       const double scale = double(paths) / expected;
       for (int side = 0; side < pts_.sides[i]; ++side) {
         // An unlit side's gathers: expected count times its share, the weight divided by it.
@@ -477,15 +503,17 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
         // box (--voxel 50, 2048 paths in batches of 32, pairs of seeds): the probes' relative MSE
         // 1.73e-3 to 1.30e-3, and 1.78e-3 to 1.33e-3 in a second run, at no cost; the vertices'
         // within noise (docs/bench-variance-parts.md). --gather-directions independent turns it off.
-        uint32_t shift[2] = {0, 0};
-        if (kernel_.stratified_gathers) shift[0] = rng.next_u32(), shift[1] = rng.next_u32();
+        uint32_t shift[2] = {batch_shift[0], batch_shift[1]};
+        if (kernel_.stratified_gathers && !shared) shift[0] = rng.next_u32(), shift[1] = rng.next_u32();
         for (int g = 0; g < side_gathers; ++g) {
+          Pcg32 own(gather_seed, 2 * uint64_t(g) + uint64_t(side));
+          Pcg32& grng = shared ? own : rng;
           if (!kernel_.stratified_gathers) {
-            gather(i, side, rng, side_scale, accum, sh, counts);
+            gather(i, side, grng, side_scale, accum, sh, counts);
             continue;
           }
           const double ud[2] = {double(sobol_u32(uint64_t(g), 0) ^ shift[0]) * 0x1p-32, double(sobol_u32(uint64_t(g), 1) ^ shift[1]) * 0x1p-32};
-          gather(i, side, rng, side_scale, accum, sh, counts, ud);
+          gather(i, side, grng, side_scale, accum, sh, counts, ud);
         }
       }
     }

@@ -77,6 +77,14 @@ struct KernelParams {
   /// digitally shifted 2D Sobol' sequence (one shift per batch and side: unbiased, stratified;
   /// local_estimator.cpp) instead of independent numbers.
   bool stratified_gathers = true;
+  /// Every point side's g-th gather in a batch takes the same numbers (the same digital shift of
+  /// the Sobol' directions, the same rounding of the count, and one stream per g and side for the
+  /// light sample and the path traced on): neighbouring points with the same normal then trace
+  /// nearly the same gathers, so their errors are alike and the viewer's interpolation between them
+  /// shows a smooth error rather than streaks along long triangles. Each point's gathers are
+  /// distributed exactly as with numbers of its own, so every mean, variance and error estimate of a
+  /// point is unchanged (local_estimator.cpp). false: each point side draws its own.
+  bool shared_gather_numbers = true;
   /// Connection roulette (kappa): after a pilot, a connection whose unoccluded band-0 value c
   /// (what it would add to the point's C_0, channels summed) is below t = kappa times the mean C_0
   /// that point side received per path is traced with probability c / t and weighted t / c

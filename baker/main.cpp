@@ -52,6 +52,7 @@ struct BakeCli {
   bool speaks = true;  // false on MPI ranks other than 0, which print nothing
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
   std::string gather_directions = "sobol";  // --gather-directions, sobol or independent
+  std::string gather_numbers = "shared";     // --gather-numbers, shared or per-point
   std::string batches;                // --batches A-B
   std::string bands_name = "significant", ply_layout_name = "sparse";
   std::vector<std::string> probe_regions;  // --probe-region X0,Y0,Z0,X1,Y1,Z1
@@ -261,6 +262,12 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
                  "2D Sobol' sequence) or independent (plain pseudo-random numbers)")
       ->check(CLI::IsMember({"sobol", "independent"}))
       ->capture_default_str();
+  app.add_option("--gather-numbers", o.gather_numbers,
+                 "Numbers of the compensation gathers: shared (every point side's g-th gather in a batch takes the same numbers, so "
+                 "neighbouring points' errors are alike: smooth, not streaks; each point's estimate is unchanged in distribution) or "
+                 "per-point (each draws its own)")
+      ->check(CLI::IsMember({"shared", "per-point"}))
+      ->capture_default_str();
 }
 
 /// --max-edge: a length (0: as loaded), or auto[:COARSE[:FINE]] (mesh_refine.h). False if malformed.
@@ -321,6 +328,7 @@ int finish_job(BakeCli& o) {
   job.params.estimator = job.estimator_name == "forward" ? EstimatorKind::Forward : EstimatorKind::Local;
   job.params.kernel.sobol_light_paths = o.light_paths == "sobol";
   job.params.kernel.stratified_gathers = o.gather_directions == "sobol";
+  job.params.kernel.shared_gather_numbers = o.gather_numbers == "shared";
   if (o.paths_opt->count() && job.params.paths == 0) {
     std::fprintf(stderr, "shbake: --paths must be at least 1\n");
     return kBadArgument;

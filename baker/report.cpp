@@ -182,6 +182,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["light_paths"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.sobol_light_paths ? "sobol" : "independent") : "independent";
   r["sobol_bounces"] = job.params.estimator == EstimatorKind::Local && job.params.kernel.sobol_light_paths ? job.params.kernel.sobol_bounces : 0;
   r["gather_directions"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.stratified_gathers ? "sobol" : "independent") : "none";
+  r["gather_numbers"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.shared_gather_numbers ? "shared" : "per-point") : "none";
   r["pilot"] = pilot_json(st);
   if (st.point_stops.target > 0)
     r["point_stops"] = {{"target", st.point_stops.target},

@@ -16,7 +16,8 @@
 # Every budget is a pair of bakes of its own (a longer bake's early checkpoints would overstate the
 # share its pilots take).
 # SPONZA_POINTS="--voxel 2" bakes Sponza's points coarser than the issue's --max-edge 0.5 --voxel 1.
-# WORK=DIR keeps the references (DIR/SCENE/ref.*) for a rerun. ONLY="cornell sponza conference" picks scenes (those needing ../shared are skipped without it).
+# WORK=DIR keeps the references (DIR/SCENE/ref.*) for a rerun. ONLY="cornell sponza conference" picks scenes (those needing ../shared are skipped without it);
+# with KEEP=1 the estimators table keeps the other scenes' rows from the reports of their last run (KEPT_FROM says which, in words).
 # Both estimators run at once with one thread each, so they share the machine's load; the reference
 # runs alone on every core, with its own seed.
 set -euo pipefail
@@ -71,12 +72,32 @@ estimators() {
       specs+=("$name:$b:$OUT/$name-local-$b.json:$OUT/$name-forward-$b.json")
     done
   done
+  # KEEP=1: the rows of the scenes not run this time, from their last run's reports in $OUT (each
+  # row's two estimators still ran side by side, in that run).
+  kept=()
+  if [ "${KEEP:-0}" = 1 ]; then
+    for name in cornell sponza conference; do
+      [[ " $ONLY " == *" $name "* ]] && continue
+      for b in $BUDGETS; do
+        if [ -f "$OUT/$name-local-$b.json" ] && [ -f "$OUT/$name-forward-$b.json" ]; then
+          specs+=("$name:$b:$OUT/$name-local-$b.json:$OUT/$name-forward-$b.json")
+          [[ " ${kept[*]} " == *" $name "* ]] || kept+=("$name")
+        fi
+      done
+    done
+    ordered=()
+    for name in cornell sponza conference; do
+      for sp in "${specs[@]}"; do if [ "${sp%%:*}" = "$name" ]; then ordered+=("$sp"); fi; done
+    done
+    specs=("${ordered[@]}")
+  fi
   {
     echo "## Error at equal time"
     echo
     stamp estimators "\"$BUDGETS\" $REF_T"
     echo "Each estimator ran with one thread while the other ran;"
     echo "relMSE is the true relative MSE against the reference less the reference's own estimated share."
+    [ ${#kept[@]} = 0 ] || echo "The rows of ${kept[*]} are kept from the section's run before (KEEP=1, ONLY=\"$ONLY\"): ${KEPT_FROM:-see their reports in docs/efficiency/}."
     echo
     $PY scripts/efficiency_table.py --plot-dir "$OUT" "${specs[@]}"
     echo

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -174,6 +175,63 @@ TEST(Lights, ConstantSkyOverAPlaneGivesRhoL) {
     const test::BakedScene b = bake_plane(obj, lights, kind == EstimatorKind::Local ? 4000 : 512, kind);
     const size_t n = check_vertices(b, [&](const Vec3&, const Vec3&) { return c0_of_irradiance(kPi * 1.2); }, 1e-5);
     EXPECT_GT(n, 100u);
+  }
+  fs::remove_all(dir);
+}
+
+// Shared gather numbers (KernelParams::shared_gather_numbers, the default). Under a constant sky
+// each side of the plane sees the same hemisphere of sky and nothing else, and all its light comes
+// through the gathers (no connection reaches it: the plane cannot see itself). With the numbers
+// shared, the g-th gather of every up side (and of every down side) takes the same light sample and
+// the same direction, so all up sides' estimates are equal: their spread over the sides, in units of
+// their squared standard errors, is 0 (below 1e-9 for float storage). With numbers of their own the
+// sides' errors are independent and that ratio, the variance of C_0 over N sides over the mean of
+// their squared standard errors, is near 1: its standard deviation is about sqrt(2 / (N - 1)),
+// 0.1 at the 100 or more sides compared, so the bounds 0.5 and 2 are 5 and 10 of them away. Both
+// bakes stay within the family's z of the exact answer (the marginal of each side is unchanged).
+TEST(Lights, SharedGatherNumbersMakeNeighbouringErrorsAlike) {
+  const fs::path dir = lights_dir("shared-gathers");
+  const std::string obj = write_plane(dir);
+  LightSpecs lights;
+  lights.sky = SkyLight{Vec3(0.8), "", 0.0, 1.0};
+  for (const bool shared : {true, false}) {
+    BakeJob job;
+    job.scene = obj;
+    job.max_edge = 2.0;
+    job.lights = lights;
+    job.params = light_params(1024, EstimatorKind::Local);
+    job.params.batch_paths = 8;
+    job.params.kernel.shared_gather_numbers = shared;
+    const test::BakedScene b = run_bake(job);
+    const size_t n = check_vertices(b, [&](const Vec3&, const Vec3&) { return c0_of_irradiance(kPi * 0.8); }, 1e-5);
+    EXPECT_GT(n, 100u);
+    const SamplePoints& pts = *b.points;
+    double spread = 0, se2 = 0;
+    size_t sides = 0;
+    for (int side = 0; side < 2; ++side) {
+      double sum = 0, sum2 = 0, s2 = 0;
+      size_t m = 0;
+      for (uint32_t i = 0; i < pts.surface_count; ++i) {
+        if (side >= pts.sides[i]) continue;
+        const size_t j = pts.slot(i, side, 0, 1);
+        sum += b.result.mean[j], sum2 += b.result.mean[j] * b.result.mean[j], s2 += b.result.std_error[j] * b.result.std_error[j];
+        ++m;
+      }
+      ASSERT_GT(m, 2u);
+      spread += (sum2 - sum * sum / double(m)) / double(m - 1) * double(m);  // m times the sample variance
+      se2 += s2;
+      sides += m;
+    }
+    const double ratio = spread / se2;
+    std::printf("  %s numbers: %zu sides, variance of C_0 over the sides / mean squared standard error = %.3g\n",
+                shared ? "shared" : "own", sides, ratio);
+    if (shared) {
+      EXPECT_LT(ratio, 1e-9) << "shared numbers: the sides' estimates differ";
+    } else {
+      EXPECT_GT(ratio, 0.5) << "numbers of their own: the sides' errors should be independent";
+      EXPECT_LT(ratio, 2.0) << "numbers of their own: the sides' errors should be independent";
+    }
+    EXPECT_GT(sides, 100u);
   }
   fs::remove_all(dir);
 }
