@@ -454,7 +454,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
   if (kernel_.gathers_per_path > 0 || far) {
     // Shared gather numbers (KernelParams::shared_gather_numbers). The g-th gather of side s of
     // every point takes the same numbers in a batch: the Sobol' directions' digital shift, the
-    // uniform that rounds the gather count, and the stream Pcg32(gather_seed, 2 g + s) for its light
+    // uniform that rounds the gather count, and one stream per (g, s) for its light
     // sample and the path it traces on. Seen from one point nothing changes: its shift is uniform,
     // its count has mean `expected`, its stream is a fresh PCG32 stream, and all of them are drawn
     // anew for each batch, so its batch means stay independent and identically distributed with
@@ -506,7 +506,10 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
         uint32_t shift[2] = {batch_shift[0], batch_shift[1]};
         if (kernel_.stratified_gathers && !shared) shift[0] = rng.next_u32(), shift[1] = rng.next_u32();
         for (int g = 0; g < side_gathers; ++g) {
-          Pcg32 own(gather_seed, 2 * uint64_t(g) + uint64_t(side));
+          // Each (g, side) its own well-mixed seed: PCG32 streams that share a seed and differ only
+          // in their increment are correlated with one another.
+          const uint64_t key = 2 * uint64_t(g) + uint64_t(side);
+          Pcg32 own(splitmix64(gather_seed + 0x9E3779B97F4A7C15ULL * (key + 1)), key);
           Pcg32& grng = shared ? own : rng;
           if (!kernel_.stratified_gathers) {
             gather(i, side, grng, side_scale, accum, sh, counts);
