@@ -25,19 +25,15 @@ namespace shbake {
 namespace {
 constexpr size_t kRayChunk = 512;
 
-/// floor(e), plus one with probability frac(e): a count whose mean is e (no draw when e is whole).
-int random_count(double e, Pcg32& rng) {
-  int n = static_cast<int>(std::floor(e));
-  const double frac = e - n;
-  if (frac > 0 && rng.uniform() < frac) ++n;
-  return n;
+/// floor(e), plus one when the uniform u is below frac(e): a count whose mean is e.
+int rounded_count(double e, double u) {
+  const int n = static_cast<int>(std::floor(e));
+  return u < e - n ? n + 1 : n;
 }
 
-/// random_count with the uniform given: floor(e), plus one when u < frac(e) (shared gather numbers).
-int shared_count(double e, double u) {
-  int n = static_cast<int>(std::floor(e));
-  if (u < e - n) ++n;
-  return n;
+/// rounded_count with u drawn from rng (no draw when e is whole).
+int random_count(double e, Pcg32& rng) {
+  return e > std::floor(e) ? rounded_count(e, rng.uniform()) : static_cast<int>(std::floor(e));
 }
 }  // namespace
 
@@ -483,7 +479,7 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
       // Sponza at --max-edge 0.5, 0.7 paths/s, spent 80% of its rays in gathers).
       double expected = kernel_.gathers_per_path * gather_boost(i) * paths;
       if (!(expected > 0)) expected = 1;
-      const int gathers = shared ? shared_count(expected, count_u) : random_count(expected, rng);
+      const int gathers = shared ? rounded_count(expected, count_u) : random_count(expected, rng);
       const double scale = double(paths) / expected;
       for (int side = 0; side < pts_.sides[i]; ++side) {
         // An unlit side's gathers: expected count times its share, the weight divided by it.

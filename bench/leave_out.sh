@@ -23,14 +23,15 @@ sed '/^g back_wall$/i usemtl glossy' scenes/cornell-box/cornell-box.obj | sed 's
 { cat scenes/cornell-box/cornell-box.mtl; printf '\nnewmtl glossy\nKd 0.35 0.35 0.35\nKs 0.35 0.35 0.35\nNs 50\n'; } > "$out/phong-wall.mtl"
 : > "$out/cases.txt"
 
+source bench/leave_out_lib.sh  # reference, timed, judge, next_paths, every_part
+
 # run_case NAME SCENE PATHS REF_PATHS ARGS...: the reference (kept between runs), the uniform and
 # the leave-out bakes, and each one's per-point errors against the reference.
 run_case() {
   local name=$1 scene=$2 paths=$3 ref_paths=$4
   shift 4
   echo "== $name: reference ($ref_paths paths), uniform and leave-out ($paths paths each)"
-  [ -f "$out/$name-ref.vdb" ] || $bake "$scene" --out "$out/$name-ref.ply" --out "$out/$name-ref.vdb" --paths "$ref_paths" --seed 1001 \
-    --bands all --quiet --report "$out/$name-ref.json" "$@"
+  reference "$name" "$scene" "$ref_paths" "$@"
   $bake "$scene" --out "$out/$name-uniform.ply" --out "$out/$name-uniform.vdb" --paths "$paths" --seed 7 \
     --bands all --ply-layout dense --quiet --report "$out/$name-uniform.json" "$@"
   $bake "$scene" --out "$out/$name-leave-out.ply" --out "$out/$name-leave-out.vdb" --paths "$paths" --seed 7 \
@@ -47,7 +48,6 @@ for L in 2 4; do
 done
 
 # Every part at once (bench/leave_out_lib.sh says how each bake is run and judged).
-source bench/leave_out_lib.sh
 : > "$out/every.txt"
 every_part box-order-2 "$out/phong-wall.obj" "${BOX_PATHS:-1500}" 20 \
   "${EVERY_REFINE:-auto,auto:70,auto:70 --refine-samples 128 --refine-gathers 64}" --order 2 --voxel 50

@@ -20,13 +20,9 @@ if [ ! -f "$sponza" ]; then
   exit 0
 fi
 lights=(--sun 0.35,1,0.25,6,5.6,5 --sky 0.25,0.35,0.55)
-ref_paths=${REF_PATHS:-2400}
-if [ ! -f "$out/sponza-fine-ref.vdb" ]; then
-  echo "== sponza-fine: reference, $ref_paths paths at --max-edge 0.5"
-  $bake "$sponza" --out "$out/sponza-fine-ref.ply" --out "$out/sponza-fine-ref.vdb" --paths "$ref_paths" --seed 1001 --bands all \
-    --quiet --report "$out/sponza-fine-ref.json" --order 2 --max-edge 0.5 --voxel 1 "${lights[@]}"
-fi
 source bench/leave_out_lib.sh
+echo "== sponza-fine: reference (${REF_PATHS:-2400} paths at --max-edge 0.5, kept between runs)"
+reference sponza-fine "$sponza" "${REF_PATHS:-2400}" --order 2 --max-edge 0.5 --voxel 1 "${lights[@]}"
 : > "$out/every.txt"
 every_part sponza-fine "$sponza" "${PATHS:-600}" 0.5 "${REFINE:-auto}" --order 2 --voxel 1 "${lights[@]}"
 {

@@ -1,5 +1,14 @@
 # Shell functions of bench/leave_out.sh and bench/leave_out_fine.sh (sourced; they read $out and $bake).
 
+# reference CASE SCENE PATHS ARGS...: CASE's long reference bake (--bands all, seed 1001) into
+# $out/CASE-ref.*, kept between runs.
+reference() {
+  local name=$1 scene=$2 paths=$3
+  shift 3
+  [ -f "$out/$name-ref.vdb" ] || $bake "$scene" --out "$out/$name-ref.ply" --out "$out/$name-ref.vdb" --paths "$paths" --seed 1001 \
+    --bands all --quiet --report "$out/$name-ref.json" "$@"
+}
+
 # Every part at once: bands, the sparse PLY, --max-edge auto[:COARSE[:FINE]] and --probe-levels 2,
 # against the uniform files of before (a case's uniform bake, above) at the same 95th-percentile
 # point error: first at the same paths, then at the paths that the 1 / sqrt(paths) fall of the
