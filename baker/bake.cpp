@@ -149,6 +149,11 @@ class BakeRun {
   BakeResult run() {
     t0_ = Clock::now();
     if (params_.resume) start_from(*params_.resume);
+    // The gathers' rate, from a cost pilot of the scene and the settings alone (alike on every
+    // rank and in a resumed run), before the batch size is measured at that rate.
+    const auto tr = Clock::now();
+    result_.stats.gather_rate = estimator_->choose_gather_rate(buffers_[0]);
+    result_.stats.gather_rate.seconds = seconds_since(tr);
     // A time budget's batch size is measured; rank 0's measure is every rank's.
     const uint32_t batch_paths =
         state_.batch_paths != 0 ? state_.batch_paths : static_cast<uint32_t>(from_rank0({choose_batch_paths()})[0]);

@@ -139,6 +139,7 @@ struct BakeStats {
   /// counted apart from `counts` (its estimates are thrown away), and what it changed.
   BatchCounts pilot;
   Adaptation adaptation;
+  GatherRate gather_rate;  // the gathers' rate, when the estimator chose it (KernelParams::auto_gathers)
   PointStops point_stops;
   /// What the bake used: its TraceContext's path limits, and the clamp radii in scene units
   /// (KernelParams resolved against the scene; 0 for the forward estimator, which has no clamp).

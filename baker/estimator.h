@@ -59,6 +59,22 @@ struct PilotSummary {
   std::vector<double> received_c0;
 };
 
+/// What LocalEstimator::choose_gather_rate decided (KernelParams::auto_gathers): the base rate it
+/// started from, the rate it chose, and the two costs per light path it weighed, in rays at the
+/// base rate (estimated from a fixed pilot stream on a subset of the points, scaled to all).
+struct GatherRate {
+  bool chosen = false;  // false: the rate was not chosen (as given, or not a local bake)
+  double base = 0;
+  /// One kind of point: the rate it got and the costs per light path it was chosen from (0 where
+  /// the bake has no point of the kind).
+  struct Kind {
+    size_t points = 0;
+    double rate = 0, connection_rays_per_path = 0, gather_rays_per_path = 0;
+  };
+  Kind surfaces, probes;  // vertices (surface points), probes
+  double seconds = 0;     // the cost pilot's wall time (set by the bake)
+};
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
@@ -71,6 +87,11 @@ class Estimator {
   /// every batch after it has the same distribution and the mean and its standard error stay as
   /// for a fixed allocation.
   virtual Adaptation adapt(const PilotSummary& /*pilot*/) { return {}; }
+  /// Before any batch (the pilots' included): an estimator may set the rate of a part of its work
+  /// from a cost pilot that depends on the scene and the settings alone, never on the seed or the
+  /// threads, so that every rank and every resumed run chooses alike. `scratch`: a zeroed buffer
+  /// of slot_count values it may write into (and leaves dirty).
+  virtual GatherRate choose_gather_rate(std::vector<double>& /*scratch*/) { return {}; }
   /// Whether set_point_stops acts (the bake refuses BakeParams::point_target_error otherwise).
   virtual bool stops_points() const { return false; }
   /// Point i takes part only in the batches whose id is below stop[i] (empty: every batch): in the

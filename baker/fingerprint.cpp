@@ -54,7 +54,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--probe-level-tolerance", job.probe.levels > 1 ? format_double(job.probe.level_tolerance) : "-"},
       {"--clamp-radius", format_double(k.clamp_fraction)},
       {"--probe-clamp-radius", format_double(k.probe_clamp_fraction)},
-      {"--gathers", format_double(k.gathers_per_path)},
+      {"--gathers", k.auto_gathers ? "auto:" + format_double(k.gathers_per_path) : format_double(k.gathers_per_path)},
       {"--connected-nodes", format_double(k.connected_nodes_per_path)},
       {"--max-gather-boost", format_double(k.max_gather_boost)},
       {"--gather-boost-exponent", format_double(k.gather_boost_exponent)},

@@ -38,7 +38,7 @@ int random_count(double e, Pcg32& rng) {
 }  // namespace
 
 LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& points, const KernelParams& kernel)
-    : ctx_(ctx), pts_(points), kernel_(kernel), lobes_(ctx.scene, points) {
+    : ctx_(ctx), pts_(points), kernel_(kernel), rate_{kernel.gathers_per_path, kernel.gathers_per_path}, lobes_(ctx.scene, points) {
   auto b_of = [](double r) { return r > 0 ? 1.0 / (r * r) : std::numeric_limits<double>::infinity(); };
   clamp_b_ = b_of(kernel.clamp_radius(ctx.scene.bounds.diagonal()));
   probe_clamp_b_ = b_of(kernel.probe_clamp_radius(ctx.scene.bounds.diagonal()));
@@ -52,6 +52,105 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
   mean_nodes_ = double(nodes) / kPilotPaths;
   if (kernel.connected_nodes_per_path > 0)
     stride_ = static_cast<uint32_t>(std::clamp(std::floor(mean_nodes_ / kernel.connected_nodes_per_path), 1.0, 1e6));
+}
+
+// The gathers' rate per scene (KernelParams::auto_gathers). Per light path of a batch the
+// connections cost t_C and leave a variance V_C; gathers at rate G cost G tau_g and, each an
+// independent sample, leave v_g / G. The product of error and time, (V_C + v_g / G)(t_C + G tau_g),
+// is least at G* = sqrt(v_g t_C / (V_C tau_g)) (Neyman's allocation between two strata, 1934),
+// that is, from the base rate G0 with V_G = v_g / G0 and t_G = G0 tau_g,
+//     G* = G0 sqrt((V_G / V_C) (t_C / t_G)).
+// A short pilot cannot judge the variances: the connections' error comes from rare, strong
+// contributions that 32 light paths almost never meet (tried 2026-12-25: it chose 1.0 on Sponza
+// under sun and sky, where 0.0625 measured best; docs/efficiency/estimators-notes.md). It can
+// judge the costs. So the rule takes the two parts as equally noisy at G0 (V_G = V_C; G0 = 0.25
+// was chosen on the built-in box, where its gathers are a third of the rays) and lets the costs
+// move the rate:
+//     G* = G0 sqrt(t_C / t_G),  within [G0 / 16, G0],
+// with t_C and t_G counted in rays: a connection's shadow ray, and a gather's rays (its light
+// sample's shadow ray, its ray, and the path it traces on), measured on the built-in box at about
+// the same time per ray (2026-12-25, --gathers 0.125 / 0.25 / 0.5 at 2,000 paths: 0.11 and
+// 0.125 us); on Sponza a connection's ray took about twice a gather's, which the count leaves out
+// (it errs toward more gathers there). The rule only lowers the rate: where it asked for more
+// (the built-in box, t_C / t_G = 2.4: 0.39), the light paths fell by a fifth at equal time and
+// the errors rose (30 s, --max-edge 20 --voxel 50, three pairs of seeds each, the relative MSE
+// between the pair's bakes: the probes' 1.30e-3 at 0.25 against 1.92e-3, the vertices' 2.94e-3
+// against 2.90e-3 with their median error 1.3x higher); where it asks for fewer (a sun and a sky,
+// whose gathers are most of the cost) it measured better. Both counts come from a fixed stream and a fixed subset of
+// the points, so the choice depends on the scene and the settings alone, never on the seed, the
+// threads or the ranks: every rank, and every resumed run, chooses the same rate.
+// The rule sets the rate of the surface points that reflect outward only (SampleKind::Outgoing).
+// Mirror vertices keep the base: the light off other mirrors reaches them through gathers alone
+// (a scene of two rooms and a mirror, 4,000 paths, tests Cli.MirrorLitFromBothSidesIsSeenFromBoth:
+// at the diffuse vertices' rate its mirror showed negative radiance). The probes keep the base rate: their gathers are
+// already allocated probe by probe after the pilots (adapt: Neyman's rule on their measured
+// errors, the worst estimated by their gathers alone), and a lower base starves exactly those.
+// Measured on Sponza under sun and sky (60 s, seeds 7 and 8, against bench/leave_out.sh's
+// reference, 2026-12-25): one rate for both (0.049) cut the vertices' true relative MSE 5.0x and
+// 2.2x and raised the probes' 1.7x and 2.9x; the probes at their own rule's 0.067 were still 1.2x
+// and 1.6x worse than at 0.25 (their median error 0.6 to 0.45 better: the loss is in the tail).
+// The probes' costs are counted all the same, for the report.
+GatherRate LocalEstimator::choose_gather_rate(std::vector<double>& scratch) {
+  GatherRate r;
+  r.base = kernel_.gathers_per_path;
+  r.surfaces.rate = r.probes.rate = r.base;
+  const uint32_t n = static_cast<uint32_t>(pts_.size());
+  if (!kernel_.auto_gathers || !(kernel_.gathers_per_path > 0) || n == 0) return r;
+  constexpr uint32_t kCostPoints = 4096;  // per kind, the subset: every step-th point of the kind
+  constexpr int kCostPaths = 256;
+  const uint32_t surfaces = static_cast<uint32_t>(pts_.surface_count);
+  const uint32_t begin[2] = {0, surfaces}, end[2] = {surfaces, n};
+  // Kind 0 is the surface points that reflect what they receive outward (SampleKind::Outgoing);
+  // mirror vertices, which see an incident field as probes do, keep the base rate with them.
+  auto of_kind = [&](int k, uint32_t i) { return k == 1 || pts_.kind[i] == SampleKind::Outgoing; };
+  uint32_t step[2], count[2] = {0, 0}, in_subset[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    for (uint32_t i = begin[k]; i < end[k]; ++i) count[k] += of_kind(k, i);
+    step[k] = std::max<uint32_t>(1, count[k] / kCostPoints);
+    for (uint32_t i = begin[k]; i < end[k]; i += step[k]) in_subset[k] += of_kind(k, i);
+  }
+  double scale[2];  // points of the kind over the points of its subset
+  for (int k = 0; k < 2; ++k) scale[k] = in_subset[k] ? double(count[k]) / double(in_subset[k]) : 0.0;
+  // Connections per light path: every node of kCostPaths light paths tested against the subsets
+  // as connect() tests it, a shadow ray for each that passes; the stride's share of them.
+  Pcg32 rng(0xC057C057ULL, 79);
+  uint64_t passed[2] = {0, 0};
+  for (int p = 0; p < kCostPaths; ++p)
+    trace_light_path(ctx_, rng, [&](const PathNode& node) {
+      const NodeConnector toward(ctx_, node);
+      for (int k = 0; k < 2; ++k)
+        for (uint32_t i = begin[k]; i < end[k]; i += step[k]) {
+          Vec3 w, f;
+          double d2, cos_x, cos_p;
+          passed[k] += of_kind(k, i) && connects(toward, node, i, w, d2, cos_x, f, cos_p);
+        }
+    });
+  // Gathers per light path at G0: one gather per side of each point of the subsets that gathers,
+  // for the rays per gather; times G0 and the kind's point sides that gather.
+  std::vector<double> sh(sh_count(pts_.order));
+  GatherRate::Kind* kinds[2] = {&r.surfaces, &r.probes};
+  const double g0 = kernel_.gathers_per_path;
+  for (int k = 0; k < 2; ++k) {
+    GatherRate::Kind& kind = *kinds[k];
+    kind.points = count[k];
+    if (kind.points == 0) continue;
+    kind.connection_rays_per_path = double(passed[k]) * scale[k] / kCostPaths / double(stride_);
+    BatchCounts counts;
+    uint64_t gathers = 0, sides = 0;
+    for (uint32_t i = begin[k]; i < end[k]; ++i)
+      if (of_kind(k, i) && gathers_at(i)) sides += pts_.sides[i];
+    for (uint32_t i = begin[k]; i < end[k]; i += step[k]) {
+      if (!of_kind(k, i) || !gathers_at(i)) continue;
+      for (int side = 0; side < pts_.sides[i]; ++side, ++gathers) gather(i, side, rng, 1.0, scratch, sh, counts);
+    }
+    if (gathers == 0 || counts.gather_rays == 0) continue;  // nothing to weigh: the base rate
+    kind.gather_rays_per_path = g0 * double(sides) * double(counts.gather_rays) / double(gathers);
+    if (k == 1) continue;  // probes: the base rate (above)
+    kind.rate = std::clamp(g0 * std::sqrt(kind.connection_rays_per_path / kind.gather_rays_per_path), g0 / 16, g0);
+    rate_[k] = kind.rate;
+  }
+  r.chosen = true;
+  return r;
 }
 
 void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* active, Pcg32& rng, std::vector<ShadowRay>& rays,
@@ -70,27 +169,18 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
   // a is first modulo the stride, each with probability 1 / stride as before.
   for (uint32_t a = (active ? 0 : first_point_) + first; a < count; a += stride_) {
     const uint32_t i = active ? (*active)[a] : a;
-    const bool probe = pts_.is_probe(i);
-    if (!probe && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;  // nothing it receives can leave it
-    if (gathers_only(i)) continue;  // its gathers estimate all of it (adapt)
+    Vec3 w, f;
+    double d2, cos_x, cos_p;
+    if (!connects(toward, node, i, w, d2, cos_x, f, cos_p)) continue;
     const Vec3 p = pts_.sample_position[i];
-    Vec3 w = node.position - p;
-    const double d2 = glm::dot(w, w);
-    if (!(d2 > 0)) continue;
-    w /= std::sqrt(d2);
-    double cos_x;
-    Vec3 f;
-    if (!toward.toward(-w, cos_x, f)) continue;
-    const double cos_p = glm::dot(pts_.normal[i], w);
     int side = 0;
     double g;
-    if (probe || pts_.kind[i] == SampleKind::Mirror) {
-      // The incident field: no cosine at the point. Probes keep a clearance from surfaces, but
-      // one just outside it still sees 1/clearance^2 bursts, so they are clamped and compensated
-      // like mirror vertices.
+    if (pts_.kind[i] != SampleKind::Outgoing) {
+      // The incident field (a probe or a mirror vertex): no cosine at the point. Probes keep a
+      // clearance from surfaces, but one just outside it still sees 1/clearance^2 bursts, so they
+      // are clamped and compensated like mirror vertices.
       g = std::min(cos_x / d2, clamp_b(i));
     } else {
-      if (cos_p == 0) continue;
       side = cos_p > 0 ? 0 : 1;
       g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b(i));
     }
@@ -124,6 +214,26 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
     pending.push_back({i, static_cast<uint8_t>(side), value, w});
     if (rays.size() == kRayChunk) flush(rays, pending, accum, sh, counts);
   }
+}
+
+bool LocalEstimator::connects(const NodeConnector& toward, const PathNode& node, uint32_t i, Vec3& w, double& d2, double& cos_x,
+                              Vec3& f, double& cos_p) const {
+  const bool incident = pts_.kind[i] != SampleKind::Outgoing;  // a probe or a mirror vertex
+  if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) return false;  // nothing it receives can leave it
+  if (gathers_only(i)) return false;  // its gathers estimate all of it (adapt)
+  w = node.position - pts_.sample_position[i];
+  d2 = glm::dot(w, w);
+  if (!(d2 > 0)) return false;
+  w /= std::sqrt(d2);
+  if (!toward.toward(-w, cos_x, f)) return false;
+  cos_p = glm::dot(pts_.normal[i], w);  // a probe's or a mirror vertex's too: its sign picks the shadow ray's side
+  return incident || cos_p != 0;
+}
+
+bool LocalEstimator::gathers_at(uint32_t i) const {
+  const bool far = has_mirrors_ || ctx_.lights.has_infinite();
+  if (!std::isfinite(clamp_b(i)) && !far) return false;  // no clamp, nothing to compensate
+  return pts_.is_probe(i) || ctx_.scene.materials[pts_.material[i]].reflects();
 }
 
 void LocalEstimator::flush(std::vector<ShadowRay>& rays, std::vector<Pending>& pending, std::vector<double>& accum,
@@ -469,15 +579,14 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
     }
     for (uint32_t i = first_point_; i < pts_.size(); ++i) {
       if (stops && batch >= stop_[i]) continue;          // stopped: takes no part in this batch
-      if (!std::isfinite(clamp_b(i)) && !far) continue;  // no clamp, nothing to compensate
-      if (!pts_.is_probe(i) && !ctx_.scene.materials[pts_.material[i]].reflects()) continue;
+      if (!gathers_at(i)) continue;  // no clamp and nothing far to carry, or nothing it receives can leave it
       // Expected gathers per side g = gathers_per_path * boost * paths (one per batch for mirrors
       // when the compensation is off). The count is g rounded at random, floor(g) plus one with
       // probability frac(g), and every gather weighs paths / g: by Wald's identity the sum keeps its
       // mean for any g, so a batch of one path of a large scene costs a quarter of a gather per
       // point, not one (rounding up to one per batch made the gathers 4x the asked rate there:
       // Sponza at --max-edge 0.5, 0.7 paths/s, spent 80% of its rays in gathers).
-      double expected = kernel_.gathers_per_path * gather_boost(i) * paths;
+      double expected = gather_rate(i) * gather_boost(i) * paths;
       if (!(expected > 0)) expected = 1;
       const int gathers = shared ? rounded_count(expected, count_u) : random_count(expected, rng);
       const double scale = double(paths) / expected;

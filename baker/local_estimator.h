@@ -40,6 +40,10 @@ struct KernelParams {
   /// gather costs a few rays for one point, a light path about one shadow ray per point and node,
   /// so a ratio well below 1 keeps the compensation's share of the cost small.
   double gathers_per_path = 0.25;
+  /// The gathers' rate chosen per scene (--gathers auto, the default): gathers_per_path is then the
+  /// base rate G0, scaled before the bake by the rule of LocalEstimator::choose_gather_rate, which
+  /// weighs the connections' rays per light path against the gathers' at G0. False: G0 as given.
+  bool auto_gathers = true;
   /// Where light paths are long (albedo near 1), each node is connected to every m-th point only
   /// (from a random offset, weight m: unbiased), with m chosen so that a path makes about this many
   /// connections per point: the nodes of one long path are dense in the scene, so a share of them
@@ -116,6 +120,7 @@ class LocalEstimator final : public Estimator {
   /// Spends more gathers on the probes that the light paths reach poorly (dark, occluded, or in a
   /// near field): see KernelParams::max_gather_boost and the .cpp.
   Adaptation adapt(const PilotSummary& pilot) override;
+  GatherRate choose_gather_rate(std::vector<double>& scratch) override;
   /// Two rounds for the adaptive probes (the second corrects the first's noise), one for the
   /// connection roulette alone.
   int pilot_rounds() const override {
@@ -129,6 +134,9 @@ class LocalEstimator final : public Estimator {
   }
   /// The boost of a point's gathers (1 before adapt), and whether it is estimated by gathers alone.
   double gather_boost(uint32_t i) const { return boost_.empty() ? 1.0 : boost_[i]; }
+  /// Point i's gathers per side and light path before its boost: its kind's (choose_gather_rate;
+  /// a mirror vertex's is the probes').
+  double gather_rate(uint32_t i) const { return rate_[pts_.kind[i] == SampleKind::Outgoing ? 0 : 1]; }
   bool gathers_only(uint32_t i) const { return !boost_.empty() && boost_[i] >= kForwardBoost; }
   /// From this boost on a point's connections are dropped (its clamp radius becomes infinite).
   static constexpr double kForwardBoost = 4.0;
@@ -164,6 +172,13 @@ class LocalEstimator final : public Estimator {
     Vec3 value;  // beta f G (clamped), RGB
     Vec3 w;      // unit, from the point toward the node
   };
+  /// Whether node `toward` (at `node`) connects to point i: what connect() tests before it spends
+  /// a shadow ray. On true: the unit direction w from the point to the node, d^2, the node's cos_x
+  /// and f toward the point, and n_p . w (its sign is the side a probe's or a mirror vertex's shadow
+  /// ray leaves from; such a point takes no cosine).
+  bool connects(const NodeConnector& toward, const PathNode& node, uint32_t i, Vec3& w, double& d2, double& cos_x, Vec3& f,
+                double& cos_p) const;
+  bool gathers_at(uint32_t i) const;  // whether point i's sides take compensation gathers in a batch
   bool sees_no_front(uint32_t point, int side) const;  // only the backs of surfaces, or nothing, in 16 directions
   /// `active`: the points this batch connects to, in order (null: every point).
   void connect(const PathNode& node, const std::vector<uint32_t>* active, Pcg32& rng, std::vector<ShadowRay>& rays,
@@ -179,6 +194,7 @@ class LocalEstimator final : public Estimator {
   double clamp_b_, probe_clamp_b_;  // b = 1 / radius^2, or +inf
   bool has_mirrors_ = false;        // some material is a reflecting mirror: gathers also carry what reaches a point off one
   uint32_t stride_ = 1;
+  double rate_[2];                  // gathers per side and path: outgoing surface points, probes and mirror vertices (choose_gather_rate)
   double mean_nodes_ = 0;
   std::vector<float> boost_;        // per point; empty: 1 everywhere
   bool unlit_decided_ = false;

@@ -53,6 +53,7 @@ struct BakeCli {
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
   std::string gather_directions = "sobol";  // --gather-directions, sobol or independent
   std::string gather_numbers = "shared";     // --gather-numbers, shared or per-point
+  std::string gathers = "auto";              // --gathers: auto, or a rate
   std::string batches;                // --batches A-B
   std::string bands_name = "significant", ply_layout_name = "sparse";
   std::vector<std::string> probe_regions;  // --probe-region X0,Y0,Z0,X1,Y1,Z1
@@ -203,8 +204,9 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
   app.add_option("--probe-clamp-radius", o.job.params.kernel.probe_clamp_fraction, "The same for probes (fraction of the diagonal; 0: off)")
       ->check(cli::non_negative())
       ->capture_default_str();
-  app.add_option("--gathers", o.job.params.kernel.gathers_per_path, "Compensation gather rays per point and side, per light path")
-      ->check(cli::non_negative())
+  app.add_option("--gathers", o.gathers,
+                 "Compensation gathers per point and side, per light path: a rate, or auto (0.25 scaled per scene by "
+                 "sqrt(connection rays / gather rays per light path) for the vertices, down to 1/16 of it, never above; the report's gather_rate)")
       ->capture_default_str();
   app.add_option("--rr-threshold", o.job.params.rr_threshold,
                  "Russian roulette starts once a path's throughput falls below this (1: from the first bounce)")
@@ -329,6 +331,16 @@ int finish_job(BakeCli& o) {
   job.params.kernel.sobol_light_paths = o.light_paths == "sobol";
   job.params.kernel.stratified_gathers = o.gather_directions == "sobol";
   job.params.kernel.shared_gather_numbers = o.gather_numbers == "shared";
+  job.params.kernel.auto_gathers = o.gathers == "auto";
+  if (!job.params.kernel.auto_gathers) {
+    const std::optional<double> g = parse_double(o.gathers);
+    if (!g || !(*g >= 0) || !std::isfinite(*g)) {
+      std::fprintf(stderr, "shbake: --gathers %s: expected auto, or a rate of at least 0 (gathers per point side and light path)\n",
+                   o.gathers.c_str());
+      return kBadArgument;
+    }
+    job.params.kernel.gathers_per_path = *g;
+  }
   if (o.paths_opt->count() && job.params.paths == 0) {
     std::fprintf(stderr, "shbake: --paths must be at least 1\n");
     return kBadArgument;

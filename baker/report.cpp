@@ -183,6 +183,26 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["sobol_bounces"] = job.params.estimator == EstimatorKind::Local && job.params.kernel.sobol_light_paths ? job.params.kernel.sobol_bounces : 0;
   r["gather_directions"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.stratified_gathers ? "sobol" : "independent") : "none";
   r["gather_numbers"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.shared_gather_numbers ? "shared" : "per-point") : "none";
+  if (job.params.estimator == EstimatorKind::Local) {
+    const KernelParams& k = job.params.kernel;
+    const GatherRate& g = st.gather_rate;
+    nlohmann::json rate = {{"rule", k.auto_gathers ? "auto" : "fixed"}, {"base", k.gathers_per_path}};
+    if (g.chosen) rate["seconds"] = g.seconds;
+    if (g.chosen)
+      for (const auto& [name, kind] : {std::pair{"vertices", &g.surfaces}, std::pair{"probes", &g.probes}})
+        if (kind->points > 0)
+          rate[name] = {{"points", kind->points},
+                        {"chosen", kind->rate},
+                        {"connection_rays_per_path", kind->connection_rays_per_path},
+                        {"gather_rays_per_path", kind->gather_rays_per_path}};
+    rate["definition"] =
+        "compensation gathers per point side and light path before a probe's boost: fixed, the base as given (--gathers X); "
+        "auto (--gathers auto, the default), for the vertices the base times sqrt(connection rays / gather rays per light path "
+        "at the base) of the vertices, within [base / 16, base], both counted on a fixed pilot stream and a subset of the "
+        "points; the probes keep the base, their gathers allocated probe by probe after the pilots, and their costs are "
+        "given for the record (local_estimator.cpp, choose_gather_rate)";
+    r["gather_rate"] = rate;
+  }
   r["pilot"] = pilot_json(st);
   if (st.point_stops.target > 0)
     r["point_stops"] = {{"target", st.point_stops.target},

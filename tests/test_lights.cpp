@@ -48,6 +48,7 @@ test::BakedScene bake_plane(const std::string& obj, const LightSpecs& lights, ui
   // a lamp's or a delta sun's light that the clamp left to the gathers is deterministic too (a
   // count rounded at random would add noise of its own).
   job.params.batch_paths = kind == EstimatorKind::Local ? 8 : 0;
+  job.params.kernel.auto_gathers = false;  // at the fixed 0.25 (--gathers auto would lower it under a sun or a sky)
   return run_bake(job);
 }
 

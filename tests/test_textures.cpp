@@ -367,6 +367,7 @@ TEST(Textures, VertexFileHoldsTheTextureFreeDiffuseAndTheFacesCoordinates) {
   job.lights.suns.push_back({Vec3(0, 1, 0), Vec3(2.0), 0.0});
   job.params = test::bake_params(64, EstimatorKind::Local, 3);
   job.params.batch_paths = 8;  // two gathers per point and batch: the sun's clamped share is exact too (test_lights.cpp)
+  job.params.kernel.auto_gathers = false;  // at the fixed 0.25, or the count would be rounded at random
   job.ply_path = (dir / "out.ply").string();
   run_bake(job);
   const ShMesh m = read_sh_ply(job.ply_path);
