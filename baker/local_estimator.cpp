@@ -76,15 +76,15 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
 // the errors rose (30 s, --max-edge 20 --voxel 50, three pairs of seeds each, the relative MSE
 // between the pair's bakes: the probes' 1.30e-3 at 0.25 against 1.92e-3, the vertices' 2.94e-3
 // against 2.90e-3 with their median error 1.3x higher); where it asks for fewer (a sun and a sky,
-// whose gathers are most of the cost) it measured better. Both counts come from a fixed stream and a fixed subset of
-// the points, so the choice depends on the scene and the settings alone, never on the seed, the
-// threads or the ranks: every rank, and every resumed run, chooses the same rate.
+// whose gathers are most of the cost) it measured better. Both counts come from a fixed stream
+// and a fixed subset of the points, so the choice depends on the scene and the settings alone,
+// never on the seed, the threads or the ranks: every rank, and every resumed run, chooses alike.
 // The rule sets the rate of the surface points that reflect outward only (SampleKind::Outgoing).
-// Mirror vertices keep the base: the light off other mirrors reaches them through gathers alone
-// (a scene of two rooms and a mirror, 4,000 paths, tests Cli.MirrorLitFromBothSidesIsSeenFromBoth:
-// at the diffuse vertices' rate its mirror showed negative radiance). The probes keep the base rate: their gathers are
-// already allocated probe by probe after the pilots (adapt: Neyman's rule on their measured
-// errors, the worst estimated by their gathers alone), and a lower base starves exactly those.
+// Mirror vertices keep the base, unmeasured: the light that reaches them off other mirrors comes
+// through their gathers alone, so the connections' cost says nothing of what their gathers are
+// worth. The probes keep the base rate: their gathers are already allocated probe by probe
+// after the pilots (adapt: Neyman's rule on their measured errors, the worst estimated by their
+// gathers alone), and a lower base starves exactly those.
 // Measured on Sponza under sun and sky (60 s, seeds 7 and 8, against bench/leave_out.sh's
 // reference, 2026-12-25): one rate for both (0.049) cut the vertices' true relative MSE 5.0x and
 // 2.2x and raised the probes' 1.7x and 2.9x; the probes at their own rule's 0.067 were still 1.2x

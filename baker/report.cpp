@@ -187,14 +187,15 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
     const KernelParams& k = job.params.kernel;
     const GatherRate& g = st.gather_rate;
     nlohmann::json rate = {{"rule", k.auto_gathers ? "auto" : "fixed"}, {"base", k.gathers_per_path}};
-    if (g.chosen) rate["seconds"] = g.seconds;
-    if (g.chosen)
+    if (g.chosen) {
+      rate["seconds"] = g.seconds;
       for (const auto& [name, kind] : {std::pair{"vertices", &g.surfaces}, std::pair{"probes", &g.probes}})
         if (kind->points > 0)
           rate[name] = {{"points", kind->points},
                         {"chosen", kind->rate},
                         {"connection_rays_per_path", kind->connection_rays_per_path},
                         {"gather_rays_per_path", kind->gather_rays_per_path}};
+    }
     rate["definition"] =
         "compensation gathers per point side and light path before a probe's boost: fixed, the base as given (--gathers X); "
         "auto (--gathers auto, the default), for the vertices the base times sqrt(connection rays / gather rays per light path "

@@ -3,7 +3,7 @@
 # time, the two bakes of each seed in turn (these machines drift by 1.3-1.5x within minutes):
 #   sunsky  Dabrovic Sponza under sun and sky (bench/leave_out.sh's case: --order 2 --max-edge 1
 #           --voxel 1), seeds 7 and 8, the true error against that case's reference (kept in
-#           REF_DIR, default /tmp/shbake-leave-out, made here if absent: 4,800 paths, about 20 min);
+#           REF_DIR, default /tmp/shbake-leave-out, made here if absent: 4,800 paths, 550 s on both cores for the one kept since 2026-12-24);
 #   roof    Sponza lit through its roof (bench/lit_scenes.sh) as loaded, --voxel 2, two pairs of
 #           seeds each, the error between a pair's bakes (no reference needed: the relative MSE of
 #           their difference, twice a bake's own);
