@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Efficiency of the local estimate against per-point path tracing (--estimator forward), side by
 # side in one run, on the built-in Cornell box and on two real scenes of ../shared (lit by
-# bench/lit_scenes.sh): true relative MSE of vertices and probes against a long reference bake,
+# bench/lit_scenes.sh; Sponza also as it is, under the sun and sky of bench/gather_rate.sh): true relative MSE of vertices and probes against a long reference bake,
 # less the reference's own share; figure of merit; the ratio at equal time. Then the bake's ray rate
 # against Embree's bare rate (bench/ray_rate.cpp), and the cost of a light path against the number
 # of points and of triangles. Writes docs/PERFORMANCE.md from its sections, each kept in
@@ -16,7 +16,8 @@
 # Every budget is a pair of bakes of its own (a longer bake's early checkpoints would overstate the
 # share its pilots take).
 # SPONZA_POINTS="--voxel 2" bakes Sponza's points coarser than the issue's --max-edge 0.5 --voxel 1.
-# WORK=DIR keeps the references (DIR/SCENE/ref.*) for a rerun. ONLY="cornell sponza conference" picks scenes (those needing ../shared are skipped without it);
+# WORK=DIR keeps the references (DIR/SCENE/ref.*) for a rerun. ONLY="cornell sponza conference sunsky" picks scenes (those needing ../shared are skipped without it);
+# SUNSKY_POINTS (default "--max-edge 1 --voxel 1", bench/gather_rate.sh's) sets the sunlit Sponza's points.
 # with KEEP=1 the estimators table keeps the other scenes' rows from the reports of their last run (KEPT_FROM says which, in words).
 # Both estimators run at once with one thread each, so they share the machine's load; the reference
 # runs alone on every core, with its own seed.
@@ -38,7 +39,9 @@ stamp() {  # the line that dates a section
 has() { [[ " $SECTIONS " == *" $1 "* ]]; }
 B=./build/baker/shbake
 PY=/usr/bin/python3
-ONLY=${ONLY:-cornell sponza conference}
+ONLY=${ONLY:-cornell sponza conference sunsky}
+SCENES="cornell sponza conference sunsky"  # the order of the tables
+SUN=(--sun 0.35,1,0.25,6,5.6,5 --sky 0.25,0.35,0.55)  # bench/gather_rate.sh's
 if [ -d ../shared/scenes ]; then bash bench/lit_scenes.sh "$WORK/lit" >/dev/null; fi
 
 scene_args() {  # name -> scene file and point settings
@@ -46,6 +49,7 @@ scene_args() {  # name -> scene file and point settings
     cornell) echo "scenes/cornell-box/cornell-box.obj --max-edge 20 --voxel 50 --order 2" ;;
     sponza) echo "$WORK/lit/sponza/sponza.obj ${SPONZA_POINTS:---max-edge 0.5 --voxel 1} --order 2" ;;
     conference) echo "$WORK/lit/conference/conference.obj --order 2" ;;
+    sunsky) echo "${SHBAKE_SHARED:-../shared}/scenes/dabrovic-sponza/sponza.obj ${SUNSKY_POINTS:---max-edge 1 --voxel 1} --order 2 ${SUN[*]}" ;;
   esac
 }
 
@@ -76,7 +80,7 @@ estimators() {
   # row's two estimators still ran side by side, in that run).
   kept=()
   if [ "${KEEP:-0}" = 1 ]; then
-    for name in cornell sponza conference; do
+    for name in $SCENES; do
       [[ " $ONLY " == *" $name "* ]] && continue
       for b in $BUDGETS; do
         if [ -f "$OUT/$name-local-$b.json" ] && [ -f "$OUT/$name-forward-$b.json" ]; then
@@ -86,7 +90,7 @@ estimators() {
       done
     done
     ordered=()
-    for name in cornell sponza conference; do
+    for name in $SCENES; do
       for sp in "${specs[@]}"; do if [ "${sp%%:*}" = "$name" ]; then ordered+=("$sp"); fi; done
     done
     specs=("${ordered[@]}")

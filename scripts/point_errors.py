@@ -2,6 +2,7 @@
 """Where a bake's error is: per-vertex true error of a baked .ply against a reference .ply.
 
     /usr/bin/python3 scripts/point_errors.py REFERENCE.ply BAKE.ply [--worst N] [--json] [--interpolate]
+        [--all-sides] [--within X0,Y0,Z0,X1,Y1,Z1]
 
 Both files must hold the same mesh (the same scene and --max-edge). Vertices are matched by index
 over the front copies the two files share (back copies, appended after them, depend on the run and
@@ -12,6 +13,9 @@ where it has one there). Per vertex, the relative squared error sum_kc (x - r)^2
 eps), eps 1e-4 of the median over lit vertices (docs/ERROR.md's floor), and over the lit vertices: the relative MSE,
 the median and 99th-percentile relative error, the share of the relative MSE the worst 1% and 10%
 carry, and the N worst vertices with their position, normal and brightness against the median.
+--all-sides judges every side both files hold, back copies included, each matched by its position
+and normal (what the bake's own `--reference` compares); --within splits the figures between the
+point sides inside an axis-aligned box and the rest (their counts, relative MSE and share of it).
 """
 import argparse
 import json
@@ -138,7 +142,21 @@ def main():
     ap.add_argument("--json", action="store_true", help="print relMSE, median, p95 and p99 as one JSON object")
     ap.add_argument("--interpolate", action="store_true",
                     help="BAKE's mesh may differ: read its interpolated radiance at REFERENCE's vertices")
+    ap.add_argument("--all-sides", action="store_true",
+                    help="judge back copies too, every side matched by position and normal (as the bake's --reference does)")
+    ap.add_argument("--within", metavar="X0,Y0,Z0,X1,Y1,Z1",
+                    help="split the figures between the sides inside this box and the rest")
     a = ap.parse_args()
+    if a.all_sides and a.interpolate:
+        sys.exit("point_errors: --all-sides needs the same mesh; it does not go with --interpolate")
+    box = None
+    if a.within is not None:
+        try:
+            box = np.array([float(t) for t in a.within.split(",")])
+        except ValueError:
+            box = np.zeros(0)
+        if box.shape != (6,) or not np.all(box[:3] <= box[3:]):
+            sys.exit(f"point_errors: --within {a.within}: expected six numbers X0,Y0,Z0,X1,Y1,Z1 with X0 <= X1, Y0 <= Y1, Z0 <= Z1")
     ref, ref_sh = read_ply(a.reference)
     kind = "sample_kind" in ref.dtype.names
     if a.interpolate:
@@ -164,6 +182,20 @@ def main():
         if (same < 0).any():
             x[same < 0], _ = interpolate_at(mesh, pos[same < 0], qn[same < 0])
         r = ref_sh[sel].astype(np.float64)
+    elif a.all_sides:
+        bake, bake_sh = read_ply(a.bake)
+        if ref_sh.shape[1] != bake_sh.shape[1]:
+            sys.exit("point_errors: the two files' SH orders differ")
+        # Every side the two files share, matched by position and normal.
+        cols = ("x", "y", "z", "nx", "ny", "nz")
+        index = {key: j for j, key in enumerate(zip(*(np.asarray(bake[c]) for c in cols)))}
+        match = np.array([index.get(key, -1) for key in zip(*(np.asarray(ref[c]) for c in cols))], np.int64)
+        sel = np.flatnonzero(match >= 0)
+        if len(sel) < len(ref) // 2:
+            sys.exit("point_errors: the two files' vertices differ: not the same mesh")
+        pos = np.stack([ref[c][sel] for c in "xyz"], 1)
+        r = ref_sh[sel].astype(np.float64)
+        x = bake_sh[match[sel]].astype(np.float64)
     else:
         bake, bake_sh = read_ply(a.bake)
         if ref_sh.shape[1] != bake_sh.shape[1]:
@@ -182,13 +214,23 @@ def main():
         x = bake_sh[:n].astype(np.float64)
     e2, lit, den, med = relative_squared_errors(((x - r) ** 2).sum(1), r)
     s = np.sort(e2[lit])[::-1]
+    split = {}
+    if box is not None:
+        inside = np.all((pos >= box[:3]) & (pos <= box[3:]), 1)
+        for name, m in (("inside", lit & inside), ("outside", lit & ~inside)):
+            split[name] = {"vertices": int(m.sum()), "rel_mse": float(e2[m].mean()) if m.any() else 0.0,
+                           "share": float(e2[m].sum() / s.sum()) if s.sum() > 0 else 0.0}
     if a.json:
-        print(json.dumps({"vertices": int(lit.sum()), "rel_mse": float(s.mean()), "median": float(np.sqrt(np.median(s))),
-                          "p95": float(np.sqrt(np.quantile(s, 0.95))), "p99": float(np.sqrt(np.quantile(s, 0.99)))}))
+        out = {"vertices": int(lit.sum()), "rel_mse": float(s.mean()), "median": float(np.sqrt(np.median(s))),
+               "p95": float(np.sqrt(np.quantile(s, 0.95))), "p99": float(np.sqrt(np.quantile(s, 0.99)))}
+        out.update(split)
+        print(json.dumps(out))
         return
     print(f"{lit.sum()} lit vertices of {len(sel)}: relMSE {s.mean():.3g}, median relative error {100 * np.sqrt(np.median(s)):.2f}%, "
           f"99th percentile {100 * np.sqrt(np.quantile(s, 0.99)):.2f}%; the worst 1% carry {s[: len(s) // 100].sum() / s.sum():.0%} "
           f"of the relMSE, the worst 10% {s[: len(s) // 10].sum() / s.sum():.0%}")
+    for name, v in split.items():
+        print(f"{name} the box {a.within}: {v['vertices']} lit sides, relMSE {v['rel_mse']:.3g}, {v['share']:.0%} of the relMSE")
     normal = np.stack([ref[c][sel] for c in ("nx", "ny", "nz")], 1)
     print("worst vertices: position, normal, brightness (squared norm over the median), relative error")
     for j in np.argsort(-e2)[: a.worst]:

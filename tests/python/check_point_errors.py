@@ -11,7 +11,11 @@ as the viewer's linear interpolation shows it. Checked against exact answers on 
    triangle's: the point lies on the large one and must read it (the search's widening step);
 4. the whole command on two PLY files written here: a fine reference with back copies (the same
    positions, opposite normals, other values) and a coarse bake of the same linear field: the
-   relative MSE must be zero to rounding, over the reference's front vertices alone.
+   relative MSE must be zero to rounding, over the reference's front vertices alone;
+5. --all-sides on two files of the same mesh whose back copies come in other orders: each side is
+   matched by position and normal, so one back side set off by a known amount gives exactly its
+   relative squared error over the count of sides, and --within a box around it puts all of it
+   inside.
 Exits non-zero with a message on the first failure.
 """
 import json
@@ -131,6 +135,27 @@ def main():
         out = json.loads(res.stdout)
         if out["vertices"] != len(fp) or not out["rel_mse"] < 1e-12:
             fail(f"the command: {out['vertices']} vertices judged (expected {len(fp)} front vertices), relMSE {out['rel_mse']:.3g}")
+        # 5. --all-sides: the bake's back copies in reverse order, one of them off by 0.5 in red.
+        back = np.arange(len(fp))[::-1]
+        vals = np.concatenate([lin(fp), 50 + lin(fp)[back]])
+        off = 7  # a side among the bake's back copies
+        vals[len(fp) + off, 0] += 0.5
+        write_ply(bake_path, np.concatenate([fp, fp[back]]), np.concatenate([fnrm, -fnrm[back]]),
+                  np.concatenate([ftri, ftri[:, ::-1] + len(fp)]), vals)
+        ref_vals = np.concatenate([lin(fp), 50 + lin(fp)]).astype(np.float32).astype(np.float64)
+        den = (ref_vals**2).sum(1)
+        want = 0.25 / (den[len(fp) + back[off]] + 1e-4 * np.median(den)) / len(den)
+        q = fp[back[off]]
+        box = ",".join(f"{v:.6f}" for v in (*(q - 0.01), *(q + 0.01)))
+        res = subprocess.run([sys.executable, script, ref_path, bake_path, "--all-sides", "--within", box, "--json"],
+                             capture_output=True, text=True)
+        if res.returncode != 0:
+            fail("point_errors.py --all-sides failed: " + res.stderr.strip())
+        side = json.loads(res.stdout)
+        if side["vertices"] != 2 * len(fp) or abs(side["rel_mse"] - want) > 1e-6 * want:
+            fail(f"--all-sides: {side['vertices']} sides (expected {2 * len(fp)}), relMSE {side['rel_mse']:.6g} (expected {want:.6g})")
+        if side["inside"]["vertices"] != 2 or abs(side["inside"]["share"] - 1) > 1e-9 or side["outside"]["rel_mse"] != 0:
+            fail(f"--within: {side['inside']} inside, {side['outside']} outside (expected the box's 2 sides to carry all of it)")
     print("check_point_errors: linear fields reproduced to", f"{max(err, e_up, e_down, e3):.2g}; the command's relMSE {out['rel_mse']:.2g}")
 
 
