@@ -7,7 +7,7 @@ target_link_libraries(shbake_scene PUBLIC shbake_common PRIVATE tinyobjloader::t
 # shbake_lib: ray tracing (Embree, private), lights, light paths and estimators.
 add_library(shbake_lib STATIC
   band_rule.cpp ray_tracer.cpp bsdf.cpp emitters.cpp lights.cpp environment_map.cpp sample_points.cpp probe_grid.cpp probe_levels.cpp
-  radiance_estimate.cpp sobol.cpp exact_statistics.cpp lobe_projector.cpp estimator.cpp local_estimator.cpp forward_estimator.cpp reference.cpp bake.cpp
+  radiance_estimate.cpp sobol.cpp exact_statistics.cpp lobe_projector.cpp estimator.cpp local_estimator.cpp node_density.cpp forward_estimator.cpp reference.cpp bake.cpp
   render_view.cpp camera_estimators.cpp probe_depth.cpp mesh_refine.cpp)
 target_include_directories(shbake_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(shbake_lib PUBLIC shbake_common shbake_scene TBB::tbb PRIVATE embree shbake_warnings)

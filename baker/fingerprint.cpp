@@ -63,6 +63,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--light-paths", k.sobol_light_paths ? "sobol" : "independent"},
       {"--sobol-bounces", std::to_string(k.sobol_bounces)},
       {"--gather-directions", k.stratified_gathers ? "sobol" : "independent"},
+      {"--weights", k.balance_weights ? "balance" : "clamp"},
       {"--gather-numbers", k.shared_gather_numbers ? "shared" : "per-point"},
       {"--connection-roulette", format_double(k.connection_roulette)},
       {"--unlit-sides", format_double(k.unlit_side_share)},

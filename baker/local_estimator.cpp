@@ -52,8 +52,60 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
   mean_nodes_ = double(nodes) / kPilotPaths;
   if (kernel.connected_nodes_per_path > 0)
     stride_ = static_cast<uint32_t>(std::clamp(std::floor(mean_nodes_ / kernel.connected_nodes_per_path), 1.0, 1e6));
+  // The balance weights' node density: the reflected nodes of kDensityPaths light paths of a fixed
+  // stream (like the pilot above: the same for any seed, thread count or rank).
+  if (kernel.balance_weights && kernel.gathers_per_path > 0 && std::isfinite(clamp_b_)) {
+    constexpr int kDensityPaths = 16384;
+    Pcg32 drng(0xDE751D7ULL, 83);
+    std::vector<NodePlace> places;
+    for (int p = 0; p < kDensityPaths; ++p)
+      trace_light_path(ctx, drng, [&](const PathNode& node) {
+        if (node.depth >= 1 && node.lamp < 0) places.push_back({node.position, node.normal});
+      });
+    density_ = NodeDensity(ctx.scene, places, kDensityPaths);
+    balanced_ = density_.valid();
+  }
+  update_balance();
 }
 
+// Balance weights (KernelParams::balance_weights, --weights balance). The light that leaves a
+// surface point y toward a vertex p and is reflected (not emitted) there, integrated over y,
+//     I = integral over surfaces of F(y) dA_y,   F(y) = L_r(y -> p) G(p, y) V(p, y) B_k,
+// is estimated by two strategies at once. The light paths' reflected nodes land with density
+// rho(y) per unit area and path (all depths together), each connected to p with probability
+// 1 / stride; the vertex's gathers, n_g per path (its rate times its boost), hit y with density
+// n_g p_g(y), p_g = G / pi for cosine-distributed directions (G = cos_p cos_y / d^2). Any weights
+// w_c(y) + w_g(y) = 1 that depend on p and y alone keep the sum unbiased, since each strategy's
+// estimate has the mean of its weighted part (for the light paths: the nodes near y carry, on
+// average, L_r(y -> p) G per unit area, whatever their depth). The hard clamp is one choice,
+// w_c = min(1, b / G) with one b for the scene. The balance heuristic (Veach and Guibas 1995)
+// would be
+//     w_c = (rho / stride) / (rho / stride + n_g p_g) = b_y / (G + b_y),  b_y = pi rho(y) / (stride n_g),
+// a soft clamp whose bound follows the nodes. Measured on the built-in box and on Sponza under sun
+// and sky (2026-12-25), the soft form was worse than the hard clamp at equal time: where nodes are
+// dense b_y rises far above b, and the rare near nodes' bursts (bounded by beta f b_y) came back.
+// So the bound taken is the hard clamp's with the balance heuristic's where that is lower,
+//     w_c = min(1, b'_y / G),  w_g = (1 - b'_y / G)^+,  b'_y = min(b, b_y),
+// which only ever moves light from the connections to the gathers, where the nodes are sparse.
+// rho is the pilot's estimate (NodeDensity), fixed before the batches, so the weights stay fixed
+// functions of p and y; the gathers then reach every distance (b'_y can be small anywhere). A
+// vertex estimated by its gathers alone (boost at least kForwardBoost) has b'_y = 0. Probes,
+// mirror vertices and the emitters' own points (depth 0) keep the hard clamp: the probes' gathers
+// are allocated probe by probe already (adapt), and they lost 1.35x with the soft form.
+void LocalEstimator::update_balance() {
+  balance_k_.clear();
+  if (!balanced_) return;
+  balance_k_.assign(pts_.size(), std::numeric_limits<double>::infinity());
+  for (uint32_t i = 0; i < pts_.size(); ++i) {
+    if (pts_.kind[i] != SampleKind::Outgoing) continue;  // probes and mirror vertices: the hard clamp alone
+    if (gathers_only(i)) {
+      balance_k_[i] = 0.0;
+      continue;
+    }
+    const double n_g = gather_rate(i) * gather_boost(i);
+    if (n_g > 0) balance_k_[i] = std::numbers::pi / (double(stride_) * n_g);
+  }
+}
 // The gathers' rate per scene (KernelParams::auto_gathers). Per light path of a batch the
 // connections cost t_C and leave a variance V_C; gathers at rate G cost G tau_g and, each an
 // independent sample, leave v_g / G. The product of error and time, (V_C + v_g / G)(t_C + G tau_g),
@@ -150,6 +202,7 @@ GatherRate LocalEstimator::choose_gather_rate(std::vector<double>& scratch) {
     rate_[k] = kind.rate;
   }
   r.chosen = true;
+  update_balance();
   return r;
 }
 
@@ -165,6 +218,9 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
   // is (a rotated lattice: one draw per node, not one per connection).
   const double unlit_u = side_share_.empty() ? 0.0 : rng.uniform();
   const uint32_t count = active ? static_cast<uint32_t>(active->size()) : static_cast<uint32_t>(pts_.size());
+  // A reflected node's density, for the balance weights (balance_b); emitters' points keep the hard clamp.
+  const bool soft = balanced_ && node.depth >= 1 && node.lamp < 0;
+  const double rho = soft ? density_.at(node.position, node.normal) : 0.0;
   // From the first point a pilot measures (set_pilot_mode): point first_point_ + a is taken when
   // a is first modulo the stride, each with probability 1 / stride as before.
   for (uint32_t a = (active ? 0 : first_point_) + first; a < count; a += stride_) {
@@ -175,14 +231,16 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
     const Vec3 p = pts_.sample_position[i];
     int side = 0;
     double g;
-    if (pts_.kind[i] != SampleKind::Outgoing) {
-      // The incident field (a probe or a mirror vertex): no cosine at the point. Probes keep a
-      // clearance from surfaces, but one just outside it still sees 1/clearance^2 bursts, so they
-      // are clamped and compensated like mirror vertices.
-      g = std::min(cos_x / d2, clamp_b(i));
+    const double kernel = pts_.kind[i] != SampleKind::Outgoing ? cos_x / d2 : cos_x * std::abs(cos_p) / d2;
+    if (pts_.kind[i] == SampleKind::Outgoing) side = cos_p > 0 ? 0 : 1;
+    // The incident field (a probe or a mirror vertex) takes no cosine at the point. Probes keep a
+    // clearance from surfaces, but one just outside it still sees 1/clearance^2 bursts, so they
+    // are clamped and compensated like mirror vertices.
+    if (soft && std::isfinite(balance_k_[i]) && std::isfinite(clamp_b(i))) {
+      g = std::min(kernel, std::min(clamp_b(i), balance_b(i, rho)));
+      if (!(g > 0)) continue;
     } else {
-      side = cos_p > 0 ? 0 : 1;
-      g = std::min(cos_x * std::abs(cos_p) / d2, clamp_b(i));
+      g = std::min(kernel, clamp_b(i));
     }
     Vec3 value = node.beta * f * (g * weight);
     if (!side_share_.empty()) {
@@ -313,7 +371,8 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   // Without mirrors or lights at infinity only the near field (d < clamp radius) can contribute;
   // with them, a mirror at any distance can, and so can the sky.
   const bool far = has_mirrors_ || ctx_.lights.has_infinite();
-  const double reach = far ? std::numeric_limits<double>::infinity() : 1.0 / std::sqrt(b);
+  const bool soft = balanced_ && std::isfinite(b) && std::isfinite(balance_k_[i]);  // the balance weights reach every distance
+  const double reach = far || soft ? std::numeric_limits<double>::infinity() : 1.0 / std::sqrt(b);
   if (!ctx_.tracer.intersect(origin_toward(dir), dir, 0.0, reach, hit)) {
     // Left the scene: the sky and the sun's disk, which no connection carries (weight against the
     // light strategy above).
@@ -333,16 +392,22 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   const double g = cos_y * c / d2;
   // (1 - b/G)^+: the share of this direction's kernel that the light paths' clamp left out.
   const double near = g > b ? 1.0 - b / g : 0.0;
-  if (!(near > 0) && !via_mirror) return;
+  // The reflected part's share: the same, or with the balance weights' bound b'_y = min(b, b_y) at y (balance_b).
+  double near_r = near;
+  if (soft && std::isfinite(balance_k_[i])) {
+    const double bs = std::min(b, balance_b(i, density_.at(y.position, y.facing_normal)));
+    near_r = g > bs ? 1.0 - bs / g : 0.0;
+  }
+  if (!(near > 0) && !(near_r > 0) && !via_mirror) return;
   const Vec3 wo = -dir;
   Vec3 radiance(0.0);
   // The reflected part. Off a mirror no light-path node was ever connected to the point (a delta
   // BSDF cannot be), so all of it comes from here, with weight 1; off anything else the
-  // connections carried min(G, b) of it and the gather adds the rest.
-  if (via_mirror || near > 0) {
+  // connections carried the rest of it and the gather adds its share.
+  if (via_mirror || near_r > 0) {
     RadianceEstimate est = estimate_reflected_radiance(ctx_, y, wo, rng);
     counts.gather_rays += est.rays;
-    radiance += est.radiance * (via_mirror ? 1.0 : near);
+    radiance += est.radiance * (via_mirror ? 1.0 : near_r);
   }
   // The emitted part. Emitter points (depth 0) are connected whatever their material, an
   // emissive mirror's too, so emission is clamped and compensated like any other node's, and the
@@ -500,6 +565,7 @@ Adaptation LocalEstimator::adapt(const PilotSummary& pilot) {
     }
   a.mean_boost = adapted ? sum / double(adapted) : 1.0;
   if (a.boosted == 0) boost_.clear();
+  update_balance();
   return a;
 }
 

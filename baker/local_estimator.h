@@ -7,6 +7,7 @@
 #include "estimator.h"
 #include "light_path.h"
 #include "lobe_projector.h"
+#include "node_density.h"
 #include "sample_points.h"
 
 namespace shbake {
@@ -101,6 +102,15 @@ struct KernelParams {
   /// sides it takes for unlit on Sponza do receive light, rarely, and their 16-fold hits raised
   /// the vertices' true relative MSE over all lit sides 5.8x at 60 s (local_estimator.cpp).
   double unlit_side_share = 1;
+  /// Balance weights (local_estimator.cpp, --weights balance): a vertex's clamp bound at a
+  /// reflected node's place y is min(b, b_y), b_y from the balance heuristic between the light
+  /// paths' node density at y (NodeDensity, from a pilot) and the gathers' density of hitting y, so
+  /// that where few nodes land (a crevice, a slit, the deep bounces behind a block) the gathers carry
+  /// more of the near field. Unbiased for any density; off by default: on the built-in box it cost
+  /// 28% more time per path, and at equal time the vertices' relative MSE was 1.23x lower and the
+  /// probes' 1.28x higher in a bake of both, and worse in a bake of vertices alone
+  /// (docs/PERFORMANCE.md). Probes, mirror vertices and the emitters' own points keep the hard clamp.
+  bool balance_weights = false;
 
   /// The clamp radii in scene units, for a scene of this diagonal.
   double clamp_radius(double diagonal) const { return clamp_fraction * diagonal; }
@@ -163,6 +173,15 @@ class LocalEstimator final : public Estimator {
 
   /// m of KernelParams::connected_nodes_per_path, from a pilot of light paths.
   uint32_t connection_stride() const { return stride_; }
+  /// The node density of the balance weights; invalid (and the hard clamp used) when they are off.
+  const NodeDensity& node_density() const { return density_; }
+  bool balanced() const { return balanced_; }
+  /// Replaces the pilot's node density (any valid one keeps the weights unbiased): for tests.
+  void set_node_density(NodeDensity density) {
+    density_ = std::move(density);
+    balanced_ = kernel_.balance_weights && density_.valid();
+    update_balance();
+  }
   double mean_nodes_per_path() const { return mean_nodes_; }
 
  private:
@@ -210,6 +229,12 @@ class LocalEstimator final : public Estimator {
   size_t boost_range(const std::vector<double>& point_side_error, size_t begin, size_t end, double tail, std::vector<float>& boost,
                      double& sum) const;
   double clamp_b(uint32_t i) const { return gathers_only(i) ? 0.0 : pts_.is_probe(i) ? probe_clamp_b_ : clamp_b_; }
+  /// The balance weights' bound b_y at point i for a node density rho at y (local_estimator.cpp).
+  double balance_b(uint32_t i, double rho) const { return balance_k_[i] * rho; }
+  void update_balance();  // balance_k_ from the rates and boosts of now
+  std::vector<double> balance_k_;  // per point: b_y / rho(y), +inf where the hard clamp alone applies
+  NodeDensity density_;
+  bool balanced_ = false;
   LobeProjector lobes_;
 };
 

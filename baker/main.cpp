@@ -52,6 +52,7 @@ struct BakeCli {
   bool speaks = true;  // false on MPI ranks other than 0, which print nothing
   std::string light_paths = "sobol";  // --light-paths, sobol or independent
   std::string gather_directions = "sobol";  // --gather-directions, sobol or independent
+  std::string weights = "clamp";            // --weights, clamp or balance
   std::string gather_numbers = "shared";     // --gather-numbers, shared or per-point
   std::string gathers = "auto";              // --gathers: auto, or a rate
   std::string batches;                // --batches A-B
@@ -259,6 +260,12 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
                  "independent (plain pseudo-random numbers)")
       ->check(CLI::IsMember({"sobol", "independent"}))
       ->capture_default_str();
+  app.add_option("--weights", o.weights,
+                 "How a reflected node's connection and a vertex's gathers share the light near it: clamp (the hard clamp at "
+                 "--clamp-radius) or balance (that clamp, lowered where the balance heuristic against the light paths' node density, "
+                 "from a pilot, gives less: the gathers carry more where few nodes land)")
+      ->check(CLI::IsMember({"clamp", "balance"}))
+      ->capture_default_str();
   app.add_option("--gather-directions", o.gather_directions,
                  "Directions of the compensation gathers: sobol (each point side's gathers in a batch stratified, a digitally shifted "
                  "2D Sobol' sequence) or independent (plain pseudo-random numbers)")
@@ -330,6 +337,7 @@ int finish_job(BakeCli& o) {
   job.params.estimator = job.estimator_name == "forward" ? EstimatorKind::Forward : EstimatorKind::Local;
   job.params.kernel.sobol_light_paths = o.light_paths == "sobol";
   job.params.kernel.stratified_gathers = o.gather_directions == "sobol";
+  job.params.kernel.balance_weights = o.weights == "balance";
   job.params.kernel.shared_gather_numbers = o.gather_numbers == "shared";
   job.params.kernel.auto_gathers = o.gathers == "auto";
   if (!job.params.kernel.auto_gathers) {

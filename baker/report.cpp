@@ -183,6 +183,7 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
   r["sobol_bounces"] = job.params.estimator == EstimatorKind::Local && job.params.kernel.sobol_light_paths ? job.params.kernel.sobol_bounces : 0;
   r["gather_directions"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.stratified_gathers ? "sobol" : "independent") : "none";
   r["gather_numbers"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.shared_gather_numbers ? "shared" : "per-point") : "none";
+  r["weights"] = job.params.estimator == EstimatorKind::Local ? (job.params.kernel.balance_weights ? "balance" : "clamp") : "none";
   if (job.params.estimator == EstimatorKind::Local) {
     const KernelParams& k = job.params.kernel;
     const GatherRate& g = st.gather_rate;

@@ -4,7 +4,7 @@ add_executable(shbake_tests
   test_statistics.cpp
   test_sh.cpp test_bsdf.cpp test_ply.cpp test_scene.cpp test_furnace.cpp test_cornell.cpp test_cli.cpp test_probes.cpp
   test_sampling.cpp test_ray_tracer.cpp test_bake_info.cpp
-  test_error.cpp test_singularity.cpp test_lobes.cpp test_extremes.cpp test_dering.cpp test_malformed.cpp test_metadata.cpp test_transport.cpp test_sobol.cpp test_unbiased.cpp test_distributed.cpp test_render.cpp test_lights.cpp test_gltf.cpp test_textures.cpp test_bands.cpp test_refine.cpp test_probe_levels.cpp test_gather_rate.cpp)
+  test_error.cpp test_singularity.cpp test_lobes.cpp test_extremes.cpp test_dering.cpp test_malformed.cpp test_metadata.cpp test_transport.cpp test_sobol.cpp test_unbiased.cpp test_distributed.cpp test_render.cpp test_lights.cpp test_gltf.cpp test_textures.cpp test_bands.cpp test_refine.cpp test_probe_levels.cpp test_gather_rate.cpp test_node_density.cpp)
 target_link_libraries(shbake_tests PRIVATE shbake_pipeline GTest::gtest_main nlohmann_json::nlohmann_json shbake_warnings)
 target_compile_definitions(shbake_tests PRIVATE
   SHBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -275,3 +275,66 @@ TEST(Unbiased, ConvergedPointsStopWithoutBias) {
 }
 
 }  // namespace shbake
+
+namespace shbake {
+
+// The balance weights (KernelParams::balance_weights, --weights balance) are unbiased for any node
+// density: a connection takes min(1, b'_y / G) of what it carries and a gather's hit (1 - b'_y /
+// G)^+, which sum to one at every y whatever b'_y = min(b, b_y) is. Tested where a wrong weight
+// would show: the furnace (as above) with the pilot's density, and with a density made up to be far
+// from the truth, nodes piled up in one corner (b_y there 200 times the rest's), so that the
+// vertices' bound follows that corner. Both must match the exact answer as above.
+TEST(Unbiased, BalanceWeightsKeepTheMeanForAnyDensity) {
+  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - 0.5);
+  BakeParams params;
+  params.order = 1;
+  params.paths = 1;
+  params.kernel.balance_weights = true;
+  test::BakeSpec spec;
+  spec.max_edge = 0.25;
+  spec.voxel = 0.2;
+  const test::BakedScene scene = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-050.obj", spec, params);
+  const SamplePoints& pts = *scene.points;
+  const Scene& geo = scene.ctx->scene;
+  // The made-up density: 100 nodes on each side of every triangle within a fifth of the diagonal
+  // of the box's low corner, as if from 1,000 paths.
+  std::vector<NodePlace> piled;
+  const double reach = 0.2 * geo.bounds.diagonal();
+  for (size_t t = 0; t < geo.triangles.size(); ++t) {
+    const auto& tri = geo.triangles[t];
+    const Vec3 c = (geo.positions[tri[0]] + geo.positions[tri[1]] + geo.positions[tri[2]]) / 3.0;
+    if (glm::length(c - geo.bounds.lo) > reach) continue;
+    const Vec3 n = glm::normalize(geo.triangle_cross(t));
+    for (int k = 0; k < 100; ++k) piled.push_back({c, k % 2 ? n : -n});
+  }
+  const NodeDensity skewed(geo, piled, 1000);
+  ASSERT_TRUE(skewed.valid());
+  const Vec3 far_corner = geo.bounds.hi - Vec3(1e-3);
+  const double contrast = skewed.at(piled.front().position, piled.front().normal) / skewed.at(far_corner, Vec3(-1, 0, 0));
+  EXPECT_GT(contrast, 100) << "the made-up density must be far from uniform";
+  for (int variant = 0; variant < 2; ++variant) {
+    const char* name = variant == 0 ? "the pilot's density" : "nodes piled in one corner";
+    SCOPED_TRACE(name);
+    std::vector<std::vector<double>> c0;
+    std::vector<double> global;
+    for (int k = 0; k < kBakes; ++k) {
+      params.paths = 640;
+      params.seed = 5000 + uint64_t(k);
+      LocalEstimator estimator(*scene.ctx, pts, params.kernel);
+      ASSERT_TRUE(estimator.balanced()) << "--weights balance must build its node density";
+      if (variant == 1) estimator.set_node_density(skewed);
+      const BakeResult r = bake(*scene.ctx, pts, estimator, params, {});
+      std::vector<double> v(pts.size());
+      double dev = 0;
+      for (size_t i = 0; i < pts.size(); ++i) {
+        v[i] = r.mean[pts.slot(i, 0, 0, 0)];
+        dev += v[i] / exact_c0 - 1.0;
+      }
+      c0.push_back(std::move(v));
+      global.push_back(dev / double(pts.size()));
+    }
+    expect_means_match(c0, global, exact_c0, name, "density contrast " + std::to_string(contrast));
+  }
+}
+
+}  // namespace shbake
