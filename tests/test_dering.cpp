@@ -292,8 +292,7 @@ TEST(Dering, CostAtOrders2To16) {
 }
 
 TEST(Dering, ToolDeringesAPlyAndRefusesBadInput) {
-  const fs::path dir = fs::temp_directory_path() / (std::string("shbake-dering-tests") + "-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::scratch_dir("shbake-dering-tests");
   const int order = 4, n = sh_count(order);
   ShMesh mesh;
   mesh.order = order;

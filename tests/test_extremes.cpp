@@ -21,9 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch() {
-  const fs::path d = fs::temp_directory_path() / (std::string("shbake-extremes") + "-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  return test::scratch_dir("shbake-extremes");
 }
 
 /// The unit furnace's six inward walls, each point mapped through `f`, plus `extra` OBJ lines;

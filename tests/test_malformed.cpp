@@ -101,7 +101,7 @@ TEST(Malformed, ReadersRefuseEachFileWithItsMessage) {
 }
 
 TEST(Malformed, CommandsExitNonZeroWithTheMessageAndWriteNothing) {
-  const fs::path dir = fs::temp_directory_path() / (std::string("shbake-malformed-tests") + "-" + std::to_string(::getpid()));
+  const fs::path dir = test::scratch_dir("shbake-malformed-tests");
   for (const Case& c : read_manifest()) {
     fs::remove_all(dir);
     fs::create_directories(dir / "out");

@@ -47,9 +47,7 @@ std::vector<double> hard_values() {
 }
 
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / (std::string("shbake-metadata-tests") + "-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  return test::scratch_dir("shbake-metadata-tests");
 }
 
 }  // namespace

@@ -19,9 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / (std::string("shbake-scene-tests") + "-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  return test::scratch_dir("shbake-scene-tests");
 }
 
 std::string write_file(const std::string& name, const std::string& text) {

@@ -15,12 +15,33 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "run_bake.h"
 #include "test_constants.h"
 
 namespace shbake::test {
+
+/// A scratch folder of this test process, TMPDIR/NAME-PID, made on the first call. It is removed
+/// when the process exits if every test passed, and kept for a look otherwise (ctest runs each
+/// test in a process of its own, so folders left behind would pile up run after run).
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  struct Made {
+    std::vector<std::filesystem::path> dirs;
+    ~Made() {
+      if (!::testing::UnitTest::GetInstance()->Passed()) return;
+      for (const auto& d : dirs) {
+        std::error_code ec;
+        std::filesystem::remove_all(d, ec);
+      }
+    }
+  };
+  static Made made;
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+  if (std::filesystem::create_directories(d)) made.dirs.push_back(d);
+  return d;
+}
 
 /// A bake and everything it was made from (run_bake.h).
 using BakedScene = BakeOutcome;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <string_view>
@@ -19,14 +20,25 @@
 
 namespace {
 
-const std::string& work_dir() {
-  static const std::string dir = [] {
+// The private directory, removed when the fuzzer exits (libFuzzer ends its runs through exit(), so
+// static destructors run; a crash keeps it, with the input that made it).
+struct WorkDir {
+  std::string path;
+  WorkDir() {
     char templ[] = "/tmp/shbake-fuzz-XXXXXX";
     const char* d = mkdtemp(templ);
     if (!d) std::abort();
-    return std::string(d);
-  }();
-  return dir;
+    path = d;
+  }
+  ~WorkDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+const std::string& work_dir() {
+  static const WorkDir dir;
+  return dir.path;
 }
 
 void write(const std::string& path, std::string_view bytes) {
