@@ -87,6 +87,20 @@ void expect_means_match(const std::vector<std::vector<double>>& c0, const std::v
               label.c_str(), p.t.size(), worst, t_points, 100 * m, 100 * se, std::abs(t), t_global, tail.c_str());
 }
 
+/// One bake's C_0 per point (appended to `c0`) and its mean relative deviation from `exact` over
+/// the points (appended to `global`): what expect_means_match reads.
+void add_bake(const std::vector<double>& mean, const SamplePoints& pts, double exact, std::vector<std::vector<double>>& c0,
+              std::vector<double>& global) {
+  std::vector<double> v(pts.size());
+  double dev = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    v[i] = mean[pts.slot(i, 0, 0, 0)];
+    dev += v[i] / exact - 1.0;
+  }
+  c0.push_back(std::move(v));
+  global.push_back(dev / double(pts.size()));
+}
+
 }  // namespace
 
 // The furnace of albedo 0.5 (every wall emits Le = 1: C_0 = 2 sqrt(pi) / (1 - rho) everywhere, for
@@ -117,15 +131,7 @@ TEST(Unbiased, SobolAndConnectionRouletteInAFurnace) {
       spec.max_edge = 0.25;
       spec.voxel = 0.2;
       const test::BakedScene b = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-050.obj", spec, params);
-      const SamplePoints& pts = *b.points;
-      std::vector<double> v(pts.size());
-      double dev = 0;
-      for (size_t i = 0; i < pts.size(); ++i) {
-        v[i] = b.result.mean[pts.slot(i, 0, 0, 0)];
-        dev += v[i] / exact_c0 - 1.0;
-      }
-      c0.push_back(std::move(v));
-      global.push_back(dev / double(pts.size()));
+      add_bake(b.result.mean, *b.points, exact_c0, c0, global);
       roulette_sides = b.result.stats.adaptation.roulette_sides;
       skipped += b.result.stats.counts.roulette_skipped;
     }
@@ -163,14 +169,7 @@ TEST(Unbiased, UnlitSideSharesKeepTheMeanOnLitSides) {
     const BakeResult r = bake(*scene.ctx, pts, estimator, params, {});
     ASSERT_EQ(estimator.unlit_sides(), 2 * pts.size()) << "the pilot must not undo the shares given";
     skipped += r.stats.counts.unlit_skipped;
-    std::vector<double> v(pts.size());
-    double dev = 0;
-    for (size_t i = 0; i < pts.size(); ++i) {
-      v[i] = r.mean[pts.slot(i, 0, 0, 0)];
-      dev += v[i] / exact_c0 - 1.0;
-    }
-    c0.push_back(std::move(v));
-    global.push_back(dev / double(pts.size()));
+    add_bake(r.mean, pts, exact_c0, c0, global);
   }
   EXPECT_GT(skipped, 0u) << "no connection was left out: the test would not see a wrong weight";
   expect_means_match(c0, global, exact_c0, "every side at 1/4", std::to_string(skipped) + " connections left out");
@@ -323,15 +322,7 @@ TEST(Unbiased, BalanceWeightsKeepTheMeanForAnyDensity) {
       LocalEstimator estimator(*scene.ctx, pts, params.kernel);
       ASSERT_TRUE(estimator.balanced()) << "--weights balance must build its node density";
       if (variant == 1) estimator.set_node_density(skewed);
-      const BakeResult r = bake(*scene.ctx, pts, estimator, params, {});
-      std::vector<double> v(pts.size());
-      double dev = 0;
-      for (size_t i = 0; i < pts.size(); ++i) {
-        v[i] = r.mean[pts.slot(i, 0, 0, 0)];
-        dev += v[i] / exact_c0 - 1.0;
-      }
-      c0.push_back(std::move(v));
-      global.push_back(dev / double(pts.size()));
+      add_bake(bake(*scene.ctx, pts, estimator, params, {}).mean, pts, exact_c0, c0, global);
     }
     expect_means_match(c0, global, exact_c0, name, "density contrast " + std::to_string(contrast));
   }
