@@ -63,7 +63,6 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--light-paths", k.sobol_light_paths ? "sobol" : "independent"},
       {"--sobol-bounces", std::to_string(k.sobol_bounces)},
       {"--gather-directions", k.stratified_gathers ? "sobol" : "independent"},
-      {"--weights", k.balance_weights ? "balance" : "clamp"},
       {"--gather-numbers", k.shared_gather_numbers ? "shared" : "per-point"},
       {"--connection-roulette", format_double(k.connection_roulette)},
       {"--unlit-sides", format_double(k.unlit_side_share)},
@@ -73,6 +72,8 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
       {"--bands", band_rule_name(job.bands)},
       {"--dering-directions", format_double(job.dering_params.directions_per_coefficient)},
   };
+  // Only where it is not the default, so that partial files of the bakes before it still match.
+  if (k.balance_weights) f.settings.push_back({"--weights", "balance"});
   FnvHash s;
   s.vector(scene.positions);
   s.vector(scene.triangles);

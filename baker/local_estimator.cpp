@@ -62,8 +62,30 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
       trace_light_path(ctx, drng, [&](const PathNode& node) {
         if (node.depth >= 1 && node.lamp < 0) places.push_back({node.position, node.normal});
       });
-    density_ = NodeDensity(ctx.scene, places, kDensityPaths);
-    balanced_ = density_.valid();
+    set_node_density(NodeDensity(ctx.scene, places, kDensityPaths));
+  }
+  update_balance();
+}
+
+void LocalEstimator::set_node_density(NodeDensity density) {
+  density_ = std::move(density);
+  balanced_ = kernel_.balance_weights && density_.valid();
+  tri_rho_.clear();
+  if (balanced_) {
+    // Per triangle and side, at its centroid: the node's point and the gather's hit are each
+    // stepped back along their own ray (make_surface_hit), and read by position they could fall in
+    // neighbouring cells, where the two weights would no longer sum to one.
+    const Scene& scene = ctx_.scene;
+    tri_rho_.resize(2 * scene.triangles.size());
+    for (size_t t = 0; t < scene.triangles.size(); ++t) {
+      const auto& tri = scene.triangles[t];
+      const Vec3 c = (scene.positions[tri[0]] + scene.positions[tri[1]] + scene.positions[tri[2]]) / 3.0;
+      const Vec3 cross = scene.triangle_cross(t);
+      const double len = glm::length(cross);
+      const Vec3 n = len > 0 ? cross / len : Vec3(0, 0, 1);
+      tri_rho_[2 * t] = static_cast<float>(len > 0 ? density_.at(c, n) : density_.mean());
+      tri_rho_[2 * t + 1] = static_cast<float>(len > 0 ? density_.at(c, -n) : density_.mean());
+    }
   }
   update_balance();
 }
@@ -87,8 +109,9 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
 // So the bound taken is the hard clamp's with the balance heuristic's where that is lower,
 //     w_c = min(1, b'_y / G),  w_g = (1 - b'_y / G)^+,  b'_y = min(b, b_y),
 // which only ever moves light from the connections to the gathers, where the nodes are sparse.
-// rho is the pilot's estimate (NodeDensity), fixed before the batches, so the weights stay fixed
-// functions of p and y; the gathers then reach every distance (b'_y can be small anywhere). A
+// rho is the pilot's estimate (NodeDensity), fixed before the batches and read per triangle and
+// side (set_node_density), so the weights stay fixed functions of p and y, the same for a node and
+// a gather's hit on the same triangle; the gathers then reach every distance (b'_y can be small anywhere). A
 // vertex estimated by its gathers alone (boost at least kForwardBoost) has b'_y = 0. Probes,
 // mirror vertices and the emitters' own points (depth 0) keep the hard clamp: the probes' gathers
 // are allocated probe by probe already (adapt), and they lost 1.35x with the soft form.
@@ -220,7 +243,7 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
   const uint32_t count = active ? static_cast<uint32_t>(active->size()) : static_cast<uint32_t>(pts_.size());
   // A reflected node's density, for the balance weights (balance_b); emitters' points keep the hard clamp.
   const bool soft = balanced_ && node.depth >= 1 && node.lamp < 0;
-  const double rho = soft ? density_.at(node.position, node.normal) : 0.0;
+  const double rho = soft ? rho_at(node.triangle, node.normal) : 0.0;
   // From the first point a pilot measures (set_pilot_mode): point first_point_ + a is taken when
   // a is first modulo the stride, each with probability 1 / stride as before.
   for (uint32_t a = (active ? 0 : first_point_) + first; a < count; a += stride_) {
@@ -395,7 +418,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   // The reflected part's share: the same, or with the balance weights' bound b'_y = min(b, b_y) at y (balance_b).
   double near_r = near;
   if (soft && std::isfinite(balance_k_[i])) {
-    const double bs = std::min(b, balance_b(i, density_.at(y.position, y.facing_normal)));
+    const double bs = std::min(b, balance_b(i, rho_at(y.triangle, y.facing_normal)));
     near_r = g > bs ? 1.0 - bs / g : 0.0;
   }
   if (!(near > 0) && !(near_r > 0) && !via_mirror) return;

@@ -177,11 +177,7 @@ class LocalEstimator final : public Estimator {
   const NodeDensity& node_density() const { return density_; }
   bool balanced() const { return balanced_; }
   /// Replaces the pilot's node density (any valid one keeps the weights unbiased): for tests.
-  void set_node_density(NodeDensity density) {
-    density_ = std::move(density);
-    balanced_ = kernel_.balance_weights && density_.valid();
-    update_balance();
-  }
+  void set_node_density(NodeDensity density);
   double mean_nodes_per_path() const { return mean_nodes_; }
 
  private:
@@ -233,6 +229,12 @@ class LocalEstimator final : public Estimator {
   double balance_b(uint32_t i, double rho) const { return balance_k_[i] * rho; }
   void update_balance();  // balance_k_ from the rates and boosts of now
   std::vector<double> balance_k_;  // per point: b_y / rho(y), +inf where the hard clamp alone applies
+  /// The node density of triangle t's side that `facing` (a unit normal, either way) points out of,
+  /// read at its centroid (tri_rho_): a node and a gather's hit on the same triangle read the same.
+  double rho_at(uint32_t t, const Vec3& facing) const {
+    return tri_rho_[2 * size_t(t) + (glm::dot(facing, ctx_.scene.triangle_cross(t)) < 0 ? 1 : 0)];
+  }
+  std::vector<float> tri_rho_;  // per triangle: its front side's density, its back side's
   NodeDensity density_;
   bool balanced_ = false;
   LobeProjector lobes_;

@@ -311,6 +311,7 @@ TEST(Unbiased, BalanceWeightsKeepTheMeanForAnyDensity) {
   const Vec3 far_corner = geo.bounds.hi - Vec3(1e-3);
   const double contrast = skewed.at(piled.front().position, piled.front().normal) / skewed.at(far_corner, Vec3(-1, 0, 0));
   EXPECT_GT(contrast, 100) << "the made-up density must be far from uniform";
+  double lowered_share[2] = {0, 0};
   for (int variant = 0; variant < 2; ++variant) {
     const char* name = variant == 0 ? "the pilot's density" : "nodes piled in one corner";
     SCOPED_TRACE(name);
@@ -322,9 +323,27 @@ TEST(Unbiased, BalanceWeightsKeepTheMeanForAnyDensity) {
       LocalEstimator estimator(*scene.ctx, pts, params.kernel);
       ASSERT_TRUE(estimator.balanced()) << "--weights balance must build its node density";
       if (variant == 1) estimator.set_node_density(skewed);
+      if (k == 0) {
+        // The share of vertices whose bound the balance lowers below the hard clamp's, on the side
+        // that holds the nodes: most with either density, and with the piled one not all (the
+        // corner keeps the hard clamp), or the test would not test the lowered bound.
+        const double r = params.kernel.clamp_radius(geo.bounds.diagonal()), b = 1.0 / (r * r);
+        size_t lowered = 0, vertices = 0;
+        for (uint32_t i = 0; i < pts.surface_count; ++i) {
+          if (pts.kind[i] != SampleKind::Outgoing) continue;
+          const NodeDensity& d = estimator.node_density();
+          const double rho = std::max(d.at(pts.sample_position[i], pts.normal[i]), d.at(pts.sample_position[i], -pts.normal[i]));
+          ++vertices;
+          lowered += std::numbers::pi * rho / (double(estimator.connection_stride()) * estimator.gather_rate(i)) < b;
+        }
+        lowered_share[variant] = double(lowered) / double(vertices);
+        EXPECT_GT(lowered_share[variant], 0.5);
+        if (variant == 1) EXPECT_LT(lowered_share[variant], 0.99);
+      }
       add_bake(bake(*scene.ctx, pts, estimator, params, {}).mean, pts, exact_c0, c0, global);
     }
-    expect_means_match(c0, global, exact_c0, name, "density contrast " + std::to_string(contrast));
+    expect_means_match(c0, global, exact_c0, name,
+                       "density contrast " + std::to_string(contrast) + ", bound lowered at " + std::to_string(lowered_share[variant]) + " of the vertices");
   }
 }
 
