@@ -106,10 +106,10 @@ struct KernelParams {
   /// reflected node's place y is min(b, b_y), b_y from the balance heuristic between the light
   /// paths' node density at y (NodeDensity, from a pilot) and the gathers' density of hitting y, so
   /// that where few nodes land (a crevice, a slit, the deep bounces behind a block) the gathers carry
-  /// more of the near field. Unbiased for any density; off by default: on the built-in box it cost
-  /// 28% more time per path, and at equal time the vertices' relative MSE was 1.23x lower and the
-  /// probes' 1.28x higher in a bake of both, and worse in a bake of vertices alone
-  /// (docs/PERFORMANCE.md). Probes, mirror vertices and the emitters' own points keep the hard clamp.
+  /// more of the near field. Unbiased for any density; off by default: on the built-in box it
+  /// halved the vertices' relative MSE at equal paths but cost 26% more time per path, so that at
+  /// equal time the vertices were within the seeds' spread (1.23x better and 1.03x worse in two
+  /// sets of eight pairs) and the probes 1.3x worse (docs/PERFORMANCE.md). Probes, mirror vertices and the emitters' own points keep the hard clamp.
   bool balance_weights = false;
 
   /// The clamp radii in scene units, for a scene of this diagonal.
