@@ -64,29 +64,15 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
       });
     set_node_density(NodeDensity(ctx.scene, places, kDensityPaths));
   }
-  update_balance();
 }
 
 void LocalEstimator::set_node_density(NodeDensity density) {
   density_ = std::move(density);
   balanced_ = kernel_.balance_weights && density_.valid();
-  tri_rho_.clear();
-  if (balanced_) {
-    // Per triangle and side, at its centroid: the node's point and the gather's hit are each
-    // stepped back along their own ray (make_surface_hit), and read by position they could fall in
-    // neighbouring cells, where the two weights would no longer sum to one.
-    const Scene& scene = ctx_.scene;
-    tri_rho_.resize(2 * scene.triangles.size());
-    for (size_t t = 0; t < scene.triangles.size(); ++t) {
-      const auto& tri = scene.triangles[t];
-      const Vec3 c = (scene.positions[tri[0]] + scene.positions[tri[1]] + scene.positions[tri[2]]) / 3.0;
-      const Vec3 cross = scene.triangle_cross(t);
-      const double len = glm::length(cross);
-      const Vec3 n = len > 0 ? cross / len : Vec3(0, 0, 1);
-      tri_rho_[2 * t] = static_cast<float>(len > 0 ? density_.at(c, n) : density_.mean());
-      tri_rho_[2 * t + 1] = static_cast<float>(len > 0 ? density_.at(c, -n) : density_.mean());
-    }
-  }
+  // Per triangle and side, at its centroid: the node's point and the gather's hit are each
+  // stepped back along their own ray (make_surface_hit), and read by position they could fall in
+  // neighbouring cells, where the two weights would no longer sum to one.
+  tri_rho_ = balanced_ ? density_.triangle_sides(ctx_.scene) : std::vector<float>();
   update_balance();
 }
 
@@ -259,9 +245,8 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
     // The incident field (a probe or a mirror vertex) takes no cosine at the point. Probes keep a
     // clearance from surfaces, but one just outside it still sees 1/clearance^2 bursts, so they
     // are clamped and compensated like mirror vertices.
-    if (soft && std::isfinite(balance_k_[i]) && std::isfinite(clamp_b(i))) {
+    if (soft && std::isfinite(balance_k_[i])) {  // a vertex under the balance weights (the clamp is finite then)
       g = std::min(kernel, std::min(clamp_b(i), balance_b(i, rho)));
-      if (!(g > 0)) continue;
     } else {
       g = std::min(kernel, clamp_b(i));
     }
@@ -417,7 +402,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   const double near = g > b ? 1.0 - b / g : 0.0;
   // The reflected part's share: the same, or with the balance weights' bound b'_y = min(b, b_y) at y (balance_b).
   double near_r = near;
-  if (soft && std::isfinite(balance_k_[i])) {
+  if (soft) {
     const double bs = std::min(b, balance_b(i, rho_at(y.triangle, y.facing_normal)));
     near_r = g > bs ? 1.0 - bs / g : 0.0;
   }

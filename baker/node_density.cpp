@@ -83,31 +83,25 @@ NodeDensity::NodeDensity(const Scene& scene, const std::vector<NodePlace>& nodes
   }
   for (const auto& [k, n] : cell_nodes)
     if (!rho_.count(k)) rho_[k] = static_cast<float>((n + 1.0) / (p * a0));
-  // The same as a flat array where it fits in 64 MB: a lookup per gather and per node, in the
-  // bake's inner loops.
-  constexpr uint64_t kDenseLimit = uint64_t(1) << 24;
-  const uint64_t total = 6 * uint64_t(dims_[0]) * uint64_t(dims_[1]) * uint64_t(dims_[2]);
-  if (total <= kDenseLimit) {
-    dense_.assign(total, static_cast<float>(mean_));
-    for (const auto& [k, r] : rho_) {
-      const uint64_t bin = k & 7, c = k >> 3;
-      const uint64_t iz = c & 0xFFFFF, iy = (c >> 20) & 0xFFFFF, ix = c >> 40;
-      dense_[6 * ((ix * uint64_t(dims_[1]) + iy) * uint64_t(dims_[2]) + iz) + bin] = r;
-    }
-  }
-}
-
-uint64_t NodeDensity::index(const Vec3& p, const Vec3& n) const {
-  uint64_t k = 0;
-  for (int a = 0; a < 3; ++a)
-    k = k * uint64_t(dims_[a]) + uint64_t(std::clamp<int64_t>(static_cast<int64_t>(std::floor((p[a] - lo_[a]) / cell_[a])), 0, dims_[a] - 1));
-  return 6 * k + direction_bin(n);
 }
 
 double NodeDensity::at(const Vec3& p, const Vec3& n) const {
-  if (!dense_.empty()) return dense_[index(p, n)];
   const auto it = rho_.find(key(p, n));
   return it == rho_.end() ? mean_ : double(it->second);
+}
+
+std::vector<float> NodeDensity::triangle_sides(const Scene& scene) const {
+  std::vector<float> rho(2 * scene.triangles.size(), static_cast<float>(mean_));
+  for (size_t t = 0; t < scene.triangles.size(); ++t) {
+    const Vec3 cross = scene.triangle_cross(t);
+    const double len = glm::length(cross);
+    if (!(len > 0)) continue;
+    const auto& tri = scene.triangles[t];
+    const Vec3 c = (scene.positions[tri[0]] + scene.positions[tri[1]] + scene.positions[tri[2]]) / 3.0;
+    rho[2 * t] = static_cast<float>(at(c, cross / len));
+    rho[2 * t + 1] = static_cast<float>(at(c, -cross / len));
+  }
+  return rho;
 }
 
 }  // namespace shbake

@@ -36,6 +36,9 @@ class NodeDensity {
   bool valid() const { return mean_ > 0; }
   /// The density at surface point p on the side whose unit normal is n.
   double at(const Vec3& p, const Vec3& n) const;
+  /// at() for each triangle of `scene` at its centroid: its front side's (the side of its
+  /// winding's normal) at 2 t, its back side's at 2 t + 1; the mean for a triangle without area.
+  std::vector<float> triangle_sides(const Scene& scene) const;
   /// The mean density over both sides of every surface, and the cells' edge.
   double mean() const { return mean_; }
   double cell_size() const { return std::max({cell_.x, cell_.y, cell_.z}); }
@@ -50,8 +53,6 @@ class NodeDensity {
   int64_t dims_[3] = {1, 1, 1};
   double mean_ = 0;
   std::unordered_map<uint64_t, float> rho_;
-  std::vector<float> dense_;  // every cell and direction, when the grid is small enough (faster than rho_)
-  uint64_t index(const Vec3& p, const Vec3& n) const;
 };
 
 }  // namespace shbake

@@ -71,7 +71,7 @@ TEST(NodeDensity, UniformNodesOnACubeGiveTheirDensity) {
   EXPECT_GT(lo, exact / 2.5);
   EXPECT_LT(hi, exact * 2.5);
   EXPECT_LT(outer, exact / 10);
-  EXPECT_NEAR(d.at(Vec3(0.5, 0.5, 0.5), Vec3(0, 0, 1)), d.mean(), 1e-6 * d.mean());  // stored as a float
+  EXPECT_DOUBLE_EQ(d.at(Vec3(0.5, 0.5, 0.5), Vec3(0, 0, 1)), d.mean());
   std::printf("  %zu cells of edge %.3f: inner sides' mean %.4f of the exact density (expected %.4f; range %.2f to %.2f), outer at most %.4f\n",
               d.cells(), d.cell_size(), mean / exact, (n + 1) / (n + 2), lo / exact, hi / exact, outer / exact);
 }
