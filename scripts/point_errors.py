@@ -46,6 +46,17 @@ def read_mesh(path):
     return (pos, nrm, faces[0], coeffs.reshape(len(rec), -1).astype(np.float64)), rec
 
 
+SIDE = ("x", "y", "z", "nx", "ny", "nz")
+
+
+def side_index(rec):
+    """Each (position, normal) of the records to the index of its first record."""
+    index = {}
+    for j, key in enumerate(zip(*(np.asarray(rec[c]) for c in SIDE))):
+        index.setdefault(key, j)
+    return index
+
+
 def back_copies(rec):
     """True for each vertex that repeats an earlier one's position with the exactly opposite normal."""
     seen, back = set(), np.zeros(len(rec), bool)
@@ -172,10 +183,8 @@ def main():
         # Where the bake has a vertex at the same position with the same normal, that vertex's own
         # value (what the viewer shows there, and exact where the two meshes are the same);
         # elsewhere the interpolation.
-        index = {}
-        for j, key in enumerate(zip(*(np.asarray(mesh_rec[c]) for c in ("x", "y", "z", "nx", "ny", "nz")))):
-            index.setdefault(key, j)
-        cols = [ref[c][sel] for c in ("x", "y", "z", "nx", "ny", "nz")]
+        index = side_index(mesh_rec)
+        cols = [ref[c][sel] for c in SIDE]
         same = np.array([index.get(key, -1) for key in zip(*cols)], np.int64)
         x = np.empty((len(pos), mesh[3].shape[1]))
         x[same >= 0] = mesh[3][same[same >= 0]]
@@ -187,9 +196,8 @@ def main():
         if ref_sh.shape[1] != bake_sh.shape[1]:
             sys.exit("point_errors: the two files' SH orders differ")
         # Every side the two files share, matched by position and normal.
-        cols = ("x", "y", "z", "nx", "ny", "nz")
-        index = {key: j for j, key in enumerate(zip(*(np.asarray(bake[c]) for c in cols)))}
-        match = np.array([index.get(key, -1) for key in zip(*(np.asarray(ref[c]) for c in cols))], np.int64)
+        index = side_index(bake)
+        match = np.array([index.get(key, -1) for key in zip(*(np.asarray(ref[c]) for c in SIDE))], np.int64)
         sel = np.flatnonzero(match >= 0)
         if len(sel) < len(ref) // 2:
             sys.exit("point_errors: the two files' vertices differ: not the same mesh")
