@@ -74,6 +74,7 @@ BakeFingerprint make_fingerprint(const BakeJob& job, const Scene& scene, const S
   };
   // Only where it is not the default, so that partial files of the bakes before it still match.
   if (k.balance_weights) f.settings.push_back({"--weights", "balance"});
+  if (k.near_gathers > 1) f.settings.push_back({"--near-gathers", format_double(k.near_gathers)});
   FnvHash s;
   s.vector(scene.positions);
   s.vector(scene.triangles);

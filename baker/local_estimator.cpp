@@ -64,6 +64,58 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
       });
     set_node_density(NodeDensity(ctx.scene, places, kDensityPaths));
   }
+  if (kernel.near_gathers > 1 && kernel.gathers_per_path > 0 && std::isfinite(clamp_b_)) set_near_boosts();
+}
+
+// Enclosed sides (KernelParams::near_gathers, --near-gathers M). A vertex side in a thin gap (the
+// Cornell box's 0.5 mm between its light and the ceiling) or deep in a crease sees, in nearly
+// every direction, a surface much nearer than the clamp radius. All of its light then arrives
+// through its compensation gathers (their weight (1 - b/G)^+ is about 1 everywhere), each traced
+// on from a hit that is itself enclosed, which makes them noisy; and the light-path nodes that
+// reach the gap connect to every side in it at the clamped G = b, adding a burst the gathers must
+// then make up (2026-12-25: on the built-in box, 2.5% of the vertex sides, those of the gap, carried
+// 30% to 65% of the vertices' true relative MSE). Such a side is estimated by its gathers alone
+// (clamp b = 0 for it, so no connection is traced and every gather weighs 1 at any distance, as a
+// per-point path tracer would) at M times the rate. The test is geometric, fixed before any batch:
+// over 16 cosine-distributed directions (a 2D Sobol' net, digitally shifted by a hash of the
+// point), the root mean square of w = (1 - b_e / G)^+ at the first hit, with G = cos_y cos_p / d^2
+// and b_e = 1 / (kEnclosureFraction diagonal)^2, is at least kEnclosedShare: the hemisphere is
+// closed within about a hundredth of the scene's size. Unbiased for any choice of sides and M: a
+// side's estimate is its gathers' mean, each weighted by paths over their expected count (Wald).
+void LocalEstimator::set_near_boosts() {
+  constexpr int kDirections = 16;
+  const double eps = ctx_.tracer.epsilon();
+  const double reach = kEnclosureFraction * ctx_.scene.bounds.diagonal();
+  const double b = 1.0 / (reach * reach);
+  near_boost_.assign(2 * size_t(pts_.size()), 1.0f);
+  enclosed_sides_ = 0;
+  for (uint32_t i = 0; i < pts_.surface_count; ++i) {
+    if (pts_.kind[i] != SampleKind::Outgoing || !gathers_at(i)) continue;
+    const uint64_t h = splitmix64(0xAEA7B0057ULL + i);
+    const uint32_t shift[2] = {uint32_t(h), uint32_t(h >> 32)};
+    for (int side = 0; side < pts_.sides[i]; ++side) {
+      const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];
+      const Frame frame(n_side);
+      const Vec3 org = pts_.sample_position[i] + n_side * eps;
+      double w2 = 0;
+      for (int k = 0; k < kDirections; ++k) {
+        const Vec3 dir = frame.to_world(sample_cosine_hemisphere((sobol_u32(uint64_t(k), 0) ^ shift[0]) * 0x1p-32,
+                                                                 (sobol_u32(uint64_t(k), 1) ^ shift[1]) * 0x1p-32));
+        Hit hit;
+        if (!ctx_.tracer.intersect(org, dir, 0.0, reach, hit)) continue;
+        const SurfaceHit y = make_surface_hit(ctx_, hit, dir);
+        const Vec3 to_y = y.position - pts_.sample_position[i];
+        const double g = std::abs(glm::dot(y.face_normal, dir)) * std::max(0.0, glm::dot(n_side, dir)) / glm::dot(to_y, to_y);
+        const double w = clamped_share(g, b);
+        w2 += w * w;
+      }
+      if (w2 >= kEnclosedShare * kEnclosedShare * kDirections) {
+        near_boost_[2 * size_t(i) + side] = static_cast<float>(kernel_.near_gathers);
+        ++enclosed_sides_;
+      }
+    }
+  }
+  if (enclosed_sides_ == 0) near_boost_.clear();
 }
 
 void LocalEstimator::set_node_density(NodeDensity density) {
@@ -155,6 +207,8 @@ GatherRate LocalEstimator::choose_gather_rate(std::vector<double>& scratch) {
   GatherRate r;
   r.base = kernel_.gathers_per_path;
   r.surfaces.rate = r.probes.rate = r.base;
+  r.enclosed_sides = enclosed_sides_;
+  r.near_gathers = kernel_.near_gathers;
   const uint32_t n = static_cast<uint32_t>(pts_.size());
   if (!kernel_.auto_gathers || !(kernel_.gathers_per_path > 0) || n == 0) return r;
   constexpr uint32_t kCostPoints = 4096;  // per kind, the subset: every step-th point of the kind
@@ -242,6 +296,7 @@ void LocalEstimator::connect(const PathNode& node, const std::vector<uint32_t>* 
     double g;
     const double kernel = pts_.kind[i] != SampleKind::Outgoing ? cos_x / d2 : cos_x * std::abs(cos_p) / d2;
     if (pts_.kind[i] == SampleKind::Outgoing) side = cos_p > 0 ? 0 : 1;
+    if (enclosed(i, side)) continue;  // its gathers estimate all of this side's light (set_near_boosts)
     // The incident field (a probe or a mirror vertex) takes no cosine at the point. Probes keep a
     // clearance from surfaces, but one just outside it still sees 1/clearance^2 bursts, so they
     // are clamped and compensated like mirror vertices.
@@ -338,7 +393,7 @@ void LocalEstimator::gather(uint32_t i, int side, Pcg32& rng, double scale, std:
   const bool mirror = pts_.kind[i] != SampleKind::Outgoing;  // mirror vertex or probe: incident field
   const Vec3 p = pts_.sample_position[i];
   const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];
-  const double b = clamp_b(i);
+  const double b = enclosed(i, side) ? 0.0 : clamp_b(i);
   // Density of the direction strategy, and the point's factor c(w) in G = cos_y c / d^2.
   auto dir_pdf = [&](const Vec3& w) { return mirror ? 1.0 / (4.0 * std::numbers::pi) : cosine_hemisphere_pdf(glm::dot(n_side, w)); };
   auto point_factor = [&](const Vec3& w) { return mirror ? 1.0 : std::max(0.0, glm::dot(n_side, w)); };
@@ -671,6 +726,9 @@ BatchCounts LocalEstimator::run_batch(uint64_t seed, uint64_t batch, uint32_t pa
         if (const double q = side_share(i, side); q < 1) {
           side_gathers = random_count(expected * q, rng);
           side_scale = double(paths) / (expected * q);
+        } else if (const double m = near_boost(i, side); m > 1) {  // an enclosed side's multiplier (set_near_boosts)
+          side_gathers = shared ? rounded_count(expected * m, count_u) : random_count(expected * m, rng);
+          side_scale = double(paths) / (expected * m);
         }
         // The directions of a side's gathers in this batch: the first points of the 2D Sobol'
         // sequence (dimensions 0 and 1, a (0, 2)-sequence), each XORed with one random shift per

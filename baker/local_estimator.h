@@ -67,6 +67,10 @@ struct KernelParams {
   bool boost_vertices = false;
   /// Vertices are boosted against this multiple of their median error (the tail only).
   double vertex_boost_tail = 4;
+  /// Enclosed sides (LocalEstimator::set_near_boosts, --near-gathers M): a vertex side whose
+  /// hemisphere is closed within a hundredth of the scene's diagonal (a thin gap, a deep crease) is
+  /// estimated by its gathers alone, at this many times the rate. 1 (the default) turns it off.
+  double near_gathers = 1;
   /// Light paths take their emission and first bounces (sobol_bounces) from an Owen-scrambled Sobol' set, one
   /// scramble per batch (randomized quasi-Monte Carlo, sobol.h): every batch stays an independent,
   /// unbiased estimate, and its emitter points are stratified for every sample point at once.
@@ -155,6 +159,12 @@ class LocalEstimator final : public Estimator {
   /// KernelParams::unlit_side_share), and how many sides have a share below 1.
   double side_share(uint32_t i, int side) const { return side_share_.empty() ? 1.0 : side_share_[2 * size_t(i) + side]; }
   size_t unlit_sides() const { return unlit_sides_; }
+  /// Vertex sides estimated by their gathers alone, at KernelParams::near_gathers times the rate.
+  size_t enclosed_sides() const { return enclosed_sides_; }
+  /// A side is enclosed when the RMS over its hemisphere of (1 - b_e / G)^+, b_e = 1 / (this
+  /// fraction of the diagonal)^2, is at least kEnclosedShare (local_estimator.cpp).
+  static constexpr double kEnclosureFraction = 0.01;
+  static constexpr double kEnclosedShare = 0.9;
   /// Fixes every point side's share (index 2 i + side, each in (0, 1]) in place of adapt()'s
   /// choice of unlit sides: for tests of the weights on sides that are lit.
   void set_side_shares(std::vector<float> shares);
@@ -212,6 +222,12 @@ class LocalEstimator final : public Estimator {
   double rate_[2];                  // gathers per side and path: outgoing surface points, probes and mirror vertices (choose_gather_rate)
   double mean_nodes_ = 0;
   std::vector<float> boost_;        // per point; empty: 1 everywhere
+  std::vector<float> near_boost_;   // per point side (2 i + side): an enclosed side's gather multiplier, else 1; empty: none
+  size_t enclosed_sides_ = 0;
+  void set_near_boosts();           // near_boost_ and enclosed_sides_ from the geometry (KernelParams::near_gathers)
+  double near_boost(uint32_t i, int side) const { return near_boost_.empty() ? 1.0 : near_boost_[2 * size_t(i) + side]; }
+  /// Whether side `side` of point i is enclosed: estimated by its gathers alone (set_near_boosts).
+  bool enclosed(uint32_t i, int side) const { return near_boost(i, side) > 1; }
   bool unlit_decided_ = false;
   size_t unlit_sides_ = 0;
   uint32_t first_point_ = 0;        // points below it take no part in a batch (set_pilot_mode)

@@ -236,6 +236,11 @@ void add_estimator_options(CLI::App& app, BakeCli& o) {
   app.add_option("--vertex-boost-tail", o.job.params.kernel.vertex_boost_tail, "Vertices above this many times the median error get more gathers")
       ->check(cli::between(1, 1e6))
       ->capture_default_str();
+  app.add_option("--near-gathers", o.job.params.kernel.near_gathers,
+                 "Enclosed vertex sides (a thin gap, a deep crease: the hemisphere closed within 1% of the scene's diagonal) "
+                 "are estimated by their gathers alone, at this many times the rate (1: off)")
+      ->check(cli::between(1, 1024))
+      ->capture_default_str();
   app.add_option("--connection-roulette", o.job.params.kernel.connection_roulette,
                  "Connection roulette: after a pilot, a connection worth less than this times its point's mean received light "
                  "per path is traced with probability value/threshold and weighted up (unbiased; 0: off)")

@@ -197,12 +197,15 @@ nlohmann::json bake_report(const BakeJob& job, const BakeOutcome& o) {
                         {"connection_rays_per_path", kind->connection_rays_per_path},
                         {"gather_rays_per_path", kind->gather_rays_per_path}};
     }
+    rate["near_gathers"] = k.near_gathers;
+    rate["enclosed_sides"] = g.enclosed_sides;
     rate["definition"] =
         "compensation gathers per point side and light path before a probe's boost: fixed, the base as given (--gathers X); "
         "auto (--gathers auto, the default), for the vertices the base times sqrt(connection rays / gather rays per light path "
         "at the base) of the vertices, within [base / 16, base], both counted on a fixed pilot stream and a subset of the "
         "points; the probes keep the base, their gathers allocated probe by probe after the pilots, and their costs are "
-        "given for the record (local_estimator.cpp, choose_gather_rate)";
+        "given for the record (local_estimator.cpp, choose_gather_rate); with --near-gathers M, an enclosed vertex side (its "
+        "hemisphere closed within 1% of the diagonal) is estimated by its gathers alone at M times its rate (set_near_boosts)";
     r["gather_rate"] = rate;
   }
   r["pilot"] = pilot_json(st);

@@ -347,4 +347,38 @@ TEST(Unbiased, BalanceWeightsKeepTheMeanForAnyDensity) {
   }
 }
 
+// The enclosed sides (KernelParams::near_gathers, LocalEstimator::set_near_boosts): a vertex side
+// whose hemisphere is closed within 1% of the scene's diagonal is estimated by its gathers alone (no
+// connection, every gather at weight 1 at any distance) at M times the rate, each weighted by its
+// side's expected count. The furnace's box holds a solid slab whose base lies 3e-4 of the box's
+// side above the floor (furnace-gap-050.obj), so that the sides in that gap are enclosed, and the
+// mean C_0 of kBakes independent bakes must match the exact answer as above, at every point. Gathers
+// left at the base weight while their count rises fail at |t| 425 (tried). An enclosed side that
+// kept its connections as well would overcount only their clamped share, which in so thin a gap is
+// below this test's resolution (tried: it passes): that is why those connections are worth leaving out.
+TEST(Unbiased, EnclosedSidesKeepTheMean) {
+  const double exact_c0 = 2.0 * std::sqrt(std::numbers::pi) / (1.0 - 0.5);
+  BakeParams params;
+  params.order = 1;
+  params.paths = 1;
+  params.kernel.near_gathers = 16;
+  test::BakeSpec spec;
+  spec.max_edge = 0.25;
+  spec.voxel = 0.2;
+  const test::BakedScene scene = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-gap-050.obj", spec, params);
+  const SamplePoints& pts = *scene.points;
+  std::vector<std::vector<double>> c0;
+  std::vector<double> global;
+  size_t enclosed = 0;
+  for (int k = 0; k < kBakes; ++k) {
+    params.paths = 640;
+    params.seed = 7000 + uint64_t(k);
+    LocalEstimator estimator(*scene.ctx, pts, params.kernel);
+    enclosed = estimator.enclosed_sides();
+    add_bake(bake(*scene.ctx, pts, estimator, params, {}).mean, pts, exact_c0, c0, global);
+  }
+  EXPECT_GT(enclosed, 0u) << "no side enclosed: the test would not see a wrong weight";
+  expect_means_match(c0, global, exact_c0, "enclosed sides", std::to_string(enclosed) + " vertex sides enclosed");
+}
+
 }  // namespace shbake
