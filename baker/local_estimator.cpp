@@ -74,7 +74,7 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
 // on from a hit that is itself enclosed, which makes them noisy; and the light-path nodes that
 // reach the gap connect to every side in it at the clamped G = b, adding a burst the gathers must
 // then make up (2026-12-25: on the built-in box, 2.5% of the vertex sides, those of the gap, carried
-// 30% to 65% of the vertices' true relative MSE). Such a side is estimated by its gathers alone
+// 25% to 65% of the vertices' true relative MSE at 30 s; docs/PERFORMANCE.md). Such a side is estimated by its gathers alone
 // (clamp b = 0 for it, so no connection is traced and every gather weighs 1 at any distance, as a
 // per-point path tracer would) at M times the rate. The test is geometric, fixed before any batch:
 // over 16 cosine-distributed directions (a 2D Sobol' net, digitally shifted by a hash of the
