@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -101,6 +102,22 @@ void add_bake(const std::vector<double>& mean, const SamplePoints& pts, double e
   global.push_back(dev / double(pts.size()));
 }
 
+/// kBakes independent bakes of `scene` (params.paths paths each, seeds seed0 + k), each with a
+/// fresh LocalEstimator of params.kernel that `before` may set up and `after` may inspect; their
+/// C_0 per point and mean deviations from `exact` appended to `c0` and `global` (add_bake).
+void furnace_bakes(const test::BakedScene& scene, BakeParams params, uint64_t seed0, double exact,
+                   const std::function<void(LocalEstimator&)>& before, const std::function<void(LocalEstimator&, const BakeResult&)>& after,
+                   std::vector<std::vector<double>>& c0, std::vector<double>& global) {
+  for (int k = 0; k < kBakes; ++k) {
+    params.seed = seed0 + uint64_t(k);
+    LocalEstimator estimator(*scene.ctx, *scene.points, params.kernel);
+    if (before) before(estimator);
+    const BakeResult r = bake(*scene.ctx, *scene.points, estimator, params, {});
+    if (after) after(estimator, r);
+    add_bake(r.mean, *scene.points, exact, c0, global);
+  }
+}
+
 }  // namespace
 
 // The furnace of albedo 0.5 (every wall emits Le = 1: C_0 = 2 sqrt(pi) / (1 - rho) everywhere, for
@@ -161,16 +178,14 @@ TEST(Unbiased, UnlitSideSharesKeepTheMeanOnLitSides) {
   std::vector<std::vector<double>> c0;
   std::vector<double> global;
   uint64_t skipped = 0;
-  for (int k = 0; k < kBakes; ++k) {
-    params.paths = 640;
-    params.seed = 3000 + uint64_t(k);
-    LocalEstimator estimator(*scene.ctx, pts, params.kernel);
-    estimator.set_side_shares(std::vector<float>(2 * pts.size(), 0.25f));
-    const BakeResult r = bake(*scene.ctx, pts, estimator, params, {});
-    ASSERT_EQ(estimator.unlit_sides(), 2 * pts.size()) << "the pilot must not undo the shares given";
-    skipped += r.stats.counts.unlit_skipped;
-    add_bake(r.mean, pts, exact_c0, c0, global);
-  }
+  params.paths = 640;
+  furnace_bakes(
+      scene, params, 3000, exact_c0, [&](LocalEstimator& e) { e.set_side_shares(std::vector<float>(2 * pts.size(), 0.25f)); },
+      [&](LocalEstimator& e, const BakeResult& r) {
+        EXPECT_EQ(e.unlit_sides(), 2 * pts.size()) << "the pilot must not undo the shares given";
+        skipped += r.stats.counts.unlit_skipped;
+      },
+      c0, global);
   EXPECT_GT(skipped, 0u) << "no connection was left out: the test would not see a wrong weight";
   expect_means_match(c0, global, exact_c0, "every side at 1/4", std::to_string(skipped) + " connections left out");
 }
@@ -366,17 +381,11 @@ TEST(Unbiased, EnclosedSidesKeepTheMean) {
   spec.max_edge = 0.25;
   spec.voxel = 0.2;
   const test::BakedScene scene = test::bake_file(test::source_dir() + "/scenes/furnace/furnace-gap-050.obj", spec, params);
-  const SamplePoints& pts = *scene.points;
   std::vector<std::vector<double>> c0;
   std::vector<double> global;
   size_t enclosed = 0;
-  for (int k = 0; k < kBakes; ++k) {
-    params.paths = 640;
-    params.seed = 7000 + uint64_t(k);
-    LocalEstimator estimator(*scene.ctx, pts, params.kernel);
-    enclosed = estimator.enclosed_sides();
-    add_bake(bake(*scene.ctx, pts, estimator, params, {}).mean, pts, exact_c0, c0, global);
-  }
+  params.paths = 640;
+  furnace_bakes(scene, params, 7000, exact_c0, {}, [&](LocalEstimator& e, const BakeResult&) { enclosed = e.enclosed_sides(); }, c0, global);
   EXPECT_GT(enclosed, 0u) << "no side enclosed: the test would not see a wrong weight";
   expect_means_match(c0, global, exact_c0, "enclosed sides", std::to_string(enclosed) + " vertex sides enclosed");
 }
