@@ -73,7 +73,7 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
 // through its compensation gathers (their weight (1 - b/G)^+ is about 1 everywhere), each traced
 // on from a hit that is itself enclosed, which makes them noisy; and the light-path nodes that
 // reach the gap connect to every side in it at the clamped G = b, adding a burst the gathers must
-// then make up (2026-12-25: on the built-in box, 2.5% of the vertex sides, those of the gap, carried
+// then make up (2026-12-25: on the built-in box the gap's 228 sides, under 2% of the lit vertex sides, carried
 // 25% to 65% of the vertices' true relative MSE at 30 s; docs/PERFORMANCE.md). Such a side is estimated by its gathers alone
 // (clamp b = 0 for it, so no connection is traced and every gather weighs 1 at any distance, as a
 // per-point path tracer would) at M times the rate. The test is geometric, fixed before any batch:
