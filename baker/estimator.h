@@ -73,9 +73,8 @@ struct GatherRate {
   };
   Kind surfaces, probes;  // vertices (surface points), probes
   double seconds = 0;     // the cost pilot's wall time (set by the bake)
-  /// Enclosed vertex sides (--near-gathers): estimated by their gathers alone, at `near_gathers` times the rate.
+  /// Enclosed vertex sides (--near-gathers M): estimated by their gathers alone, at M times the rate.
   size_t enclosed_sides = 0;
-  double near_gathers = 1;
 };
 
 class Estimator {

@@ -67,6 +67,23 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
   if (kernel.near_gathers > 1 && kernel.gathers_per_path > 0 && std::isfinite(clamp_b_)) set_near_boosts();
 }
 
+// kHemisphereRays cosine-distributed directions over side `side` of point i: the first points of
+// the 2D Sobol' sequence, XORed with `shift` (a digital shift: {0, 0} for the plain net). visit(dir,
+// hit) gets each direction and its first hit within `reach` (null where there is none), and ends
+// the walk by returning false.
+template <class Visit>
+void LocalEstimator::for_each_hemisphere_ray(uint32_t i, int side, const uint32_t shift[2], double reach, Visit&& visit) const {
+  const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];
+  const Frame frame(n_side);
+  const Vec3 org = pts_.sample_position[i] + n_side * ctx_.tracer.epsilon();
+  for (int k = 0; k < kHemisphereRays; ++k) {
+    const Vec3 dir = frame.to_world(
+        sample_cosine_hemisphere((sobol_u32(uint64_t(k), 0) ^ shift[0]) * 0x1p-32, (sobol_u32(uint64_t(k), 1) ^ shift[1]) * 0x1p-32));
+    Hit hit;
+    if (!visit(dir, ctx_.tracer.intersect(org, dir, 0.0, reach, hit) ? &hit : nullptr)) return;
+  }
+}
+
 // Enclosed sides (KernelParams::near_gathers, --near-gathers M). A vertex side in a thin gap (the
 // Cornell box's 0.5 mm between its light and the ceiling) or deep in a crease sees, in nearly
 // every direction, a surface much nearer than the clamp radius. All of its light then arrives
@@ -77,14 +94,12 @@ LocalEstimator::LocalEstimator(const TraceContext& ctx, const SamplePoints& poin
 // 25% to 65% of the vertices' true relative MSE at 30 s; docs/PERFORMANCE.md). Such a side is estimated by its gathers alone
 // (clamp b = 0 for it, so no connection is traced and every gather weighs 1 at any distance, as a
 // per-point path tracer would) at M times the rate. The test is geometric, fixed before any batch:
-// over 16 cosine-distributed directions (a 2D Sobol' net, digitally shifted by a hash of the
-// point), the root mean square of w = (1 - b_e / G)^+ at the first hit, with G = cos_y cos_p / d^2
+// over the 16 cosine-distributed directions of for_each_hemisphere_ray (digitally shifted by a
+// hash of the point), the root mean square of w = (1 - b_e / G)^+ at the first hit, with G = cos_y cos_p / d^2
 // and b_e = 1 / (kEnclosureFraction diagonal)^2, is at least kEnclosedShare: the hemisphere is
 // closed within about a hundredth of the scene's size. Unbiased for any choice of sides and M: a
 // side's estimate is its gathers' mean, each weighted by paths over their expected count (Wald).
 void LocalEstimator::set_near_boosts() {
-  constexpr int kDirections = 16;
-  const double eps = ctx_.tracer.epsilon();
   const double reach = kEnclosureFraction * ctx_.scene.bounds.diagonal();
   const double b = 1.0 / (reach * reach);
   near_boost_.assign(2 * size_t(pts_.size()), 1.0f);
@@ -95,21 +110,16 @@ void LocalEstimator::set_near_boosts() {
     const uint32_t shift[2] = {uint32_t(h), uint32_t(h >> 32)};
     for (int side = 0; side < pts_.sides[i]; ++side) {
       const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];
-      const Frame frame(n_side);
-      const Vec3 org = pts_.sample_position[i] + n_side * eps;
       double w2 = 0;
-      for (int k = 0; k < kDirections; ++k) {
-        const Vec3 dir = frame.to_world(sample_cosine_hemisphere((sobol_u32(uint64_t(k), 0) ^ shift[0]) * 0x1p-32,
-                                                                 (sobol_u32(uint64_t(k), 1) ^ shift[1]) * 0x1p-32));
-        Hit hit;
-        if (!ctx_.tracer.intersect(org, dir, 0.0, reach, hit)) continue;
-        const SurfaceHit y = make_surface_hit(ctx_, hit, dir);
+      for_each_hemisphere_ray(i, side, shift, reach, [&](const Vec3& dir, const Hit* hit) {
+        if (!hit) return true;
+        const SurfaceHit y = make_surface_hit(ctx_, *hit, dir);
         const Vec3 to_y = y.position - pts_.sample_position[i];
-        const double g = std::abs(glm::dot(y.face_normal, dir)) * std::max(0.0, glm::dot(n_side, dir)) / glm::dot(to_y, to_y);
-        const double w = clamped_share(g, b);
+        const double w = clamped_share(std::abs(glm::dot(y.face_normal, dir)) * std::max(0.0, glm::dot(n_side, dir)) / glm::dot(to_y, to_y), b);
         w2 += w * w;
-      }
-      if (w2 >= kEnclosedShare * kEnclosedShare * kDirections) {
+        return true;
+      });
+      if (w2 >= kEnclosedShare * kEnclosedShare * kHemisphereRays) {
         near_boost_[2 * size_t(i) + side] = static_cast<float>(kernel_.near_gathers);
         ++enclosed_sides_;
       }
@@ -208,7 +218,6 @@ GatherRate LocalEstimator::choose_gather_rate(std::vector<double>& scratch) {
   r.base = kernel_.gathers_per_path;
   r.surfaces.rate = r.probes.rate = r.base;
   r.enclosed_sides = enclosed_sides_;
-  r.near_gathers = kernel_.near_gathers;
   const uint32_t n = static_cast<uint32_t>(pts_.size());
   if (!kernel_.auto_gathers || !(kernel_.gathers_per_path > 0) || n == 0) return r;
   constexpr uint32_t kCostPoints = 4096;  // per kind, the subset: every step-th point of the kind
@@ -537,20 +546,14 @@ void LocalEstimator::set_roulette_thresholds(const std::vector<double>& received
 // has does not tell the sides apart; each rare hit then weighs 16. The front sides alone gained
 // (pairs of 60 s bakes: 4.96e-2 to 3.49e-2), which is how it was first judged.
 bool LocalEstimator::sees_no_front(uint32_t i, int side) const {
-  constexpr int kRays = 16;
-  const Vec3 n_side = side == 0 ? pts_.normal[i] : -pts_.normal[i];
-  const Frame frame(n_side);
-  const Vec3 org = pts_.sample_position[i] + n_side * ctx_.tracer.epsilon();
-  for (int k = 0; k < kRays; ++k) {
-    const Vec3 dir = frame.to_world(sample_cosine_hemisphere(sobol_u32(uint64_t(k), 0) * 0x1p-32, sobol_u32(uint64_t(k), 1) * 0x1p-32));
-    Hit hit;
-    if (!ctx_.tracer.intersect(org, dir, 0.0, std::numeric_limits<double>::infinity(), hit)) {
-      if (ctx_.lights.has_infinite()) return false;  // the sky or the sun could light it
-      continue;
-    }
-    if (glm::dot(ctx_.scene.triangle_cross(hit.triangle), dir) < 0) return false;  // a front face
-  }
-  return true;
+  bool none = true;
+  const uint32_t no_shift[2] = {0, 0};
+  for_each_hemisphere_ray(i, side, no_shift, std::numeric_limits<double>::infinity(), [&](const Vec3& dir, const Hit* hit) {
+    if (!hit) none = !ctx_.lights.has_infinite();                                       // the sky or the sun could light it
+    else none = !(glm::dot(ctx_.scene.triangle_cross(hit->triangle), dir) < 0);          // a front face
+    return none;
+  });
+  return none;
 }
 
 void LocalEstimator::set_side_shares(std::vector<float> shares) {

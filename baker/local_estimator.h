@@ -205,6 +205,9 @@ class LocalEstimator final : public Estimator {
                 double& cos_p) const;
   bool gathers_at(uint32_t i) const;  // whether point i's sides take compensation gathers in a batch
   bool sees_no_front(uint32_t point, int side) const;  // only the backs of surfaces, or nothing, in 16 directions
+  static constexpr int kHemisphereRays = 16;  // directions per side of sees_no_front and set_near_boosts
+  template <class Visit>
+  void for_each_hemisphere_ray(uint32_t point, int side, const uint32_t shift[2], double reach, Visit&& visit) const;
   /// `active`: the points this batch connects to, in order (null: every point).
   void connect(const PathNode& node, const std::vector<uint32_t>* active, Pcg32& rng, std::vector<ShadowRay>& rays,
                std::vector<Pending>& pending, std::vector<double>& accum, std::vector<double>& sh_scratch, BatchCounts& counts) const;
